@@ -1,0 +1,92 @@
+"""The simulated ARM-S robot: model, world, control, sensors, realism (imports no bartop package).
+
+Public surface: `World` owns the simulation; `RobotState` is its published snapshot;
+`RobotModel` is the pinocchio model built from the same MJCF; `Realism` presets; errors.
+"""
+
+import os
+
+# MuJoCo picks its GL backend at import; EGL renders offscreen on CPU mesa with no display.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+from ._assets import (
+    ARM_JOINTS,
+    BENCH_OBJECTS,
+    EE_SITE,
+    GRASP_SITE,
+    HAND_JOINTS,
+    NECK_JOINTS,
+    ROBOT_JOINTS,
+    ROBOT_XML,
+    SCENES,
+    TACTILE_PADS,
+    scene_path,
+)
+from ._control import ArmMode, Gains, JointLimits, RobotController, limit_torques
+from ._errors import ConfigurationError, LimitError, RobotError, UnknownNameError
+from ._kinematics import RobotModel
+from ._pacing import PACING_MODES, Pacer
+from ._realism import IDEAL, PRESETS, REALISTIC, EpisodeErrors, Realism, realism_preset
+from ._sensors import CAMERAS, CameraSpec, Intrinsics, apply_depth_noise, depth_to_points
+from ._spatial import (
+    invert_transform,
+    make_transform,
+    matrix_to_quat_wxyz,
+    quat_wxyz_to_matrix,
+    rotation_angle_rad,
+    rotation_log,
+)
+from ._state import RobotState
+from ._trajectory import JointTrajectory, TrajectorySample
+from ._world import ObjectInfo, World, check_seed
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "ARM_JOINTS",
+    "BENCH_OBJECTS",
+    "CAMERAS",
+    "EE_SITE",
+    "GRASP_SITE",
+    "HAND_JOINTS",
+    "IDEAL",
+    "NECK_JOINTS",
+    "PACING_MODES",
+    "PRESETS",
+    "REALISTIC",
+    "ROBOT_JOINTS",
+    "ROBOT_XML",
+    "SCENES",
+    "TACTILE_PADS",
+    "ArmMode",
+    "CameraSpec",
+    "ConfigurationError",
+    "EpisodeErrors",
+    "Gains",
+    "Intrinsics",
+    "JointLimits",
+    "JointTrajectory",
+    "LimitError",
+    "ObjectInfo",
+    "Pacer",
+    "Realism",
+    "RobotController",
+    "RobotError",
+    "RobotModel",
+    "RobotState",
+    "TrajectorySample",
+    "UnknownNameError",
+    "World",
+    "apply_depth_noise",
+    "check_seed",
+    "depth_to_points",
+    "invert_transform",
+    "limit_torques",
+    "make_transform",
+    "matrix_to_quat_wxyz",
+    "quat_wxyz_to_matrix",
+    "realism_preset",
+    "rotation_angle_rad",
+    "rotation_log",
+    "scene_path",
+]

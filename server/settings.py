@@ -1,0 +1,23 @@
+"""Server configuration: environment (BARTOP_*) and CLI flags, validated by pydantic-settings."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+
+class Settings(BaseSettings):
+    model_config = SettingsConfigDict(env_prefix="BARTOP_", extra="forbid")
+
+    host: str = "127.0.0.1"
+    port: int = Field(8000, ge=1, le=65535)
+    viser_port: int = Field(8081, ge=1, le=65535)
+    scene: str = "bench"
+    seed: int = Field(0, ge=0)
+    realism: Literal["realistic", "ideal"] = "realistic"
+    rtf: float = Field(1.0, gt=0.0, le=100.0)
+    pacing: Literal["realtime", "fast"] = "realtime"
+    data_dir: Path = Path("data")

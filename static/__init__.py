@@ -1,0 +1,1 @@
+"""Browser panels served by the server (package data)."""
