@@ -73,7 +73,8 @@ class Gains:
     neck_omega_rad_s: float = 25.0
     hand_kp_Nm_rad: float = 6.0
     hand_kd_Nms_rad: float = 0.15
-    brake_rate_1_s: float = 60.0  # e-stop deceleration gain: a = -rate * v
+    brake_rate_1_s: float = 150.0  # e-stop deceleration gain a = -rate * v (τ ≈ 7 ms)
+    brake_stopped_rad_s: float = 0.01  # below this joint speed the brake latches a hold
 
 
 def limit_torques(
@@ -125,6 +126,7 @@ class RobotController:
         self.hand_tau_max = limits.tau_max[HAND].copy()
         self.neck_target = np.zeros(N_NECK)
         self.q_des = np.zeros(N_ARM)  # the arm's current reference, for tracking-error telemetry
+        self._brake_q: FloatArray | None = None
 
     # -- arm commands ---------------------------------------------------------------------
     def hold_arm(
@@ -177,6 +179,7 @@ class RobotController:
     def brake(self) -> None:
         """E-stop: decelerate every joint to rest, then hold where it stopped."""
         self.mode = ArmMode.BRAKE
+        self._brake_q: FloatArray | None = None
         self._traj = None
 
     # -- hand and neck ----------------------------------------------------------------------
@@ -222,9 +225,16 @@ class RobotController:
             a[ARM] = kp * (self.q_des - q_arm) + kd * (self._qd_cmd - v_arm)
             self.q_hold = self.q_des.copy()
         elif self.mode is ArmMode.BRAKE:
-            a[ARM] = -g.brake_rate_1_s * v_arm
+            # Decelerate first; once at rest, hold that pose stiffly so it can't sag.
+            if self._brake_q is None and np.abs(v_arm).max() < g.brake_stopped_rad_s:
+                self._brake_q = q_arm.copy()
+            if self._brake_q is None:
+                a[ARM] = -g.brake_rate_1_s * v_arm
+                self.q_hold = q_arm.copy()
+            else:
+                a[ARM] = kp * (self._brake_q - q_arm) - kd * v_arm
+                self.q_hold = self._brake_q.copy()
             a[NECK] = -g.brake_rate_1_s * v[NECK]
-            self.q_hold = q_arm.copy()
             self.q_des = self.q_hold
         elif self.mode is ArmMode.IMPEDANCE:
             tau_extra[ARM] = self._impedance_k * (self.q_hold - q_arm) - self._impedance_d * v_arm

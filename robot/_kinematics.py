@@ -52,9 +52,8 @@ class RobotModel:
         """
         mj_model = mujoco.MjModel.from_xml_path(str(xml_path))
         for site in sites:
-            if self.model.existFrame(site):
-                self._site_frames[site] = self.model.getFrameId(site)
-                continue
+            # pinocchio 4.1 parses sites as frames but drops the offset of an intermediate fixed
+            # body (ft_sensor), so ee_site came out 6 cm short: build the frames ourselves.
             sid = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_SITE, site)
             if sid < 0:
                 continue
@@ -65,7 +64,9 @@ class RobotModel:
             w, x, y, z = (float(c) for c in mj_model.site_quat[sid])
             quat = pin.Quaternion(w, x, y, z)
             placement = parent.placement * pin.SE3(quat.matrix(), mj_model.site_pos[sid].copy())
-            frame = pin.Frame(site, parent.parentJoint, parent_frame, placement, pin.OP_FRAME)
+            frame = pin.Frame(
+                f"{site}@mjcf", parent.parentJoint, parent_frame, placement, pin.OP_FRAME
+            )
             self._site_frames[site] = self.model.addFrame(frame)
         self.data = self.model.createData()
 

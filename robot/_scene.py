@@ -122,37 +122,58 @@ def place_objects(
         keepout.append(
             (data.xpos[target, :2] + fp.center_xy_m, np.eye(2), fp.half_xy_m + TARGET_CLEARANCE_M)
         )
-    placements: list[Placement] = []
+    nominal = {}
     for name in objects:
         bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
-        pos0 = data.xpos[bid].copy()
-        quat0 = data.xquat[bid].copy()
-        if not randomize:
-            placements.append(Placement(name, pos0, quat0))
-            continue
-        fp = object_footprint(model, data, bid)
+        nominal[name] = (
+            data.xpos[bid].copy(),
+            data.xquat[bid].copy(),
+            object_footprint(model, data, bid),
+        )
+    if not randomize:
+        return [Placement(n, nominal[n][0], nominal[n][1]) for n in objects]
+    # Largest footprints first, and whole layouts re-drawn when one gets stuck: a crowded table
+    # fills far more reliably than with greedy placement in file order.
+    order = sorted(objects, key=lambda n: -float(np.prod(nominal[n][2].half_xy_m)))
+    for _ in range(200):
+        layout = _try_layout(order, nominal, rng, t_c, t_h, shoulder, list(keepout))
+        if layout is not None:
+            return [layout[n] for n in objects]
+    raise ConfigurationError(
+        f"could not place {len(objects)} objects without overlap; use fewer objects"
+    )
+
+
+def _try_layout(
+    order: list[str],
+    nominal: dict[str, tuple[FloatArray, FloatArray, Footprint]],
+    rng: np.random.Generator,
+    t_c: FloatArray,
+    t_h: FloatArray,
+    shoulder: FloatArray,
+    keepout: list[tuple[FloatArray, FloatArray, FloatArray]],
+) -> dict[str, Placement] | None:
+    out: dict[str, Placement] = {}
+    for name in order:
+        pos0, quat0, fp = nominal[name]
         half = fp.half_xy_m + PLACEMENT_MARGIN_M / 2
-        for _ in range(2000):
+        for _ in range(300):
             yaw = rng.uniform(-np.pi, np.pi)
             xy = t_c + rng.uniform(-t_h, t_h)
             R = _rot2(yaw)
             c = xy + R @ fp.center_xy_m
-            inside = np.all(np.abs(R) @ fp.half_xy_m <= t_h - np.abs(c - t_c))
-            reachable = np.linalg.norm(c - shoulder) <= REACH_M
-            if (
-                inside
-                and reachable
-                and not any(_obb_overlap(c, R, half, c2, R2, h2) for c2, R2, h2 in keepout)
-            ):
+            if not np.all(np.abs(R) @ fp.half_xy_m <= t_h - np.abs(c - t_c)):
+                continue
+            if np.linalg.norm(c - shoulder) > REACH_M:
+                continue
+            if not any(_obb_overlap(c, R, half, c2, R2, h2) for c2, R2, h2 in keepout):
                 break
         else:
-            raise ConfigurationError(f"could not place {name!r} without overlap; use fewer objects")
+            return None
         keepout.append((c, R, half))
         q_yaw = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
-        placements.append(
-            Placement(name, np.array([xy[0], xy[1], pos0[2]]), _quat_mul(q_yaw, quat0))
-        )
-    return placements
+        out[name] = Placement(name, np.array([xy[0], xy[1], pos0[2]]), _quat_mul(q_yaw, quat0))
+    return out
 
 
 def _quat_mul(a: FloatArray, b: FloatArray) -> FloatArray:

@@ -161,7 +161,7 @@ class CameraRig:
             vec,
             VISIBLE_GROUPS,
             True,
-            -1,
+            int(self._model.cam_bodyid[self._cam_ids[name]]),  # not the head it sits in
             geomid,
             dist,
             None,

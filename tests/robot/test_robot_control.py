@@ -99,7 +99,7 @@ def test_lowest_layer_clamps_torque_and_speed() -> None:
 
 def test_estop_stops_arm_quickly_and_latches(world: World) -> None:
     world.reset(seed=0)
-    world.move_joints(world.home_configuration() + 0.8)
+    world.move_joints(world.home_configuration() + np.array([0.8, -0.6, 0.8, 0.8, 0.8, 0.3, 0.8]))
     world.run_for(0.4)
     assert np.abs(world.joint_velocities()[ARM]).max() > 0.3
     world.estop()

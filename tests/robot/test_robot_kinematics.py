@@ -65,7 +65,7 @@ def test_mass_matrix_and_bias_match_mujoco(mj, model: RobotModel) -> None:
     for q in _configs(model, N_CONFIGS, seed=2):
         v = rng.normal(0.0, 1.0, model.nv)
         _set(mj, q, v)
-        mujoco.mj_fullM(m, M_full, d.qM)
+        mujoco.mj_fullM(m, d, M_full)
         M_mj = M_full[np.ix_(vadr, vadr)]
         worst_M = max(worst_M, np.abs(model.mass_matrix(q) - M_mj).max())
         worst_b = max(worst_b, np.abs(model.bias(q, v) - d.qfrc_bias[vadr]).max())

@@ -20,7 +20,9 @@ def test_quaternion_matrix_round_trip(q: tuple[float, float, float, float]) -> N
     R = quat_wxyz_to_matrix(q_wxyz)
     assert np.allclose(R @ R.T, np.eye(3), atol=1e-12) and np.isclose(np.linalg.det(R), 1.0)
     q_back = matrix_to_quat_wxyz(R)
-    assert np.allclose(q_back, q_wxyz if q_wxyz[0] >= 0 else -q_wxyz, atol=1e-9)
+    # q and -q are the same rotation; the sign is only defined when w != 0.
+    assert np.allclose(q_back, q_wxyz, atol=1e-9) or np.allclose(q_back, -q_wxyz, atol=1e-9)
+    assert q_back[0] >= 0
     assert np.allclose(xyzw_to_wxyz(wxyz_to_xyzw(q_wxyz)), q_wxyz)
 
 
