@@ -24,7 +24,9 @@ from ._assets import (
 )
 from ._control import ArmMode, Gains, JointLimits, RobotController, limit_torques
 from ._errors import ConfigurationError, LimitError, RobotError, UnknownNameError
-from ._kinematics import RobotModel
+from ._ik import IKResult, pose_error, solve_ik
+from ._kinematics import RobotModel, robot_joint_limits
+from ._neck import LookAtResult, look_at
 from ._pacing import PACING_MODES, Pacer
 from ._realism import IDEAL, PRESETS, REALISTIC, EpisodeErrors, Realism, realism_preset
 from ._sensors import CAMERAS, CameraSpec, Intrinsics, apply_depth_noise, depth_to_points
@@ -63,10 +65,12 @@ __all__ = [
     "ConfigurationError",
     "EpisodeErrors",
     "Gains",
+    "IKResult",
     "Intrinsics",
     "JointLimits",
     "JointTrajectory",
     "LimitError",
+    "LookAtResult",
     "ObjectInfo",
     "Pacer",
     "Realism",
@@ -82,11 +86,15 @@ __all__ = [
     "depth_to_points",
     "invert_transform",
     "limit_torques",
+    "look_at",
     "make_transform",
     "matrix_to_quat_wxyz",
+    "pose_error",
     "quat_wxyz_to_matrix",
     "realism_preset",
+    "robot_joint_limits",
     "rotation_angle_rad",
     "rotation_log",
     "scene_path",
+    "solve_ik",
 ]

@@ -43,6 +43,8 @@ ROBOT_JOINTS: tuple[str, ...] = ARM_JOINTS + HAND_JOINTS + NECK_JOINTS
 TACTILE_PADS: tuple[str, ...] = ("palm", "f1", "f2", "f3")
 TACTILE_CELLS = 24
 
+CAMERA_NAMES: tuple[str, ...] = ("head_rgb", "stereo_left", "stereo_right", "tof")
+
 EE_SITE = "ee_site"
 GRASP_SITE = "grasp_site"
 FT_SITE = "ft_site"

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+from functools import lru_cache
 from pathlib import Path
 
 import mujoco
 import numpy as np
 import pinocchio as pin
 
-from ._assets import ARM_JOINTS, EE_SITE, GRASP_SITE, ROBOT_JOINTS, ROBOT_XML
+from ._assets import ARM_JOINTS, CAMERA_NAMES, EE_SITE, GRASP_SITE, ROBOT_JOINTS, ROBOT_XML
 from ._errors import UnknownNameError
 from ._spatial import FloatArray, matrix_to_quat_wxyz
 
@@ -39,35 +40,51 @@ class RobotModel:
         self.q_lower = self.model.lowerPositionLimit[self._pin_idx].copy()
         self.q_upper = self.model.upperPositionLimit[self._pin_idx].copy()
         self._site_frames: dict[str, int] = {}
-        self._add_site_frames(xml_path, (EE_SITE, GRASP_SITE))
+        self._add_mjcf_frames(xml_path, (EE_SITE, GRASP_SITE), CAMERA_NAMES)
         self._q_pin = np.zeros(self.nv)
         self._v_pin = np.zeros(self.nv)
         self._a_pin = np.zeros(self.nv)
 
-    def _add_site_frames(self, xml_path: Path, sites: tuple[str, ...]) -> None:
-        """Give pinocchio an operational frame for each MJCF site the controllers use.
+    def _add_mjcf_frames(
+        self, xml_path: Path, sites: tuple[str, ...], cameras: tuple[str, ...]
+    ) -> None:
+        """Give pinocchio an operational frame for each MJCF site and camera we compute with.
 
-        The site pose relative to its body is read from MuJoCo's compiled model, so both
-        engines agree on where the tool frame is even if the parser skips sites.
+        The pose relative to the owning body is read from MuJoCo's compiled model, so both
+        engines agree on where the tool and camera frames are. (pinocchio 4.1 parses sites
+        itself but drops the offset of an intermediate fixed body: ee_site came out 6 cm short.)
         """
         mj_model = mujoco.MjModel.from_xml_path(str(xml_path))
-        for site in sites:
-            # pinocchio 4.1 parses sites as frames but drops the offset of an intermediate fixed
-            # body (ft_sensor), so ee_site came out 6 cm short: build the frames ourselves.
-            sid = mujoco.mj_name2id(mj_model, mujoco.mjtObj.mjOBJ_SITE, site)
-            if sid < 0:
+        items = [(s, mujoco.mjtObj.mjOBJ_SITE) for s in sites]
+        items += [(c, mujoco.mjtObj.mjOBJ_CAMERA) for c in cameras]
+        for name, kind in items:
+            oid = mujoco.mj_name2id(mj_model, kind, name)
+            if oid < 0:
                 continue
-            body = mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_BODY, mj_model.site_bodyid[sid])
+            if kind == mujoco.mjtObj.mjOBJ_SITE:
+                body_id, pos, wxyz = (
+                    mj_model.site_bodyid[oid],
+                    mj_model.site_pos[oid],
+                    mj_model.site_quat[oid],
+                )
+            else:
+                body_id, pos, wxyz = (
+                    mj_model.cam_bodyid[oid],
+                    mj_model.cam_pos[oid],
+                    mj_model.cam_quat[oid],
+                )
+            body = mujoco.mj_id2name(mj_model, mujoco.mjtObj.mjOBJ_BODY, body_id)
             parent_frame = self.model.getFrameId(body)
             parent = self.model.frames[parent_frame]
             # pin.Quaternion's 4-scalar constructor takes (w, x, y, z), like MuJoCo.
-            w, x, y, z = (float(c) for c in mj_model.site_quat[sid])
-            quat = pin.Quaternion(w, x, y, z)
-            placement = parent.placement * pin.SE3(quat.matrix(), mj_model.site_pos[sid].copy())
-            frame = pin.Frame(
-                f"{site}@mjcf", parent.parentJoint, parent_frame, placement, pin.OP_FRAME
+            w, x, y, z = (float(c) for c in wxyz)
+            placement = parent.placement * pin.SE3(
+                pin.Quaternion(w, x, y, z).matrix(), np.array(pos, dtype=float)
             )
-            self._site_frames[site] = self.model.addFrame(frame)
+            frame = pin.Frame(
+                f"{name}@mjcf", parent.parentJoint, parent_frame, placement, pin.OP_FRAME
+            )
+            self._site_frames[name] = self.model.addFrame(frame)
         self.data = self.model.createData()
 
     # -- vector reordering ------------------------------------------------------------------
@@ -135,3 +152,14 @@ class RobotModel:
         """Gravity torques g(q)."""
         qp = self._to_pin(q, self._q_pin)
         return self._from_pin(pin.computeGeneralizedGravity(self.model, self.data, qp))
+
+
+@lru_cache(maxsize=1)
+def robot_joint_limits() -> dict[str, tuple[float, float]]:
+    """Position limits of every robot joint by name, from the MJCF (for validating commands)."""
+    m = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
+    out = {}
+    for name in ROBOT_JOINTS:
+        j = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)
+        out[name] = (float(m.jnt_range[j, 0]), float(m.jnt_range[j, 1]))
+    return out

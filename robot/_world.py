@@ -315,8 +315,10 @@ class World:
 
     # -- commands -----------------------------------------------------------------------------
     def hold(self) -> None:
-        """Hold the arm where it is now."""
+        """Hold the arm where it is now (a no-op while the e-stop brake owns the arm)."""
         with self.lock:
+            if self._estop:
+                return
             self.controller.hold_arm(
                 np.clip(self._measured_q()[ARM], self.limits.q_lower[ARM], self.limits.q_upper[ARM])
             )
@@ -381,6 +383,11 @@ class World:
         """Release the e-stop latch; the arm holds where it stopped."""
         with self.lock:
             self._estop = False
+            self.controller.set_neck(
+                np.clip(
+                    self._measured_q()[NECK], self.limits.q_lower[NECK], self.limits.q_upper[NECK]
+                )
+            )
             self.hold()
             self._latest = None
 

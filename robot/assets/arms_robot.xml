@@ -58,9 +58,11 @@
       <geom contype="2" conaffinity="3"/>
     </default>
     <!-- Objects that can roll (ball, cylinders): condim 6 adds rolling friction so a released
-         ball does not roll away (FACTS). Contact condim is the max of the pair's. -->
+         ball does not roll away (FACTS). Contact condim and friction are the max of the pair's.
+         Rolling coefficient 0.001 m: measured, a ball rolled at 0.2 m/s stops after 0.10 m;
+         with 0.0001 it ran 0.39 m and off the table edge in 5 s. -->
     <default class="env_roll">
-      <geom contype="2" conaffinity="3" condim="6"/>
+      <geom contype="2" conaffinity="3" condim="6" friction="1 0.02 0.001"/>
     </default>
     <default class="env_visual">
       <geom contype="0" conaffinity="0" group="1"/>
@@ -97,7 +99,9 @@
 
     <!-- Tactile cells: small boxes just proud of the pad surface, overlapping where contact points
          lie (a touch sensor sums the normal force of contacts of its body whose point is inside
-         the site volume). Group 4 keeps them out of camera images. -->
+         the site volume). Neighbouring cells overlap by 0.05-0.1 mm so a contact exactly on a
+         cell border (e.g. an object centred on the palm, whose centre is a 4-cell corner) is never
+         lost; it may then count in two cells. Group 4 keeps them out of camera images. -->
     <default class="tactile">
       <site type="box" group="4" rgba="1 0.4 0.1 0.35"/>
     </default>
@@ -170,8 +174,10 @@
                            MuJoCo's force/torque sensors report the interaction between the site's
                            body (ft_sensor, with the whole hand below it) and its parent (wam_link7),
                            in the ft_site frame (axes = flange frame, z toward the hand), torque about
-                           the site origin. The reading includes the sensor's own 0.15 kg tool-side
-                           mass. -->
+                           the site origin. Sign: it is the force/torque the wrist exerts ON the
+                           sensor+hand (hanging palm-down at rest it reads f_z = -13.1 N, i.e. upward
+                           support); what the hand exerts on the wrist is its negative. The reading
+                           includes the sensor's own 0.15 kg tool-side mass. -->
                       <body name="ft_sensor" pos="0 0 0.06">
                         <inertial pos="0 0 0.0175" mass="0.15" diaginertia="7e-5 7e-5 1.2e-4"/>
                         <geom name="ft_sensor_geom" class="hand" type="cylinder" pos="0 0 0.0175" size="0.04 0.0175" rgba="0.6 0.6 0.62 1"/>
@@ -197,30 +203,30 @@
                           <geom name="hand_palm_geom" type="cylinder" pos="0 0 0.04" size="0.048 0.04"/>
                           <!-- Palm pad: 4 x 6 cells of 10 x 10 mm on the palm face (z = 0.08);
                                index = 4 * row + col, row along y (-y -> +y), col along x (-x -> +x). -->
-                          <site name="tactile_palm_00" class="tactile" pos="-0.0150 -0.0250 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_01" class="tactile" pos="-0.0050 -0.0250 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_02" class="tactile" pos="0.0050 -0.0250 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_03" class="tactile" pos="0.0150 -0.0250 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_04" class="tactile" pos="-0.0150 -0.0150 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_05" class="tactile" pos="-0.0050 -0.0150 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_06" class="tactile" pos="0.0050 -0.0150 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_07" class="tactile" pos="0.0150 -0.0150 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_08" class="tactile" pos="-0.0150 -0.0050 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_09" class="tactile" pos="-0.0050 -0.0050 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_10" class="tactile" pos="0.0050 -0.0050 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_11" class="tactile" pos="0.0150 -0.0050 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_12" class="tactile" pos="-0.0150 0.0050 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_13" class="tactile" pos="-0.0050 0.0050 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_14" class="tactile" pos="0.0050 0.0050 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_15" class="tactile" pos="0.0150 0.0050 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_16" class="tactile" pos="-0.0150 0.0150 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_17" class="tactile" pos="-0.0050 0.0150 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_18" class="tactile" pos="0.0050 0.0150 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_19" class="tactile" pos="0.0150 0.0150 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_20" class="tactile" pos="-0.0150 0.0250 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_21" class="tactile" pos="-0.0050 0.0250 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_22" class="tactile" pos="0.0050 0.0250 0.0800" size="0.0050 0.0050 0.0030"/>
-                          <site name="tactile_palm_23" class="tactile" pos="0.0150 0.0250 0.0800" size="0.0050 0.0050 0.0030"/>
+                          <site name="tactile_palm_00" class="tactile" pos="-0.01500 -0.02500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_01" class="tactile" pos="-0.00500 -0.02500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_02" class="tactile" pos="0.00500 -0.02500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_03" class="tactile" pos="0.01500 -0.02500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_04" class="tactile" pos="-0.01500 -0.01500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_05" class="tactile" pos="-0.00500 -0.01500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_06" class="tactile" pos="0.00500 -0.01500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_07" class="tactile" pos="0.01500 -0.01500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_08" class="tactile" pos="-0.01500 -0.00500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_09" class="tactile" pos="-0.00500 -0.00500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_10" class="tactile" pos="0.00500 -0.00500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_11" class="tactile" pos="0.01500 -0.00500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_12" class="tactile" pos="-0.01500 0.00500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_13" class="tactile" pos="-0.00500 0.00500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_14" class="tactile" pos="0.00500 0.00500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_15" class="tactile" pos="0.01500 0.00500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_16" class="tactile" pos="-0.01500 0.01500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_17" class="tactile" pos="-0.00500 0.01500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_18" class="tactile" pos="0.00500 0.01500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_19" class="tactile" pos="0.01500 0.01500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_20" class="tactile" pos="-0.01500 0.02500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_21" class="tactile" pos="-0.00500 0.02500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_22" class="tactile" pos="0.00500 0.02500 0.08000" size="0.00505 0.00505 0.00300"/>
+                          <site name="tactile_palm_23" class="tactile" pos="0.01500 0.02500 0.08000" size="0.00505 0.00505 0.00300"/>
 
                           <!-- Fingers. Spread pivots 0.025 m off the palm axis, a 0.03 m knuckle link out
                                to the proximal hinge (0.055 m off the axis, as on the BarrettHand), so the
@@ -248,30 +254,30 @@
                                 <joint name="hand_f1_dist" axis="0 1 0" range="0 0.84"/>
                                 <inertial pos="0 0 0.025" mass="0.045" diaginertia="1.2e-5 1.2e-5 1.6e-6"/>
                                 <geom name="hand_f1_dist_geom" class="fingertip" fromto="0 0 0 0 0 0.05" size="0.0085"/>
-                                <site name="tactile_f1_00" class="tactile" pos="0.0060 -0.0067 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_01" class="tactile" pos="0.0060 -0.0022 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_02" class="tactile" pos="0.0060 0.0022 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_03" class="tactile" pos="0.0060 0.0067 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_04" class="tactile" pos="0.0060 -0.0067 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_05" class="tactile" pos="0.0060 -0.0022 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_06" class="tactile" pos="0.0060 0.0022 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_07" class="tactile" pos="0.0060 0.0067 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_08" class="tactile" pos="0.0060 -0.0067 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_09" class="tactile" pos="0.0060 -0.0022 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_10" class="tactile" pos="0.0060 0.0022 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_11" class="tactile" pos="0.0060 0.0067 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_12" class="tactile" pos="0.0060 -0.0067 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_13" class="tactile" pos="0.0060 -0.0022 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_14" class="tactile" pos="0.0060 0.0022 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_15" class="tactile" pos="0.0060 0.0067 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_16" class="tactile" pos="0.0060 -0.0067 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_17" class="tactile" pos="0.0060 -0.0022 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_18" class="tactile" pos="0.0060 0.0022 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_19" class="tactile" pos="0.0060 0.0067 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_20" class="tactile" pos="0.0060 -0.0067 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_21" class="tactile" pos="0.0060 -0.0022 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_22" class="tactile" pos="0.0060 0.0022 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f1_23" class="tactile" pos="0.0060 0.0067 0.0535" size="0.0060 0.0022 0.0045"/>
+                                <site name="tactile_f1_00" class="tactile" pos="0.00600 -0.00675 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_01" class="tactile" pos="0.00600 -0.00225 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_02" class="tactile" pos="0.00600 0.00225 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_03" class="tactile" pos="0.00600 0.00675 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_04" class="tactile" pos="0.00600 -0.00675 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_05" class="tactile" pos="0.00600 -0.00225 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_06" class="tactile" pos="0.00600 0.00225 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_07" class="tactile" pos="0.00600 0.00675 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_08" class="tactile" pos="0.00600 -0.00675 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_09" class="tactile" pos="0.00600 -0.00225 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_10" class="tactile" pos="0.00600 0.00225 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_11" class="tactile" pos="0.00600 0.00675 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_12" class="tactile" pos="0.00600 -0.00675 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_13" class="tactile" pos="0.00600 -0.00225 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_14" class="tactile" pos="0.00600 0.00225 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_15" class="tactile" pos="0.00600 0.00675 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_16" class="tactile" pos="0.00600 -0.00675 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_17" class="tactile" pos="0.00600 -0.00225 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_18" class="tactile" pos="0.00600 0.00225 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_19" class="tactile" pos="0.00600 0.00675 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_20" class="tactile" pos="0.00600 -0.00675 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_21" class="tactile" pos="0.00600 -0.00225 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_22" class="tactile" pos="0.00600 0.00225 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f1_23" class="tactile" pos="0.00600 0.00675 0.05350" size="0.00600 0.00230 0.00455"/>
                               </body>
                             </body>
                           </body>
@@ -287,30 +293,30 @@
                                 <joint name="hand_f2_dist" axis="0 1 0" range="0 0.84"/>
                                 <inertial pos="0 0 0.025" mass="0.045" diaginertia="1.2e-5 1.2e-5 1.6e-6"/>
                                 <geom name="hand_f2_dist_geom" class="fingertip" fromto="0 0 0 0 0 0.05" size="0.0085"/>
-                                <site name="tactile_f2_00" class="tactile" pos="0.0060 -0.0067 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_01" class="tactile" pos="0.0060 -0.0022 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_02" class="tactile" pos="0.0060 0.0022 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_03" class="tactile" pos="0.0060 0.0067 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_04" class="tactile" pos="0.0060 -0.0067 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_05" class="tactile" pos="0.0060 -0.0022 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_06" class="tactile" pos="0.0060 0.0022 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_07" class="tactile" pos="0.0060 0.0067 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_08" class="tactile" pos="0.0060 -0.0067 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_09" class="tactile" pos="0.0060 -0.0022 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_10" class="tactile" pos="0.0060 0.0022 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_11" class="tactile" pos="0.0060 0.0067 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_12" class="tactile" pos="0.0060 -0.0067 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_13" class="tactile" pos="0.0060 -0.0022 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_14" class="tactile" pos="0.0060 0.0022 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_15" class="tactile" pos="0.0060 0.0067 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_16" class="tactile" pos="0.0060 -0.0067 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_17" class="tactile" pos="0.0060 -0.0022 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_18" class="tactile" pos="0.0060 0.0022 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_19" class="tactile" pos="0.0060 0.0067 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_20" class="tactile" pos="0.0060 -0.0067 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_21" class="tactile" pos="0.0060 -0.0022 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_22" class="tactile" pos="0.0060 0.0022 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f2_23" class="tactile" pos="0.0060 0.0067 0.0535" size="0.0060 0.0022 0.0045"/>
+                                <site name="tactile_f2_00" class="tactile" pos="0.00600 -0.00675 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_01" class="tactile" pos="0.00600 -0.00225 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_02" class="tactile" pos="0.00600 0.00225 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_03" class="tactile" pos="0.00600 0.00675 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_04" class="tactile" pos="0.00600 -0.00675 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_05" class="tactile" pos="0.00600 -0.00225 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_06" class="tactile" pos="0.00600 0.00225 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_07" class="tactile" pos="0.00600 0.00675 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_08" class="tactile" pos="0.00600 -0.00675 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_09" class="tactile" pos="0.00600 -0.00225 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_10" class="tactile" pos="0.00600 0.00225 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_11" class="tactile" pos="0.00600 0.00675 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_12" class="tactile" pos="0.00600 -0.00675 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_13" class="tactile" pos="0.00600 -0.00225 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_14" class="tactile" pos="0.00600 0.00225 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_15" class="tactile" pos="0.00600 0.00675 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_16" class="tactile" pos="0.00600 -0.00675 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_17" class="tactile" pos="0.00600 -0.00225 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_18" class="tactile" pos="0.00600 0.00225 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_19" class="tactile" pos="0.00600 0.00675 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_20" class="tactile" pos="0.00600 -0.00675 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_21" class="tactile" pos="0.00600 -0.00225 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_22" class="tactile" pos="0.00600 0.00225 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f2_23" class="tactile" pos="0.00600 0.00675 0.05350" size="0.00600 0.00230 0.00455"/>
                               </body>
                             </body>
                           </body>
@@ -326,30 +332,30 @@
                                 <joint name="hand_f3_dist" axis="0 1 0" range="0 0.84"/>
                                 <inertial pos="0 0 0.025" mass="0.045" diaginertia="1.2e-5 1.2e-5 1.6e-6"/>
                                 <geom name="hand_f3_dist_geom" class="fingertip" fromto="0 0 0 0 0 0.05" size="0.0085"/>
-                                <site name="tactile_f3_00" class="tactile" pos="0.0060 -0.0067 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_01" class="tactile" pos="0.0060 -0.0022 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_02" class="tactile" pos="0.0060 0.0022 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_03" class="tactile" pos="0.0060 0.0067 0.0085" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_04" class="tactile" pos="0.0060 -0.0067 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_05" class="tactile" pos="0.0060 -0.0022 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_06" class="tactile" pos="0.0060 0.0022 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_07" class="tactile" pos="0.0060 0.0067 0.0175" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_08" class="tactile" pos="0.0060 -0.0067 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_09" class="tactile" pos="0.0060 -0.0022 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_10" class="tactile" pos="0.0060 0.0022 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_11" class="tactile" pos="0.0060 0.0067 0.0265" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_12" class="tactile" pos="0.0060 -0.0067 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_13" class="tactile" pos="0.0060 -0.0022 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_14" class="tactile" pos="0.0060 0.0022 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_15" class="tactile" pos="0.0060 0.0067 0.0355" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_16" class="tactile" pos="0.0060 -0.0067 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_17" class="tactile" pos="0.0060 -0.0022 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_18" class="tactile" pos="0.0060 0.0022 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_19" class="tactile" pos="0.0060 0.0067 0.0445" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_20" class="tactile" pos="0.0060 -0.0067 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_21" class="tactile" pos="0.0060 -0.0022 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_22" class="tactile" pos="0.0060 0.0022 0.0535" size="0.0060 0.0022 0.0045"/>
-                                <site name="tactile_f3_23" class="tactile" pos="0.0060 0.0067 0.0535" size="0.0060 0.0022 0.0045"/>
+                                <site name="tactile_f3_00" class="tactile" pos="0.00600 -0.00675 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_01" class="tactile" pos="0.00600 -0.00225 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_02" class="tactile" pos="0.00600 0.00225 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_03" class="tactile" pos="0.00600 0.00675 0.00850" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_04" class="tactile" pos="0.00600 -0.00675 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_05" class="tactile" pos="0.00600 -0.00225 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_06" class="tactile" pos="0.00600 0.00225 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_07" class="tactile" pos="0.00600 0.00675 0.01750" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_08" class="tactile" pos="0.00600 -0.00675 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_09" class="tactile" pos="0.00600 -0.00225 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_10" class="tactile" pos="0.00600 0.00225 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_11" class="tactile" pos="0.00600 0.00675 0.02650" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_12" class="tactile" pos="0.00600 -0.00675 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_13" class="tactile" pos="0.00600 -0.00225 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_14" class="tactile" pos="0.00600 0.00225 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_15" class="tactile" pos="0.00600 0.00675 0.03550" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_16" class="tactile" pos="0.00600 -0.00675 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_17" class="tactile" pos="0.00600 -0.00225 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_18" class="tactile" pos="0.00600 0.00225 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_19" class="tactile" pos="0.00600 0.00675 0.04450" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_20" class="tactile" pos="0.00600 -0.00675 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_21" class="tactile" pos="0.00600 -0.00225 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_22" class="tactile" pos="0.00600 0.00225 0.05350" size="0.00600 0.00230 0.00455"/>
+                                <site name="tactile_f3_23" class="tactile" pos="0.00600 0.00675 0.05350" size="0.00600 0.00230 0.00455"/>
                               </body>
                             </body>
                           </body>
@@ -539,6 +545,6 @@
        (looking at the table). Scenes that include this file get the key padded with their own
        objects' default poses (MuJoCo fills missing qpos with qpos0). -->
   <keyframe>
-    <key name="home" qpos="0 0.38 0 1.93 0 0.831593 0  0 0 0 0 0 0 0 0  0 0 0 0"/>
+    <key name="home" qpos="0 0.38 0 1.93 0 0.8315926535897931 0  0 0 0 0 0 0 0 0  0 0 0 0"/>
   </keyframe>
 </mujoco>
