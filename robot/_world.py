@@ -284,10 +284,14 @@ class World:
             if r.tactile_noise_N > 0:
                 cells = np.maximum(cells + rng.normal(0, r.tactile_noise_N, cells.shape), 0.0)
             tactile[pad] = cells
-        force = d.sensordata[s["ft_force"]] + rng.normal(0, r.ft_noise_N, 3) * (r.ft_noise_N > 0)
-        torque = d.sensordata[s["ft_torque"]] + rng.normal(0, r.ft_noise_Nm, 3) * (
-            r.ft_noise_Nm > 0
-        )
+        # MuJoCo reports what the wrist exerts on the sensor body; we publish the reaction,
+        # what the hand (and anything it holds) exerts on the wrist, as a real F/T sensor reads.
+        force = -d.sensordata[s["ft_force"]]
+        torque = -d.sensordata[s["ft_torque"]]
+        if r.ft_noise_N > 0:
+            force = force + rng.normal(0, r.ft_noise_N, 3)
+        if r.ft_noise_Nm > 0:
+            torque = torque + rng.normal(0, r.ft_noise_Nm, 3)
         return RobotState.build(
             t_s=float(d.time),
             q_arm_rad=q[ARM],
@@ -399,6 +403,15 @@ class World:
         b = self._obj_bodies[name]
         with self.lock:
             return self._d.xpos[b].copy(), self._d.xquat[b].copy()
+
+    def body_pose(self, name: str) -> FloatArray:
+        """True T_world_body of any body (fixtures such as target_paper included)."""
+        bid = mujoco.mj_name2id(self._m, mujoco.mjtObj.mjOBJ_BODY, name)
+        if bid < 0:
+            names = [self._m.body(i).name for i in range(1, self._m.nbody)]
+            raise UnknownNameError("body", name, names)
+        with self.lock:
+            return make_transform(self._d.xmat[bid].reshape(3, 3).copy(), self._d.xpos[bid].copy())
 
     def objects_info(self) -> list[ObjectInfo]:
         out = []

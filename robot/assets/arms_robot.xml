@@ -71,7 +71,7 @@
     <!-- Arm: robot collision bits. Armature = reflected rotor inertia of the geared WAM motors;
          the same values are read by pinocchio (model.armature) and added to its mass matrix. -->
     <default class="arm">
-      <joint type="hinge" axis="0 0 1" damping="0.8" armature="0.05"/>
+      <joint type="hinge" axis="0 0 1" damping="0.8" armature="0.05" solreflimit="0.005 1" solimplimit="0.95 0.99 0.001"/>
       <geom contype="1" conaffinity="2" group="0" rgba="0.82 0.82 0.85 1"/>
       <default class="arm_wrist">
         <joint damping="0.2" armature="0.01"/>
@@ -84,7 +84,9 @@
     <!-- Hand: robot bits (so no palm/finger self-contacts), condim 4 (torsional friction) on
          everything that touches an object. -->
     <default class="hand">
-      <joint type="hinge" damping="0.1" armature="0.001"/>
+      <!-- Stiff joint limits: with MuJoCo's default limit softness (solref 0.02) full finger torque
+           drove the joints 0.05-0.11 rad past their limits; 0.005 s keeps it to a few mrad. -->
+      <joint type="hinge" damping="0.1" armature="0.001" solreflimit="0.005 1" solimplimit="0.95 0.99 0.001"/>
       <geom contype="1" conaffinity="2" condim="4" group="0" rgba="0.25 0.25 0.28 1"/>
       <default class="fingertip">
         <geom type="capsule" condim="4" rgba="0.15 0.15 0.17 1"/>
@@ -93,7 +95,7 @@
 
     <!-- Neck and head never collide (they are above the workspace). -->
     <default class="neck">
-      <joint damping="1.0" armature="0.01"/>
+      <joint damping="1.0" armature="0.01" solreflimit="0.005 1" solimplimit="0.95 0.99 0.001"/>
       <geom contype="0" conaffinity="0" group="1" rgba="0.3 0.32 0.36 1"/>
     </default>
 
@@ -372,8 +374,8 @@
 
       <!-- ======================== Neck (pan, tilt, forward, tilt) ========================
            On top of the torso column, behind and above the arm base. neck_forward slides along
-           the neck's forward x (horizontal at zero tilt). The head body carries a fixed 0.82 rad
-           (47 deg) downward pitch, so at neck pose zero the cameras look forward/down at the table
+           the neck's forward x (horizontal at zero tilt). The head body carries a fixed 0.88 rad
+           (50 deg) downward pitch, so at neck pose zero the cameras look forward/down at the table
            workspace. Head frame: x = optical axis (forward/down), y left, z head-up.
            MuJoCo cameras look along their -z with +y up: xyaxes="0 -1 0 0 0 1" makes camera
            x = -head y (image right), camera y = head z (image up), camera -z = head x. -->
@@ -390,9 +392,12 @@
             <geom name="neck_tilt_geom" type="capsule" fromto="0 0 0 0 0 0.17" size="0.025"/>
             <body name="neck_slide_link" pos="0 0 0.18">
               <joint name="neck_forward" type="slide" axis="1 0 0" range="0 0.10"/>
-              <inertial pos="0.04 0 0" mass="0.2" diaginertia="1e-4 2e-4 2e-4"/>
+              <inertial pos="0.03 0 0.03" mass="0.25" diaginertia="3e-4 4e-4 2e-4"/>
               <geom name="neck_slide_geom" type="box" pos="0.03 0 0" size="0.05 0.03 0.015"/>
-              <body name="head" pos="0.06 0 0.07" quat="0.9171208228166051 0 0.3986093279844229 0">
+              <!-- The head rides 0.14 m above the slide so the cameras, 1 cm in front of the head box,
+                   look past every neck geom (ray-cast depth would otherwise hit them). -->
+              <geom name="neck_post_geom" type="capsule" fromto="0.03 0 0.015 0.03 0 0.12" size="0.012"/>
+              <body name="head" pos="0.06 0 0.14" quat="0.9047516632199634 0 0.4259394650659996 0">
                 <joint name="neck_tilt2" type="hinge" axis="0 1 0" range="-0.6 0.9"/>
                 <inertial pos="0 0 0" mass="1.5" diaginertia="6e-3 3e-3 6e-3"/>
                 <geom name="head_geom" type="box" size="0.055 0.11 0.05"/>
@@ -541,10 +546,13 @@
     <touch name="tactile_f3_23" site="tactile_f3_23"/>
   </sensor>
 
-  <!-- home: hand ~0.35 m above the table top (z 0.75), palm down, fingers open, neck at zero
-       (looking at the table). Scenes that include this file get the key padded with their own
-       objects' default poses (MuJoCo fills missing qpos with qpos0). -->
+  <!-- home: ee_site at (0.25, -0.50, 1.10), i.e. 0.35 m above the table top (z 0.75) over its
+       front-right corner, palm exactly down, x (finger 3) toward world -y, fingers open, neck at
+       zero (looking at the table). The arm is tucked to the right with the elbow out so it covers
+       only ~8 % of the tof image (a centred elbow-up pose hid 18 %, including the near objects).
+       Scenes that include this file get the key padded with their objects' default poses
+       (MuJoCo fills missing qpos with qpos0). -->
   <keyframe>
-    <key name="home" qpos="0 0.38 0 1.93 0 0.8315926535897931 0  0 0 0 0 0 0 0 0  0 0 0 0"/>
+    <key name="home" qpos="-1.63538698 0.61878111 0.94229003 1.73683780 -0.56082398 1.08040307 -2.07629919  0 0 0 0 0 0 0 0  0 0 0 0"/>
   </keyframe>
 </mujoco>

@@ -5,12 +5,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot import CAMERAS, UnknownNameError, World, invert_transform
+from robot import CAMERAS, UnknownNameError, World, depth_to_points
 
 
 def _table_points(world: World, pts: np.ndarray, band_m: float = 0.02) -> np.ndarray:
+    """Points near the table-top height that are not on or next to an object."""
     top = world.table_height_m()
-    return pts[np.abs(pts[:, 2] - top) < band_m]
+    keep = np.abs(pts[:, 2] - top) < band_m
+    for obj in world.objects_info():
+        radius = 0.5 * float(np.linalg.norm(obj.size_m[:2])) + 0.02
+        keep &= np.linalg.norm(pts[:, :2] - obj.pos_m[:2], axis=1) > radius
+    paper = world.body_pose("target_paper")[:3, 3]
+    keep &= np.linalg.norm(pts[:, :2] - paper[:2], axis=1) > 0.2  # the sheet is 1 mm proud
+    return pts[keep]
 
 
 def test_ideal_depth_cloud_puts_table_top_within_1mm() -> None:
@@ -24,16 +31,37 @@ def test_ideal_depth_cloud_puts_table_top_within_1mm() -> None:
 def test_realistic_table_height_error_matches_calibration_error() -> None:
     for seed in (1, 2, 3):
         w = World("bench", seed=seed, realism="realistic", use_gl=False)
-        T_err_world = w.T_world_camera("tof", believed=True) @ invert_transform(
-            w.T_world_camera("tof", believed=False)
-        )
-        true_pts = _table_points(w, w.point_cloud("tof", noisy=False, believed=False), 0.002)
-        predicted = true_pts @ T_err_world[:3, :3].T + T_err_world[:3, 3]
-        seen = w.point_cloud("tof", noisy=True, believed=True)
-        seen = seen[np.abs(seen[:, 2] - np.median(predicted[:, 2])) < 0.015]
-        assert abs(np.median(seen[:, 2]) - np.median(predicted[:, 2])) < 1.5e-3
-        # The error is really there: the believed camera is off by a centimetre-scale amount.
-        assert 1e-4 < np.linalg.norm(T_err_world[:3, 3]) < 0.1
+        T_true = w.T_world_camera("tof", believed=False)
+        T_believed = w.T_world_camera("tof", believed=True)
+        assert w.cameras is not None
+        K = w.cameras.intrinsics("tof")
+        clean = w.depth_image("tof", noisy=False)
+        # Table pixels, chosen on the true (clean) cloud, then seen through the noisy sensor.
+        true_pts = depth_to_points(clean, K, T_true)
+        table = np.isin(np.arange(len(true_pts)), _table_index(w, true_pts))
+        mask = np.zeros(clean.shape, dtype=bool)
+        mask[np.nonzero(np.isfinite(clean))] = table
+        noisy = w.depth_image("tof", noisy=True)
+        seen_depth = np.where(mask, noisy, np.nan)
+        seen = depth_to_points(seen_depth, K, T_believed)
+        expected = depth_to_points(np.where(mask & np.isfinite(noisy), clean, np.nan), K,
+                                   T_believed)
+        height_err = np.median(seen[:, 2]) - w.table_height_m()
+        predicted_err = np.median(expected[:, 2]) - w.table_height_m()
+        # The measured table height is off by what the calibration error predicts ...
+        assert abs(height_err - predicted_err) < 5e-4, (height_err, predicted_err)
+        # ... and the error is really there: the believed camera is off by about a centimetre.
+        offset = np.linalg.norm((T_believed @ np.linalg.inv(T_true))[:3, 3])
+        assert 1e-4 < offset < 0.1
+
+
+def _table_index(world: World, pts: np.ndarray) -> np.ndarray:
+    top = world.table_height_m()
+    keep = np.abs(pts[:, 2] - top) < 1e-3
+    for obj in world.objects_info():
+        radius = 0.5 * float(np.linalg.norm(obj.size_m[:2])) + 0.02
+        keep &= np.linalg.norm(pts[:, :2] - obj.pos_m[:2], axis=1) > radius
+    return np.nonzero(keep)[0]
 
 
 def test_depth_noise_and_dropout_follow_the_preset() -> None:
