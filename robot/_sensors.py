@@ -8,6 +8,7 @@ the true one for ground truth, the believed (mis-calibrated) one for perception.
 from __future__ import annotations
 
 import logging
+import os
 from dataclasses import dataclass
 from typing import Any
 
@@ -94,6 +95,7 @@ class CameraRig:
         key = (spec.width, spec.height)
         if key not in self._renderers:
             self._renderers[key] = mujoco.Renderer(self._model, spec.height, spec.width)
+            _release_gl_context()
         return self._renderers[key]
 
     def close(self) -> None:
@@ -122,7 +124,10 @@ class CameraRig:
         r = self._renderer(spec)
         r.disable_depth_rendering()
         r.update_scene(data, camera=self._cam_ids[name])
-        return np.asarray(r.render(), dtype=np.uint8)
+        try:
+            return np.asarray(r.render(), dtype=np.uint8)
+        finally:
+            _release_gl_context()
 
     def render_depth(self, data: mujoco.MjData, name: str) -> NDArray[np.float32]:
         """H×W z-depth [m], NaN where nothing is within range."""
@@ -131,8 +136,11 @@ class CameraRig:
             r = self._renderer(spec)
             r.enable_depth_rendering()
             r.update_scene(data, camera=self._cam_ids[name])
-            depth = np.asarray(r.render(), dtype=np.float32).copy()
-            r.disable_depth_rendering()
+            try:
+                depth = np.asarray(r.render(), dtype=np.float32).copy()
+            finally:
+                r.disable_depth_rendering()
+                _release_gl_context()
         else:
             depth = self._raycast_depth(data, name)
         depth[~(depth < MAX_DEPTH_M)] = np.nan
@@ -170,6 +178,22 @@ class CameraRig:
         )
         dist[geomid < 0] = np.nan
         return dist.reshape(K.height, K.width).astype(np.float32)
+
+
+def _release_gl_context() -> None:
+    """Un-bind the EGL context from this thread so the next render may come from another one.
+
+    An EGL context can be current in one thread at a time; MuJoCo's renderer makes it current
+    on each render but never releases it, so a render from a second thread (an HTTP request
+    while the simulation thread rendered before) failed with EGL_BAD_ACCESS.
+    """
+    if os.environ.get("MUJOCO_GL") != "egl":
+        return
+    from mujoco import egl
+
+    if egl.EGL_DISPLAY is not None:
+        egl.EGL.eglMakeCurrent(egl.EGL_DISPLAY, egl.EGL.EGL_NO_SURFACE, egl.EGL.EGL_NO_SURFACE,
+                               egl.EGL.EGL_NO_CONTEXT)
 
 
 def apply_depth_noise(

@@ -1,49 +1,62 @@
-"""FastAPI application factory: the REST API over the Runtime."""
+"""FastAPI application factory: the REST API and event stream over the Runtime."""
 
 from __future__ import annotations
 
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
+from importlib import resources
 from typing import Any
 
-from fastapi import FastAPI, Request
+from fastapi import FastAPI, Query, Request
+from fastapi.responses import HTMLResponse, RedirectResponse, Response
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from robot import __version__
 
+from .auth import COOKIE
+from .routes import ROUTERS
 from .runtime import Runtime
+from .security import GuardMiddleware
 from .settings import Settings
 
 
-def create_app(settings: Settings | None = None, runtime: Runtime | None = None) -> FastAPI:
-    """Build the app; the Runtime starts with the app's lifespan and stops with it."""
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """Build the app; the Runtime (world, job queue, loop thread) lives with its lifespan."""
     settings = settings or Settings()
 
     @asynccontextmanager
     async def lifespan(app: FastAPI) -> AsyncIterator[None]:
-        rt = runtime or Runtime(settings)
+        rt = Runtime(settings)
         app.state.runtime = rt
+        app.state.auth = rt.auth
         rt.start()
         try:
             yield
         finally:
             rt.stop()
 
-    app = FastAPI(title="bartop", version=__version__, lifespan=lifespan)
+    app = FastAPI(title="bartop", version=__version__, lifespan=lifespan,
+                  description="Operator console and autonomy stack for a simulated ARM-S robot.")
+    hosts = settings.hosts()
+    app.add_middleware(GuardMiddleware, allowed_hosts=hosts)
+    app.add_middleware(TrustedHostMiddleware, allowed_hosts=hosts)
+    for router in ROUTERS:
+        app.include_router(router)
 
-    @app.get("/api/health")
-    def health(request: Request) -> dict[str, Any]:
-        rt: Runtime = request.app.state.runtime
-        return {
-            "status": "ok" if rt.running else "stopped",
-            "version": __version__,
-            "sim_time": rt.latest_state.t_s,
-            "estop": rt.world.estopped,
-            "mode": rt.settings.pacing,
-        }
-
-    @app.get("/api/robot")
-    def robot_state(request: Request) -> dict[str, Any]:
-        rt: Runtime = request.app.state.runtime
-        return rt.latest_state.to_dict()
+    @app.get("/", response_class=HTMLResponse, include_in_schema=False)
+    def index(request: Request, token: str | None = Query(None, max_length=256)) -> Response:
+        if token is not None:  # `/?token=` logs in: set the cookie, drop the token from the URL
+            resp = RedirectResponse("/", status_code=303)
+            if request.app.state.auth.role_of(token) is not None:
+                resp.set_cookie(COOKIE, token, httponly=True, samesite="strict", path="/")
+            return resp
+        page = resources.files("static") / "index.html"
+        if page.is_file():
+            return HTMLResponse(page.read_text())
+        return HTMLResponse(_PLACEHOLDER)
 
     return app
+
+
+_PLACEHOLDER: Any = """<!doctype html><title>bartop</title>
+<p>bartop API is running: see <a href="/docs">/docs</a>.</p>"""

@@ -1,38 +1,116 @@
-"""The `bartop` command line: `bartop serve` starts the runtime and the API."""
+"""The `bartop` command line: serve, run, tasks, token (DESIGN.md "Server")."""
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
 
 from pydantic import ValidationError
+
+EXIT_OK, EXIT_TASK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
 def _serve(args: argparse.Namespace) -> int:
     import uvicorn
 
     from .app import create_app
+    from .auth import Authenticator
     from .settings import Settings
+    from .store import Store
 
-    overrides = {
-        k: v for k, v in vars(args).items() if k not in ("command", "func") and v is not None
-    }
+    skip = ("command", "func")
+    overrides = {k: v for k, v in vars(args).items() if k not in skip and v is not None}
     try:
         settings = Settings(**overrides)
     except ValidationError as exc:
         print(f"bartop serve: invalid settings:\n{exc}", file=sys.stderr)
-        return 2
+        return EXIT_BAD_INPUT
+    token = settings.token
+    if token is None:  # a fresh operator token each start, so the printed URL just works
+        store = Store(settings.data_dir)
+        token = Authenticator(store).issue("operator")
+        store.close()
     app = create_app(settings)
-    print(f"bartop console: http://{settings.host}:{settings.port}/", flush=True)
+    print(f"bartop console: http://{settings.host}:{settings.port}/?token={token}", flush=True)
     uvicorn.run(app, host=settings.host, port=settings.port, log_level="warning")
-    return 0
+    return EXIT_OK
+
+
+def _parse_param(text: str) -> tuple[str, Any]:
+    if "=" not in text:
+        raise ValueError(f"--param expects k=v, got {text!r}")
+    key, raw = text.split("=", 1)
+    try:
+        return key, json.loads(raw)  # numbers, lists, booleans as JSON
+    except json.JSONDecodeError:
+        return key, raw  # anything else is a string
+
+
+def _run(args: argparse.Namespace) -> int:
+    from behaviors.tasks import CATALOG, TaskError, run_task
+    from robot import RobotError
+
+    try:
+        params = dict(_parse_param(p) for p in args.param)
+        task = CATALOG.get(args.task)
+        task.parse(params)
+    except (ValueError, TaskError) as exc:
+        msg = str(exc) if not isinstance(exc, ValidationError) else _validation(exc)
+        print(f"bartop run: {msg}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    try:
+        outcome = run_task(args.task, params, seed=args.seed, realism=args.realism,
+                           scene=args.scene, max_sim_s=args.max_sim_s)
+    except RobotError as exc:
+        print(f"bartop run: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    if args.json:
+        print(json.dumps(outcome.to_dict()))
+    else:
+        status = "succeeded" if outcome.success else f"failed ({outcome.failure_reason})"
+        print(outcome.tree_text)
+        print(f"{args.task} {status} in {outcome.timings['total']['sim_s']:.2f} s simulated")
+    return EXIT_OK if outcome.success else EXIT_TASK_FAILED
+
+
+def _validation(exc: ValidationError) -> str:
+    return "; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}" for e in exc.errors())
+
+
+def _tasks(args: argparse.Namespace) -> int:
+    from behaviors.tasks import CATALOG
+
+    if args.json:
+        print(json.dumps([{"name": t.name, "title": t.title, "description": t.description,
+                           "params_schema": t.params_schema()} for t in CATALOG]))
+    else:
+        for t in CATALOG:
+            print(f"{t.name:16s} {t.description}")
+    return EXIT_OK
+
+
+def _token(args: argparse.Namespace) -> int:
+    from .auth import Authenticator
+    from .store import Store
+
+    store = Store(Path(args.data_dir))
+    token = Authenticator(store).issue(args.role)
+    store.close()
+    print(f"new {args.role} token for data dir {args.data_dir}:")
+    print(token)
+    return EXIT_OK
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bartop", description="bartop operator console")
     sub = parser.add_subparsers(dest="command", required=True)
-    serve = sub.add_parser("serve", help="run the simulated robot and the API server")
+
+    serve = sub.add_parser("serve", help="run the simulated robot, the job queue and the API")
     serve.add_argument("--host")
     serve.add_argument("--port", type=int)
     serve.add_argument("--viser-port", dest="viser_port", type=int)
@@ -43,11 +121,36 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--pacing", choices=["realtime", "fast"])
     serve.add_argument("--data-dir", dest="data_dir")
     serve.set_defaults(func=_serve)
+
+    run = sub.add_parser("run", help="run one task headless in fast mode")
+    run.add_argument("task")
+    run.add_argument("--param", action="append", default=[], metavar="K=V",
+                     help="a task parameter; V is parsed as JSON when it can be")
+    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--scene", default="bench")
+    run.add_argument("--realism", choices=["realistic", "ideal"], default="realistic")
+    run.add_argument("--max-sim-s", dest="max_sim_s", type=float, default=120.0)
+    run.add_argument("--json", action="store_true", help="print one JSON object")
+    run.set_defaults(func=_run)
+
+    tasks = sub.add_parser("tasks", help="list the task catalog")
+    tasks.add_argument("--json", action="store_true")
+    tasks.set_defaults(func=_tasks)
+
+    token = sub.add_parser("token", help="print a new API token for a data dir")
+    token.add_argument("--role", choices=["operator", "viewer"], required=True)
+    token.add_argument("--data-dir", dest="data_dir",
+                       default=os.environ.get("BARTOP_DATA_DIR", "data"))
+    token.set_defaults(func=_token)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse exits 2 on bad input already; keep its code
+        return int(exc.code or 0)
     return int(args.func(args))
 
 

@@ -1,31 +1,56 @@
-"""The Runtime owns the World and runs its loop thread: the only place bartop starts threads."""
+"""The Runtime owns the World, the job queue and the event hub, and runs the simulation loop
+thread: the only place bartop starts threads.
+
+Loop order, every 20 ms of simulated time: (1) in fast mode, wait while a worker leaf computes
+(simulated time stands still for it); (2) step physics and control; (3) tick the running job's
+behavior tree; (4) publish the robot state (at most 30 Hz of wall time); (5) pace to the wall
+clock in realtime mode.
+"""
 
 from __future__ import annotations
 
 import logging
 import threading
+import time
+from typing import Any
 
-from robot import Pacer, RobotState, World
+from robot import Pacer, RobotError, World
 
+from .auth import Authenticator
+from .events import EventHub
+from .jobs import JobError, JobManager
 from .settings import Settings
+from .store import Store
 
 log = logging.getLogger(__name__)
 
 TICK_PERIOD_S = 0.02  # the behavior tree's 50 Hz, in simulated time
+STATE_PERIOD_S = 1.0 / 30.0  # state events, in wall time
 
 
 class Runtime:
-    """Steps the simulation in `realtime` (paced) or `fast` mode and keeps the latest state."""
-
     def __init__(self, settings: Settings) -> None:
         self.settings = settings
+        self.store = Store(settings.data_dir)
+        unclean = self.store.get_flag("clean_shutdown", "1") == "0"
+        interrupted = self.store.interrupt_running()
+        if interrupted:
+            log.warning("jobs %s were interrupted by the last stop", interrupted)
+        self.store.set_flag("clean_shutdown", "0")
+        self.auth = Authenticator(self.store, settings.token)
         self.world = World(scene=settings.scene, seed=settings.seed, realism=settings.realism)
+        self.hub = EventHub()
+        self.jobs = JobManager(self.store, self.world, self.hub.publish, queue_paused=unclean)
+        if self.store.get_flag("estop", "0") == "1":
+            self.world.estop()  # the latch survives restarts until someone releases it
         self._pacer = Pacer(settings.pacing, settings.rtf)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self.latest_state: RobotState = self.world.state()
         self.rtf = 0.0
+        self._last_state_wall = 0.0
+        self.error: str | None = None
 
+    # -- lifecycle ------------------------------------------------------------------------------
     def start(self) -> None:
         if self._thread is not None:
             return
@@ -36,24 +61,72 @@ class Runtime:
     def stop(self) -> None:
         self._stop.set()
         if self._thread is not None:
-            self._thread.join(timeout=5.0)
+            self._thread.join(timeout=10.0)
             self._thread = None
+        self.jobs.shutdown()
+        self.store.set_flag("clean_shutdown", "1")
+        self.store.close()
 
     @property
     def running(self) -> bool:
         return self._thread is not None and self._thread.is_alive()
 
     def _loop(self) -> None:
-        world = self.world
+        world, jobs = self.world, self.jobs
+        fast = self.settings.pacing == "fast"
         self._pacer.start(world.sim_time_s)
         try:
             while not self._stop.is_set():
+                if fast and jobs.waiting_on_workers:
+                    jobs.wait_for_workers(0.05)
+                    continue
                 world.run_for(TICK_PERIOD_S)
-                self.latest_state = world.state()
-                self.rtf = self._pacer.achieved_rtf(world.sim_time_s)
+                jobs.tick()
+                now = time.perf_counter()
+                if now - self._last_state_wall >= STATE_PERIOD_S:
+                    self._last_state_wall = now
+                    state = world.state()
+                    self.hub.publish("state", state.t_s, state.to_dict())
+                    self.rtf = self._pacer.achieved_rtf(world.sim_time_s)
                 wait = self._pacer.wait_s(world.sim_time_s)
                 if wait > 0:
                     self._stop.wait(wait)
-        except Exception:
+        except Exception as exc:  # keep the API up and say what stopped the robot
             log.exception("simulation loop stopped by an error")
-            raise
+            self.error = f"{type(exc).__name__}: {exc}"
+
+    # -- operator actions that are not job commands ---------------------------------------------
+    def estop(self, role: str) -> float:
+        """Latch the e-stop; returns the simulated time it took effect."""
+        self.world.estop()
+        t = self.world.now()
+        self.store.set_flag("estop", "1")
+        self.jobs.on_estop()
+        self.store.audit(role, "estop", "robot")
+        self.hub.publish("estop", t, {"estop": True})
+        return t
+
+    def release(self, role: str) -> float:
+        self.world.release()
+        t = self.world.now()
+        self.store.set_flag("estop", "0")
+        self.store.audit(role, "release", "robot")
+        self.hub.publish("estop", t, {"estop": False})
+        return t
+
+    def reset_scene(self, scene: str, seed: int, role: str) -> None:
+        with self.jobs.lock:
+            if self.jobs.active is not None:
+                raise JobError(409, f"job {self.jobs.active.id} is running: cancel it or wait "
+                               "before resetting the scene")
+            try:
+                self.world.reset(scene=scene, seed=seed)
+            except RobotError as exc:
+                raise JobError(422, str(exc)) from None
+            if self.store.get_flag("estop", "0") == "1":
+                self.world.estop()
+            self.store.audit(role, "scene_reset", "scene", {"scene": scene, "seed": seed})
+
+    def scene(self) -> dict[str, Any]:
+        return {"scene": self.world.scene, "seed": self.world.seed,
+                "objects": [o.to_dict() for o in self.world.objects_info()]}

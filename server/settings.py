@@ -21,3 +21,12 @@ class Settings(BaseSettings):
     rtf: float = Field(1.0, gt=0.0, le=100.0)
     pacing: Literal["realtime", "fast"] = "realtime"
     data_dir: Path = Path("data")
+    token: str | None = Field(None, description="an operator token accepted besides stored ones")
+    allowed_hosts: list[str] = Field(
+        default_factory=lambda: ["127.0.0.1", "localhost", "::1"],
+        description="Host header values served (DNS-rebinding guard); add your proxy's name",
+    )
+
+    def hosts(self) -> list[str]:
+        extra = [] if self.host in ("0.0.0.0", "::") else [self.host]
+        return list(dict.fromkeys([*self.allowed_hosts, *extra]))

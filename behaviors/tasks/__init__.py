@@ -1,11 +1,14 @@
 """The task library: leaf skills bound to the robot and the catalog of composed tasks.
 
 A task is a named, parameterised tree builder (`Task`) with a strict pydantic params model;
-`CATALOG` holds them by name. `build(params, TaskContext(world))` returns the tree to execute.
+`CATALOG` holds them by name. `build(params, TaskContext(world))` returns the tree to execute;
+`run_task` runs one headless in fast mode.
 """
 
 from . import _motion_tasks  # noqa: F401  (registers the tasks)
 from ._catalog import CATALOG, Task, TaskCatalog, TaskError
 from ._context import PHASES, TaskContext
+from ._runner import TaskOutcome, execute_in_world, run_task
 
-__all__ = ["CATALOG", "PHASES", "Task", "TaskCatalog", "TaskContext", "TaskError"]
+__all__ = ["CATALOG", "PHASES", "Task", "TaskCatalog", "TaskContext", "TaskError",
+           "TaskOutcome", "execute_in_world", "run_task"]

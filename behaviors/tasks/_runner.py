@@ -1,0 +1,70 @@
+"""Run one task headless in fast mode: the same tick loop the server runs, without it."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+from behaviors import Executor, Status, render_text
+from robot import World
+
+from ._catalog import CATALOG
+from ._context import TaskContext
+
+TICK_PERIOD_S = 0.02
+
+
+@dataclass
+class TaskOutcome:
+    task: str
+    params: dict[str, Any]
+    seed: int
+    success: bool
+    failure_reason: str | None
+    result: dict[str, Any]
+    timings: dict[str, dict[str, float]]
+    tree_text: str = field(default="", repr=False)
+
+    def to_dict(self) -> dict[str, Any]:
+        """DESIGN.md "Output conventions" for `bartop run --json`."""
+        return {"task": self.task, "params": self.params, "seed": self.seed,
+                "success": self.success, "failure_reason": self.failure_reason,
+                "result": self.result, "timings": self.timings}
+
+
+def execute_in_world(world: World, task: str, params: dict[str, Any],
+                     max_sim_s: float = 120.0) -> TaskOutcome:
+    """Build the task's tree against `world` and tick it in lockstep until it finishes.
+
+    Simulated time stands still while a worker leaf computes (fast mode); exceeding
+    `max_sim_s` of simulated time fails the task with reason `timeout`.
+    """
+    spec = CATALOG.get(task)
+    ctx = TaskContext(world)
+    tree = spec.build(spec.parse(params), ctx)
+    sim0, wall0 = world.now(), time.perf_counter()
+    with Executor(tree, clock=world, blackboard=ctx.blackboard) as ex:
+        while not ex.done:
+            if ex.waiting_on_workers:
+                ex.wait_for_workers(0.05)
+                continue
+            if world.now() - sim0 > max_sim_s:
+                ex.halt()
+                ctx.fail("timeout", f"{task} did not finish within {max_sim_s} s simulated")
+                break
+            world.run_for(TICK_PERIOD_S)
+            ex.step(world.now())
+        success = ex.done and ex.result is Status.SUCCESS
+        text = render_text(tree)
+    timings = {k: dict(v) for k, v in ctx.timings.items()}
+    timings["total"] = {"sim_s": world.now() - sim0, "wall_s": time.perf_counter() - wall0}
+    reason = None if success else (ctx.failure_reason or "failed")
+    return TaskOutcome(task, params, world.seed, success, reason, dict(ctx.result), timings, text)
+
+
+def run_task(task: str, params: dict[str, Any], *, seed: int = 0, realism: str = "realistic",
+             scene: str = "bench", max_sim_s: float = 120.0) -> TaskOutcome:
+    """A fresh seeded world, one task, fast mode."""
+    world = World(scene=scene, seed=seed, realism=realism)
+    return execute_in_world(world, task, params, max_sim_s)

@@ -1,0 +1,318 @@
+"""The job queue and state machine: one robot runs one job at a time, FIFO.
+
+States: queued → running ⇄ paused → succeeded | failed | cancelled | interrupted. API threads
+call the command methods; the runtime loop thread calls `tick()` between physics steps. One
+lock serialises both, so every transition is checked against the state it starts from.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import threading
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+from pydantic import ValidationError
+
+from behaviors import BehaviorError, Executor, Status, Subscription
+from behaviors.tasks import CATALOG, TaskCatalog, TaskContext, TaskError
+from robot import World
+
+from .store import JobRow, Store
+
+TERMINAL = frozenset({"succeeded", "failed", "cancelled", "interrupted"})
+RETRYABLE = frozenset({"failed", "cancelled", "interrupted"})
+TREE_SAVE_PERIOD_S = 1.0  # wall seconds between progress snapshots of a running job
+
+
+class JobError(Exception):
+    """A refused job command, with the HTTP status it maps to."""
+
+    def __init__(self, status: int, message: str) -> None:
+        super().__init__(message)
+        self.status = status
+        self.message = message
+
+
+@dataclass
+class ActiveJob:
+    id: int
+    executor: Executor
+    ctx: TaskContext
+    sub: Subscription
+    sim_start_s: float
+    wall_start_s: float
+    last_saved_wall_s: float = 0.0
+
+
+def body_hash(task: str, params: dict[str, Any], on_failure: str) -> str:
+    canon = json.dumps({"task": task, "params": params, "on_failure": on_failure}, sort_keys=True)
+    return hashlib.sha256(canon.encode()).hexdigest()
+
+
+class JobManager:
+    def __init__(self, store: Store, world: World, publish: Callable[[str, float, Any], None],
+                 catalog: TaskCatalog = CATALOG, queue_paused: bool = False) -> None:
+        self.store = store
+        self.world = world
+        self.catalog = catalog
+        self._publish = publish
+        self.lock = threading.RLock()
+        self.active: ActiveJob | None = None
+        self.queue_paused = queue_paused
+        self.queue_paused_reason = "recovered from an unclean stop" if queue_paused else None
+
+    # -- queries ------------------------------------------------------------------------------
+    def get(self, job_id: int) -> JobRow:
+        row = self.store.get_job(job_id)
+        if row is None:
+            raise JobError(404, f"job {job_id} not found")
+        return row
+
+    def tree(self, job_id: int) -> dict[str, Any]:
+        with self.lock:
+            row = self.get(job_id)
+            if self.active is not None and self.active.id == job_id:
+                return self.active.executor.snapshot()
+            if row.tree is None:
+                raise JobError(404, f"job {job_id} has no tree yet (state {row.state})")
+            return row.tree
+
+    # -- commands from the API ----------------------------------------------------------------
+    def submit(self, task: str, params: dict[str, Any], on_failure: str, role: str,
+               idempotency_key: str | None = None) -> tuple[JobRow, bool]:
+        """Validate and durably enqueue; returns (job, created). Raises JobError(422/...)."""
+        try:
+            spec = self.catalog.get(task)
+            spec.parse(params)
+        except TaskError as exc:
+            raise JobError(422, str(exc)) from None
+        except ValidationError as exc:
+            raise JobError(422, f"invalid params for task {task!r}: {_errors(exc)}") from None
+        digest = body_hash(task, params, on_failure)
+        with self.lock:
+            if idempotency_key is not None:
+                known = self.store.idempotent_job(idempotency_key)
+                if known is not None:
+                    if known[0] != digest:
+                        raise JobError(422, "Idempotency-Key was already used with another body")
+                    return self.get(known[1]), False
+            row = self.store.create_job(
+                task, params, on_failure,
+                None if idempotency_key is None else (idempotency_key, digest),
+            )
+            self.store.audit(role, "submit", f"job:{row.id}", {"task": task, "params": params})
+        self._job_event(row)
+        return row, True
+
+    def pause(self, job_id: int, role: str) -> JobRow:
+        with self.lock:
+            row = self._require(job_id, {"running"}, "pause")
+            assert self.active is not None
+            self.active.executor.pause()
+            row = self.store.update_job(job_id, state="paused")
+            self.store.audit(role, "pause", f"job:{job_id}")
+        return self._job_event(row)
+
+    def resume(self, job_id: int, role: str) -> JobRow:
+        with self.lock:
+            row = self._require(job_id, {"paused"}, "resume")
+            if self.world.estopped:
+                raise JobError(409, "the e-stop is latched: release it before resuming")
+            assert self.active is not None
+            self.active.executor.resume()
+            row = self.store.update_job(job_id, state="running")
+            self.store.audit(role, "resume", f"job:{job_id}")
+        return self._job_event(row)
+
+    def cancel(self, job_id: int, role: str) -> JobRow:
+        with self.lock:
+            row = self._require(job_id, {"queued", "running", "paused"}, "cancel")
+            if row.state == "queued":
+                row = self.store.update_job(job_id, state="cancelled", finished_at=time.time())
+            else:
+                assert self.active is not None
+                self.active.executor.halt()
+                self.world.hold()
+                row = self._finish("cancelled", "cancelled by the operator")
+            self.store.audit(role, "cancel", f"job:{job_id}")
+        return self._job_event(row)
+
+    def retry(self, job_id: int, role: str) -> JobRow:
+        """The next attempt of a finished job, queued at the back (motion is never re-run
+        automatically: this is the explicit operator action)."""
+        with self.lock:
+            row = self.get(job_id)
+            if row.state not in RETRYABLE:
+                raise JobError(409, f"cannot retry job {job_id}: it is {row.state}; only "
+                               f"{', '.join(sorted(RETRYABLE))} jobs can be retried")
+            row = self.store.requeue(job_id)
+            self.store.audit(role, "retry", f"job:{job_id}", {"attempt": row.attempt})
+        return self._job_event(row)
+
+    def node_command(self, job_id: int, node_id: int, verb: str, role: str) -> JobRow:
+        with self.lock:
+            row = self._require(job_id, {"paused"}, f"{verb} a node of")
+            assert self.active is not None
+            ex = self.active.executor
+            try:
+                ex.node(node_id)
+            except (BehaviorError, KeyError, IndexError):
+                raise JobError(404, f"job {job_id} has no node {node_id}") from None
+            if self.world.estopped:
+                raise JobError(409, "the e-stop is latched: release it first")
+            try:
+                ex.retry(node_id) if verb == "retry" else ex.skip(node_id)
+            except BehaviorError as exc:
+                raise JobError(409, str(exc)) from None
+            row = self.store.update_job(job_id, state="running" if not ex.paused else "paused")
+            self.store.audit(role, f"node_{verb}", f"job:{job_id}/node:{node_id}")
+        return self._job_event(row)
+
+    def set_queue_paused(self, paused: bool, role: str, reason: str | None = None) -> None:
+        with self.lock:
+            self.queue_paused = paused
+            self.queue_paused_reason = reason if paused else None
+            self.store.audit(role, "queue_pause" if paused else "queue_resume", "queue")
+
+    def on_estop(self) -> None:
+        """The e-stop pauses the running job (the world already brakes the arm)."""
+        with self.lock:
+            if self.active is not None:
+                row = self.get(self.active.id)
+                if row.state == "running":
+                    self.active.executor.pause()
+                    self._job_event(self.store.update_job(row.id, state="paused",
+                                                          error="paused by the e-stop"))
+
+    def _require(self, job_id: int, states: set[str], verb: str) -> JobRow:
+        row = self.get(job_id)
+        if row.state not in states:
+            raise JobError(409, f"cannot {verb} job {job_id}: it is {row.state}; "
+                           f"allowed when {' or '.join(sorted(states))}")
+        return row
+
+    # -- the loop thread -------------------------------------------------------------------------
+    @property
+    def waiting_on_workers(self) -> bool:
+        a = self.active
+        return a is not None and a.executor.waiting_on_workers
+
+    def wait_for_workers(self, timeout_s: float) -> None:
+        a = self.active
+        if a is not None:
+            a.executor.wait_for_workers(timeout_s)
+
+    def tick(self) -> None:
+        """One 50 Hz step of the job machinery, after the world advanced."""
+        with self.lock:
+            if self.active is None:
+                self._start_next()
+                return
+            a = self.active
+            a.executor.step(self.world.now())
+            self._forward_events(a)
+            row_state = self.get(a.id).state
+            if a.executor.done:
+                ok = a.executor.result is Status.SUCCESS
+                self._job_event(self._finish("succeeded" if ok else "failed", None))
+            elif a.executor.paused and row_state == "running":
+                # Paused on a failure (on_failure="pause"): the operator decides what next.
+                node = a.executor.paused_on
+                self._job_event(self.store.update_job(
+                    a.id, state="paused", tree=a.executor.snapshot(),
+                    error=f"paused on failed node {node}: {a.ctx.failure_detail or 'failed'}"))
+            elif time.perf_counter() - a.last_saved_wall_s > TREE_SAVE_PERIOD_S:
+                a.last_saved_wall_s = time.perf_counter()
+                self.store.update_job(a.id, tree=a.executor.snapshot(), timings=a.ctx.timings)
+
+    def _start_next(self) -> None:
+        if self.queue_paused or self.world.estopped:
+            return
+        row = self.store.next_queued()
+        if row is None:
+            return
+        spec = self.catalog.get(row.task)
+        ctx = TaskContext(self.world)
+        try:
+            tree = spec.build(spec.parse(row.params), ctx)
+        except Exception as exc:  # a builder error fails the job, never the loop
+            self._job_event(self.store.update_job(row.id, state="failed", error=str(exc),
+                                                  finished_at=time.time()))
+            return
+        ex = Executor(tree, clock=self.world, on_failure=row.on_failure,
+                      blackboard=ctx.blackboard)
+        sub = ex.subscribe(maxsize=512)
+        self.active = ActiveJob(row.id, ex, ctx, sub, self.world.now(), time.perf_counter())
+        self._forward_events(self.active)
+        self._job_event(self.store.update_job(row.id, state="running", started_at=time.time(),
+                                              error=None))
+
+    def _forward_events(self, a: ActiveJob) -> None:
+        for ev in a.sub.drain():
+            data = ev["data"]
+            if isinstance(data, dict):
+                data = {**data, "job_id": a.id}
+            self._publish(ev["type"], ev["t"], data)
+
+    def _finish(self, state: str, error: str | None) -> JobRow:
+        a = self.active
+        assert a is not None
+        timings = {k: dict(v) for k, v in a.ctx.timings.items()}
+        timings["total"] = {"sim_s": self.world.now() - a.sim_start_s,
+                            "wall_s": time.perf_counter() - a.wall_start_s}
+        result = dict(a.ctx.result)
+        result["failure_reason"] = a.ctx.failure_reason if state == "failed" else None
+        if state == "failed" and error is None:
+            error = a.ctx.failure_detail or _first_error(a.executor.snapshot()) or "task failed"
+        row = self.store.update_job(a.id, state=state, finished_at=time.time(), result=result,
+                                    error=error, timings=timings, tree=a.executor.snapshot())
+        a.executor.unsubscribe(a.sub)
+        a.executor.close()
+        self.active = None
+        return row
+
+    def shutdown(self) -> None:
+        """Clean stop: the running job is interrupted with its progress kept."""
+        with self.lock:
+            if self.active is not None:
+                self.active.executor.halt()
+                self._job_event(self._finish("interrupted", "the server was stopped"))
+
+    def _job_event(self, row: JobRow) -> JobRow:
+        self._publish("job", self.world.now(), job_public(row))
+        return row
+
+
+def job_public(row: JobRow) -> dict[str, Any]:
+    """The wire form of a job (also the `job` event's data)."""
+    return {
+        "id": row.id, "task": row.task, "params": row.params, "on_failure": row.on_failure,
+        "state": row.state, "attempt": row.attempt, "created_at": row.created_at,
+        "started_at": row.started_at, "finished_at": row.finished_at, "result": row.result,
+        "error": row.error, "timings": row.timings,
+    }
+
+
+def _errors(exc: ValidationError) -> str:
+    parts = []
+    for e in exc.errors():
+        loc = ".".join(str(x) for x in e["loc"]) or "params"
+        parts.append(f"{loc}: {e['msg']}")
+    return "; ".join(parts)
+
+
+def _first_error(snapshot: dict[str, Any]) -> str | None:
+    stack = [snapshot.get("root", snapshot)]
+    while stack:
+        node = stack.pop()
+        if not isinstance(node, dict):
+            continue
+        err = node.get("error")
+        if err:
+            return f"{node.get('name')}: {err.get('message', err)}" if isinstance(err, dict) else str(err)
+        stack.extend(node.get("children", []) or [])
+    return None

@@ -1,0 +1,67 @@
+"""Camera images: RGB as JPEG; depth as colour-mapped JPEG or 16-bit PNG in millimetres."""
+
+from __future__ import annotations
+
+import io
+from typing import Annotated, Literal
+
+import numpy as np
+from fastapi import APIRouter, HTTPException, Path, Response
+from PIL import Image
+
+from robot import CAMERAS
+
+from ..auth import CurrentViewer
+from ..models import AUTH_RESPONSES, CameraInfo, ErrorBody
+from ._deps import RuntimeDep
+
+router = APIRouter(tags=["cameras"], responses=AUTH_RESPONSES)
+CameraName = Annotated[str, Path(min_length=1, max_length=64)]
+NOT_FOUND = {404: {"model": ErrorBody, "description": "no such camera (or no depth)"}}
+
+
+def _camera(name: str, kind: Literal["rgb", "depth"] | None = None) -> None:
+    if name not in CAMERAS:
+        raise HTTPException(404, f"unknown camera {name!r}; known: {', '.join(CAMERAS)}")
+    if kind == "depth" and CAMERAS[name].kind != "depth":
+        depth = [c for c, s in CAMERAS.items() if s.kind == "depth"]
+        raise HTTPException(404, f"camera {name!r} has no depth; depth cameras: {', '.join(depth)}")
+
+
+def colour_map_depth(depth_m: np.ndarray, near_m: float = 0.3, far_m: float = 2.0) -> np.ndarray:
+    """Depth as an RGB image (near = warm, far = cool, missing = black)."""
+    x = np.clip((np.nan_to_num(depth_m, nan=far_m) - near_m) / (far_m - near_m), 0.0, 1.0)
+    rgb = np.stack([1.0 - x, 1.0 - np.abs(2.0 * x - 1.0), x], axis=-1)
+    rgb[~np.isfinite(depth_m)] = 0.0
+    return np.asarray(rgb * 255, dtype=np.uint8)
+
+
+@router.get("/api/cameras", response_model=list[CameraInfo])
+def list_cameras(_: CurrentViewer) -> list[CameraInfo]:
+    return [CameraInfo(name=c.name, width=c.width, height=c.height, kind=c.kind)  # type: ignore[arg-type]
+            for c in CAMERAS.values()]
+
+
+@router.get("/api/cameras/{name}/image.jpg", response_class=Response, responses={
+    **NOT_FOUND, 200: {"content": {"image/jpeg": {}}}})
+def image(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
+    _camera(name)
+    if CAMERAS[name].kind == "depth":
+        pixels = colour_map_depth(rt.world.depth_image(name, noisy=True))
+    else:
+        pixels = rt.world.render_rgb(name)
+    buf = io.BytesIO()
+    Image.fromarray(pixels).save(buf, format="JPEG", quality=85)
+    return Response(buf.getvalue(), media_type="image/jpeg", headers={"Cache-Control": "no-store"})
+
+
+@router.get("/api/cameras/{name}/depth.png", response_class=Response, responses={
+    **NOT_FOUND, 200: {"content": {"image/png": {}}}})
+def depth(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
+    """16-bit PNG of z-depth in millimetres; 0 means no return."""
+    _camera(name, "depth")
+    d = rt.world.depth_image(name, noisy=True)
+    mm = np.where(np.isfinite(d), np.clip(d * 1000.0, 0, 65535), 0).astype(np.uint16)
+    buf = io.BytesIO()
+    Image.fromarray(mm).save(buf, format="PNG")
+    return Response(buf.getvalue(), media_type="image/png", headers={"Cache-Control": "no-store"})

@@ -1,0 +1,62 @@
+"""The live event stream: state, tree, tree_delta, job, announce, log, estop."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+
+from fastapi import APIRouter, WebSocket, WebSocketDisconnect
+from fastapi.responses import JSONResponse
+
+from ..auth import request_token
+from ..runtime import Runtime
+from ..security import origin_allowed
+
+router = APIRouter(tags=["events"])
+
+
+@router.websocket("/api/events")
+async def events(ws: WebSocket) -> None:
+    """Authenticated (token or cookie) and same-origin checks happen before the handshake."""
+    rt: Runtime = ws.app.state.runtime
+    token = request_token(ws) or ws.query_params.get("token")
+    if not origin_allowed(ws.headers.get("origin"), rt.settings.hosts()):
+        await ws.send_denial_response(JSONResponse({"detail": "Origin not allowed"}, 403))
+        return
+    if rt.auth.role_of(token) is None:
+        await ws.send_denial_response(JSONResponse({"detail": "missing or invalid token"}, 401))
+        return
+    await ws.accept()
+    box = rt.hub.subscribe(asyncio.get_running_loop())
+    # A new client first gets the current job and its tree, so it can draw without waiting.
+    active = rt.jobs.active
+    if active is not None:
+        snap = active.executor.snapshot()
+        await ws.send_text(json.dumps({"type": "tree", "t": rt.world.now(),
+                                       "data": {**snap, "job_id": active.id}}))
+    await ws.send_text(json.dumps({"type": "estop", "t": rt.world.now(),
+                                   "data": {"estop": rt.world.estopped}}))
+    reader = asyncio.create_task(_drain_incoming(ws))
+    try:
+        while not reader.done():
+            getter = asyncio.create_task(box.get_batch())
+            done, _ = await asyncio.wait({getter, reader}, return_when=asyncio.FIRST_COMPLETED)
+            if getter not in done:
+                getter.cancel()
+                break
+            for event in getter.result():
+                await ws.send_text(json.dumps(event))
+    except (WebSocketDisconnect, RuntimeError):
+        pass
+    finally:
+        rt.hub.unsubscribe(box)
+        reader.cancel()
+
+
+async def _drain_incoming(ws: WebSocket) -> None:
+    """The stream is one-way; reading notices when the client goes away."""
+    try:
+        while True:
+            await ws.receive_text()
+    except (WebSocketDisconnect, RuntimeError):
+        return

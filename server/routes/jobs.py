@@ -1,0 +1,83 @@
+"""Jobs: submit, list, inspect, and the operator's pause/resume/cancel/retry and node actions."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from fastapi import APIRouter, Header, HTTPException, Path, Query, Response
+
+from ..auth import CurrentOperator, CurrentViewer
+from ..jobs import JobError, job_public
+from ..models import AUTH_RESPONSES, ErrorBody, JobCreate, JobPublic, JobState
+from ._deps import RuntimeDep
+
+router = APIRouter(tags=["jobs"], responses=AUTH_RESPONSES)
+JobId = Annotated[int, Path(ge=1, le=2**62)]
+NOT_FOUND = {404: {"model": ErrorBody, "description": "no such job"}}
+CONFLICT = {409: {"model": ErrorBody, "description": "not allowed in the job's current state"}}
+
+
+def _fail(exc: JobError) -> HTTPException:
+    return HTTPException(exc.status, exc.message)
+
+
+@router.post("/api/jobs", status_code=201, response_model=JobPublic,
+             responses={200: {"model": JobPublic, "description": "replayed Idempotency-Key"},
+                        422: {"model": ErrorBody}})
+def submit(body: JobCreate, rt: RuntimeDep, who: CurrentOperator, response: Response,
+           idempotency_key: Annotated[str | None, Header(max_length=128)] = None) -> Any:
+    """Queue a job; it is committed to disk before this answers 201."""
+    try:
+        row, created = rt.jobs.submit(body.task, body.params, body.on_failure, who.role,
+                                      idempotency_key)
+    except JobError as exc:
+        raise _fail(exc) from None
+    if not created:
+        response.status_code = 200
+    return job_public(row)
+
+
+@router.get("/api/jobs", response_model=list[JobPublic])
+def list_jobs(rt: RuntimeDep, _: CurrentViewer, state: JobState | None = None,
+              limit: int = Query(100, ge=1, le=1000)) -> Any:
+    return [job_public(r) for r in rt.store.list_jobs(state, limit)]
+
+
+@router.get("/api/jobs/{job_id}", response_model=JobPublic, responses=NOT_FOUND)
+def get_job(job_id: JobId, rt: RuntimeDep, _: CurrentViewer) -> Any:
+    try:
+        return job_public(rt.jobs.get(job_id))
+    except JobError as exc:
+        raise _fail(exc) from None
+
+
+@router.get("/api/jobs/{job_id}/tree", responses=NOT_FOUND)
+def get_tree(job_id: JobId, rt: RuntimeDep, _: CurrentViewer) -> dict[str, Any]:
+    """The job's behavior-tree snapshot: live while it runs, final afterwards."""
+    try:
+        return rt.jobs.tree(job_id)
+    except JobError as exc:
+        raise _fail(exc) from None
+
+
+@router.post("/api/jobs/{job_id}/{action}", response_model=JobPublic,
+             responses={**NOT_FOUND, **CONFLICT})
+def job_action(job_id: JobId, action: Literal["pause", "resume", "cancel", "retry"],
+               rt: RuntimeDep, who: CurrentOperator) -> Any:
+    handler = {"pause": rt.jobs.pause, "resume": rt.jobs.resume, "cancel": rt.jobs.cancel,
+               "retry": rt.jobs.retry}[action]
+    try:
+        return job_public(handler(job_id, who.role))
+    except JobError as exc:
+        raise _fail(exc) from None
+
+
+@router.post("/api/jobs/{job_id}/nodes/{node_id}/{action}", response_model=JobPublic,
+             responses={**NOT_FOUND, **CONFLICT})
+def node_action(job_id: JobId, node_id: Annotated[int, Path(ge=0, le=1_000_000)],
+                action: Literal["retry", "skip"], rt: RuntimeDep, who: CurrentOperator) -> Any:
+    """Retry a failed node (re-run its subtree) or skip it (count it as succeeded)."""
+    try:
+        return job_public(rt.jobs.node_command(job_id, node_id, action, who.role))
+    except JobError as exc:
+        raise _fail(exc) from None
