@@ -60,24 +60,41 @@ def get_tree(job_id: JobId, rt: RuntimeDep, _: CurrentViewer) -> dict[str, Any]:
         raise _fail(exc) from None
 
 
-@router.post("/api/jobs/{job_id}/{action}", response_model=JobPublic,
-             responses={**NOT_FOUND, **CONFLICT})
-def job_action(job_id: JobId, action: Literal["pause", "resume", "cancel", "retry"],
-               rt: RuntimeDep, who: CurrentOperator) -> Any:
-    handler = {"pause": rt.jobs.pause, "resume": rt.jobs.resume, "cancel": rt.jobs.cancel,
-               "retry": rt.jobs.retry}[action]
-    try:
-        return job_public(handler(job_id, who.role))
-    except JobError as exc:
-        raise _fail(exc) from None
+def _job_action(action: Literal["pause", "resume", "cancel", "retry"], doc: str) -> None:
+    def endpoint(job_id: JobId, rt: RuntimeDep, who: CurrentOperator) -> Any:
+        handler = {"pause": rt.jobs.pause, "resume": rt.jobs.resume, "cancel": rt.jobs.cancel,
+                   "retry": rt.jobs.retry}[action]
+        try:
+            return job_public(handler(job_id, who.role))
+        except JobError as exc:
+            raise _fail(exc) from None
+
+    endpoint.__doc__ = doc
+    router.add_api_route(f"/api/jobs/{{job_id}}/{action}", endpoint, methods=["POST"],
+                         response_model=JobPublic, responses={**NOT_FOUND, **CONFLICT},
+                         name=f"{action}_job", summary=f"{action.capitalize()} a job")
 
 
-@router.post("/api/jobs/{job_id}/nodes/{node_id}/{action}", response_model=JobPublic,
-             responses={**NOT_FOUND, **CONFLICT})
-def node_action(job_id: JobId, node_id: Annotated[int, Path(ge=0, le=1_000_000)],
-                action: Literal["retry", "skip"], rt: RuntimeDep, who: CurrentOperator) -> Any:
-    """Retry a failed node (re-run its subtree) or skip it (count it as succeeded)."""
-    try:
-        return job_public(rt.jobs.node_command(job_id, node_id, action, who.role))
-    except JobError as exc:
-        raise _fail(exc) from None
+_job_action("pause", "Pause a running job: its leaves hold the robot where it is.")
+_job_action("resume", "Resume a paused job (refused while the e-stop is latched).")
+_job_action("cancel", "Cancel a queued, running or paused job.")
+_job_action("retry", "Queue the next attempt of a failed, cancelled or interrupted job.")
+
+
+def _node_action(action: Literal["retry", "skip"], doc: str) -> None:
+    def endpoint(job_id: JobId, node_id: Annotated[int, Path(ge=0, le=1_000_000)],
+                 rt: RuntimeDep, who: CurrentOperator) -> Any:
+        try:
+            return job_public(rt.jobs.node_command(job_id, node_id, action, who.role))
+        except JobError as exc:
+            raise _fail(exc) from None
+
+    endpoint.__doc__ = doc
+    router.add_api_route(f"/api/jobs/{{job_id}}/nodes/{{node_id}}/{action}", endpoint,
+                         methods=["POST"], response_model=JobPublic,
+                         responses={**NOT_FOUND, **CONFLICT}, name=f"{action}_node",
+                         summary=f"{action.capitalize()} a node of a paused job")
+
+
+_node_action("retry", "Re-run a failed node's subtree; the parent carries on as if just reached.")
+_node_action("skip", "Count a failed (or running) node as succeeded and carry on.")
