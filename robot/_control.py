@@ -179,7 +179,7 @@ class RobotController:
     def brake(self) -> None:
         """E-stop: decelerate every joint to rest, then hold where it stopped."""
         self.mode = ArmMode.BRAKE
-        self._brake_q: FloatArray | None = None
+        self._brake_q = None
         self._traj = None
 
     # -- hand and neck ----------------------------------------------------------------------

@@ -92,7 +92,7 @@ def _dls(
     for it in range(1, max_iterations + 1):
         J = model.frame_jacobian(q, frame)[:, arm]
         # Shrink the step when far away: DLS is a local method and overshoots big errors.
-        scale = min(1.0, 0.3 / max(np.linalg.norm(e[:3]), 1e-9))
+        scale = min(1.0, 0.3 / max(float(np.linalg.norm(e[:3])), 1e-9))
         dq = J.T @ np.linalg.solve(J @ J.T + damping**2 * np.eye(6), e * scale)
         q[arm] = np.clip(q[arm] + dq, lo, hi)
         e = pose_error(model.frame_pose(q, frame), T_target)

@@ -69,7 +69,7 @@ def look_at(
         for k, j in enumerate(joints):
             q[j] = np.clip(q[j] + step[k], lo[j], hi[j])
         e = off_axis_error(model, q, target, camera)
-    off = float(np.arcsin(min(np.linalg.norm(e), 1.0)))
+    off = float(np.arcsin(min(float(np.linalg.norm(e)), 1.0)))
     # The ray must point forward (−z), not away: (0, 0, +1) also has zero x and y.
     T = model.frame_pose(q, camera)
     forward = float((T[:3, :3].T @ (target - T[:3, 3]))[2]) < 0

@@ -192,7 +192,7 @@ class World:
             self._estop = False
             self.cameras = CameraRig(model, use_gl=self._use_gl)
             self._use_gl = self.cameras.use_gl
-            self._latest = self._make_state()
+            self._latest: RobotState | None = self._make_state()
 
     @staticmethod
     def _body_extent(model: mujoco.MjModel, data: mujoco.MjData, body: int) -> FloatArray:

@@ -8,7 +8,9 @@ from importlib import resources
 from typing import Any
 
 from fastapi import FastAPI, Query, Request
-from fastapi.responses import HTMLResponse, RedirectResponse, Response
+from fastapi.encoders import jsonable_encoder
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import HTMLResponse, JSONResponse, RedirectResponse, Response
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from robot import __version__
@@ -35,13 +37,25 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         finally:
             rt.stop()
 
-    app = FastAPI(title="bartop", version=__version__, lifespan=lifespan,
-                  description="Operator console and autonomy stack for a simulated ARM-S robot.")
+    app = FastAPI(
+        title="bartop",
+        version=__version__,
+        lifespan=lifespan,
+        description="Operator console and autonomy stack for a simulated ARM-S robot.",
+    )
     hosts = settings.hosts()
     app.add_middleware(GuardMiddleware, allowed_hosts=hosts)
     app.add_middleware(TrustedHostMiddleware, allowed_hosts=hosts)
     for router in ROUTERS:
         app.include_router(router)
+
+    @app.exception_handler(RequestValidationError)
+    async def invalid_request(_: Request, exc: RequestValidationError) -> JSONResponse:
+        errors = jsonable_encoder(exc.errors())
+        parts = [f"{'.'.join(str(x) for x in e['loc'])}: {e['msg']}" for e in errors]
+        return JSONResponse(
+            {"detail": "invalid request: " + "; ".join(parts), "errors": errors}, status_code=422
+        )
 
     @app.get("/", response_class=HTMLResponse, include_in_schema=False)
     def index(request: Request, token: str | None = Query(None, max_length=256)) -> Response:

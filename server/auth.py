@@ -38,10 +38,15 @@ class Authenticator:
     def role_of(self, token: str | None) -> Role | None:
         if not token:
             return None
-        if self._env_token is not None and hmac.compare_digest(token, self._env_token):
+        if self._env_token is not None and hmac.compare_digest(
+            token.encode(), self._env_token.encode()
+        ):
             return "operator"
         role = self._store.token_role(token)
-        return role if role in ROLES else None  # type: ignore[return-value]
+        for known in ROLES:
+            if role == known:
+                return known
+        return None
 
     def issue(self, role: Role) -> str:
         token = new_token()

@@ -64,8 +64,14 @@ def _run(args: argparse.Namespace) -> int:
         print(f"bartop run: {msg}", file=sys.stderr)
         return EXIT_BAD_INPUT
     try:
-        outcome = run_task(args.task, params, seed=args.seed, realism=args.realism,
-                           scene=args.scene, max_sim_s=args.max_sim_s)
+        outcome = run_task(
+            args.task,
+            params,
+            seed=args.seed,
+            realism=args.realism,
+            scene=args.scene,
+            max_sim_s=args.max_sim_s,
+        )
     except RobotError as exc:
         print(f"bartop run: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -86,8 +92,19 @@ def _tasks(args: argparse.Namespace) -> int:
     from behaviors.tasks import CATALOG
 
     if args.json:
-        print(json.dumps([{"name": t.name, "title": t.title, "description": t.description,
-                           "params_schema": t.params_schema()} for t in CATALOG]))
+        print(
+            json.dumps(
+                [
+                    {
+                        "name": t.name,
+                        "title": t.title,
+                        "description": t.description,
+                        "params_schema": t.params_schema(),
+                    }
+                    for t in CATALOG
+                ]
+            )
+        )
     else:
         for t in CATALOG:
             print(f"{t.name:16s} {t.description}")
@@ -124,8 +141,13 @@ def build_parser() -> argparse.ArgumentParser:
 
     run = sub.add_parser("run", help="run one task headless in fast mode")
     run.add_argument("task")
-    run.add_argument("--param", action="append", default=[], metavar="K=V",
-                     help="a task parameter; V is parsed as JSON when it can be")
+    run.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="K=V",
+        help="a task parameter; V is parsed as JSON when it can be",
+    )
     run.add_argument("--seed", type=int, default=0)
     run.add_argument("--scene", default="bench")
     run.add_argument("--realism", choices=["realistic", "ideal"], default="realistic")
@@ -139,8 +161,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     token = sub.add_parser("token", help="print a new API token for a data dir")
     token.add_argument("--role", choices=["operator", "viewer"], required=True)
-    token.add_argument("--data-dir", dest="data_dir",
-                       default=os.environ.get("BARTOP_DATA_DIR", "data"))
+    token.add_argument(
+        "--data-dir", dest="data_dir", default=os.environ.get("BARTOP_DATA_DIR", "data")
+    )
     token.set_defaults(func=_token)
     return parser
 

@@ -4,6 +4,7 @@ own frames. State is latest-wins; job and e-stop events are never dropped; the r
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import threading
 from collections import deque
 from typing import Any
@@ -90,7 +91,6 @@ class EventHub:
         with self._lock:
             boxes = list(self._boxes)
         for box in boxes:
-            try:
+            # RuntimeError: the client's event loop is gone; its handler will unsubscribe.
+            with contextlib.suppress(RuntimeError):
                 box.put(event)
-            except RuntimeError:  # the client's event loop is gone; it will unsubscribe
-                pass

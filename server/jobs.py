@@ -54,8 +54,14 @@ def body_hash(task: str, params: dict[str, Any], on_failure: str) -> str:
 
 
 class JobManager:
-    def __init__(self, store: Store, world: World, publish: Callable[[str, float, Any], None],
-                 catalog: TaskCatalog = CATALOG, queue_paused: bool = False) -> None:
+    def __init__(
+        self,
+        store: Store,
+        world: World,
+        publish: Callable[[str, float, Any], None],
+        catalog: TaskCatalog = CATALOG,
+        queue_paused: bool = False,
+    ) -> None:
         self.store = store
         self.world = world
         self.catalog = catalog
@@ -82,8 +88,14 @@ class JobManager:
             return row.tree
 
     # -- commands from the API ----------------------------------------------------------------
-    def submit(self, task: str, params: dict[str, Any], on_failure: str, role: str,
-               idempotency_key: str | None = None) -> tuple[JobRow, bool]:
+    def submit(
+        self,
+        task: str,
+        params: dict[str, Any],
+        on_failure: str,
+        role: str,
+        idempotency_key: str | None = None,
+    ) -> tuple[JobRow, bool]:
         """Validate and durably enqueue; returns (job, created). Raises JobError(422/...)."""
         try:
             spec = self.catalog.get(task)
@@ -101,7 +113,9 @@ class JobManager:
                         raise JobError(422, "Idempotency-Key was already used with another body")
                     return self.get(known[1]), False
             row = self.store.create_job(
-                task, params, on_failure,
+                task,
+                params,
+                on_failure,
                 None if idempotency_key is None else (idempotency_key, digest),
             )
             self.store.audit(role, "submit", f"job:{row.id}", {"task": task, "params": params})
@@ -147,8 +161,11 @@ class JobManager:
         with self.lock:
             row = self.get(job_id)
             if row.state not in RETRYABLE:
-                raise JobError(409, f"cannot retry job {job_id}: it is {row.state}; only "
-                               f"{', '.join(sorted(RETRYABLE))} jobs can be retried")
+                raise JobError(
+                    409,
+                    f"cannot retry job {job_id}: it is {row.state}; only "
+                    f"{', '.join(sorted(RETRYABLE))} jobs can be retried",
+                )
             row = self.store.requeue(job_id)
             self.store.audit(role, "retry", f"job:{job_id}", {"attempt": row.attempt})
         return self._job_event(row)
@@ -185,14 +202,18 @@ class JobManager:
                 row = self.get(self.active.id)
                 if row.state == "running":
                     self.active.executor.pause()
-                    self._job_event(self.store.update_job(row.id, state="paused",
-                                                          error="paused by the e-stop"))
+                    self._job_event(
+                        self.store.update_job(row.id, state="paused", error="paused by the e-stop")
+                    )
 
     def _require(self, job_id: int, states: set[str], verb: str) -> JobRow:
         row = self.get(job_id)
         if row.state not in states:
-            raise JobError(409, f"cannot {verb} job {job_id}: it is {row.state}; "
-                           f"allowed when {' or '.join(sorted(states))}")
+            raise JobError(
+                409,
+                f"cannot {verb} job {job_id}: it is {row.state}; "
+                f"allowed when {' or '.join(sorted(states))}",
+            )
         return row
 
     # -- the loop thread -------------------------------------------------------------------------
@@ -222,9 +243,14 @@ class JobManager:
             elif a.executor.paused and row_state == "running":
                 # Paused on a failure (on_failure="pause"): the operator decides what next.
                 node = a.executor.paused_on
-                self._job_event(self.store.update_job(
-                    a.id, state="paused", tree=a.executor.snapshot(),
-                    error=f"paused on failed node {node}: {a.ctx.failure_detail or 'failed'}"))
+                self._job_event(
+                    self.store.update_job(
+                        a.id,
+                        state="paused",
+                        tree=a.executor.snapshot(),
+                        error=f"paused on failed node {node}: {a.ctx.failure_detail or 'failed'}",
+                    )
+                )
             elif time.perf_counter() - a.last_saved_wall_s > TREE_SAVE_PERIOD_S:
                 a.last_saved_wall_s = time.perf_counter()
                 self.store.update_job(a.id, tree=a.executor.snapshot(), timings=a.ctx.timings)
@@ -240,16 +266,19 @@ class JobManager:
         try:
             tree = spec.build(spec.parse(row.params), ctx)
         except Exception as exc:  # a builder error fails the job, never the loop
-            self._job_event(self.store.update_job(row.id, state="failed", error=str(exc),
-                                                  finished_at=time.time()))
+            self._job_event(
+                self.store.update_job(
+                    row.id, state="failed", error=str(exc), finished_at=time.time()
+                )
+            )
             return
-        ex = Executor(tree, clock=self.world, on_failure=row.on_failure,
-                      blackboard=ctx.blackboard)
+        ex = Executor(tree, clock=self.world, on_failure=row.on_failure, blackboard=ctx.blackboard)
         sub = ex.subscribe(maxsize=512)
         self.active = ActiveJob(row.id, ex, ctx, sub, self.world.now(), time.perf_counter())
         self._forward_events(self.active)
-        self._job_event(self.store.update_job(row.id, state="running", started_at=time.time(),
-                                              error=None))
+        self._job_event(
+            self.store.update_job(row.id, state="running", started_at=time.time(), error=None)
+        )
 
     def _forward_events(self, a: ActiveJob) -> None:
         for ev in a.sub.drain():
@@ -262,14 +291,23 @@ class JobManager:
         a = self.active
         assert a is not None
         timings = {k: dict(v) for k, v in a.ctx.timings.items()}
-        timings["total"] = {"sim_s": self.world.now() - a.sim_start_s,
-                            "wall_s": time.perf_counter() - a.wall_start_s}
+        timings["total"] = {
+            "sim_s": self.world.now() - a.sim_start_s,
+            "wall_s": time.perf_counter() - a.wall_start_s,
+        }
         result = dict(a.ctx.result)
         result["failure_reason"] = a.ctx.failure_reason if state == "failed" else None
         if state == "failed" and error is None:
             error = a.ctx.failure_detail or _first_error(a.executor.snapshot()) or "task failed"
-        row = self.store.update_job(a.id, state=state, finished_at=time.time(), result=result,
-                                    error=error, timings=timings, tree=a.executor.snapshot())
+        row = self.store.update_job(
+            a.id,
+            state=state,
+            finished_at=time.time(),
+            result=result,
+            error=error,
+            timings=timings,
+            tree=a.executor.snapshot(),
+        )
         a.executor.unsubscribe(a.sub)
         a.executor.close()
         self.active = None
@@ -290,10 +328,18 @@ class JobManager:
 def job_public(row: JobRow) -> dict[str, Any]:
     """The wire form of a job (also the `job` event's data)."""
     return {
-        "id": row.id, "task": row.task, "params": row.params, "on_failure": row.on_failure,
-        "state": row.state, "attempt": row.attempt, "created_at": row.created_at,
-        "started_at": row.started_at, "finished_at": row.finished_at, "result": row.result,
-        "error": row.error, "timings": row.timings,
+        "id": row.id,
+        "task": row.task,
+        "params": row.params,
+        "on_failure": row.on_failure,
+        "state": row.state,
+        "attempt": row.attempt,
+        "created_at": row.created_at,
+        "started_at": row.started_at,
+        "finished_at": row.finished_at,
+        "result": row.result,
+        "error": row.error,
+        "timings": row.timings,
     }
 
 
@@ -313,6 +359,10 @@ def _first_error(snapshot: dict[str, Any]) -> str | None:
             continue
         err = node.get("error")
         if err:
-            return f"{node.get('name')}: {err.get('message', err)}" if isinstance(err, dict) else str(err)
+            return (
+                f"{node.get('name')}: {err.get('message', err)}"
+                if isinstance(err, dict)
+                else str(err)
+            )
         stack.extend(node.get("children", []) or [])
     return None

@@ -6,16 +6,55 @@ from typing import Any, Literal
 
 from pydantic import BaseModel, ConfigDict, Field
 
-JobState = Literal["queued", "running", "paused", "succeeded", "failed", "cancelled",
-                   "interrupted"]
+JobState = Literal["queued", "running", "paused", "succeeded", "failed", "cancelled", "interrupted"]
 
 
 class Strict(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid")
 
 
+def _catalog_names() -> Any:  # a JSON value for the schema
+    from behaviors.tasks import CATALOG
+
+    return CATALOG.names()
+
+
+def _scene_names() -> Any:
+    from robot import SCENES
+
+    return list(SCENES)
+
+
+def _per_task_variants(schema: dict[str, Any]) -> None:
+    """Document which params each task takes: one `oneOf` variant per catalog task."""
+    from behaviors.tasks import CATALOG
+
+    schema["oneOf"] = [
+        {
+            "type": "object",
+            "required": ["task", "params"]
+            if t.params.model_fields
+            and any(f.is_required() for f in t.params.model_fields.values())
+            else ["task"],
+            "properties": {"task": {"const": t.name}, "params": t.params_schema()},
+        }
+        for t in CATALOG
+    ]
+
+
 class JobCreate(Strict):
-    task: str = Field(..., min_length=1, max_length=64, description="a task name from /api/tasks")
+    """A job request. The schema documents each task's params; validation of the name and of
+    `params` against the task's model happens on submit, so errors can name the valid choices."""
+
+    model_config = ConfigDict(strict=True, extra="forbid", json_schema_extra=_per_task_variants)
+
+    task: str = Field(
+        ...,
+        min_length=1,
+        max_length=64,
+        description="a task name from /api/tasks",
+        json_schema_extra=lambda s: s.update(enum=_catalog_names()),
+    )
     params: dict[str, Any] = Field(default_factory=dict)
     on_failure: Literal["fail", "pause"] = "fail"
 
@@ -58,7 +97,12 @@ class ExecutorStatus(BaseModel):
 
 
 class SceneReset(Strict):
-    scene: str = Field("bench", min_length=1, max_length=64)
+    scene: str = Field(
+        "bench",
+        min_length=1,
+        max_length=64,
+        json_schema_extra=lambda s: s.update(enum=_scene_names()),
+    )
     seed: int = Field(0, ge=0, le=2**31 - 1)
 
 
@@ -92,19 +136,23 @@ class EstopStatus(BaseModel):
 
 
 class ErrorBody(BaseModel):
+    """Every error answer: one sentence for people, and field errors for programs."""
+
     detail: str
+    errors: list[dict[str, Any]] | None = None
 
 
 class Event(BaseModel):
     """One websocket message on /api/events."""
 
-    type: Literal["state", "tree", "tree_delta", "job", "announce", "log", "estop", "error",
-                  "done"]
+    type: Literal["state", "tree", "tree_delta", "job", "announce", "log", "estop", "error", "done"]
     t: float
     data: Any
 
 
 AUTH_RESPONSES: dict[int | str, dict[str, Any]] = {
+    400: {"model": ErrorBody, "description": "malformed request (e.g. a body that isn't text)"},
     401: {"model": ErrorBody, "description": "missing or invalid token"},
     403: {"model": ErrorBody, "description": "the token's role may not do this"},
+    422: {"model": ErrorBody, "description": "invalid request"},
 }

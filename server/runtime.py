@@ -117,8 +117,11 @@ class Runtime:
     def reset_scene(self, scene: str, seed: int, role: str) -> None:
         with self.jobs.lock:
             if self.jobs.active is not None:
-                raise JobError(409, f"job {self.jobs.active.id} is running: cancel it or wait "
-                               "before resetting the scene")
+                raise JobError(
+                    409,
+                    f"job {self.jobs.active.id} is running: cancel it or wait "
+                    "before resetting the scene",
+                )
             try:
                 self.world.reset(scene=scene, seed=seed)
             except RobotError as exc:
@@ -128,5 +131,8 @@ class Runtime:
             self.store.audit(role, "scene_reset", "scene", {"scene": scene, "seed": seed})
 
     def scene(self) -> dict[str, Any]:
-        return {"scene": self.world.scene, "seed": self.world.seed,
-                "objects": [o.to_dict() for o in self.world.objects_info()]}
+        return {
+            "scene": self.world.scene,
+            "seed": self.world.seed,
+            "objects": [o.to_dict() for o in self.world.objects_info()],
+        }

@@ -18,10 +18,17 @@ MAX_BODY_BYTES = 1 << 20
 
 async def _reject(send: Send, status: int, detail: str) -> None:
     body = json.dumps({"detail": detail}).encode()
-    await send({"type": "http.response.start", "status": status,
-                "headers": [(b"content-type", b"application/json"),
-                            (b"content-length", str(len(body)).encode()),
-                            (b"connection", b"close")]})
+    await send(
+        {
+            "type": "http.response.start",
+            "status": status,
+            "headers": [
+                (b"content-type", b"application/json"),
+                (b"content-length", str(len(body)).encode()),
+                (b"connection", b"close"),
+            ],
+        }
+    )
     await send({"type": "http.response.body", "body": body})
 
 
@@ -37,8 +44,9 @@ class GuardMiddleware:
     """Caps request bodies (413 before the rest is read: uvicorn itself has no limit) and
     refuses cross-site state-changing requests (a foreign Origin)."""
 
-    def __init__(self, app: ASGIApp, allowed_hosts: list[str],
-                 max_body_bytes: int = MAX_BODY_BYTES) -> None:
+    def __init__(
+        self, app: ASGIApp, allowed_hosts: list[str], max_body_bytes: int = MAX_BODY_BYTES
+    ) -> None:
         self.app = app
         self.allowed_hosts = allowed_hosts
         self.max_body = max_body_bytes

@@ -134,8 +134,13 @@ class Store:
         return None if row is None else str(row["role"])
 
     # -- audit ------------------------------------------------------------------------------
-    def audit(self, role: str, action: str, target: str | None = None,
-              detail: dict[str, Any] | None = None) -> None:
+    def audit(
+        self,
+        role: str,
+        action: str,
+        target: str | None = None,
+        detail: dict[str, Any] | None = None,
+    ) -> None:
         with self._lock:
             self._conn.execute(
                 "INSERT INTO audit(t, role, action, target, detail) VALUES(?, ?, ?, ?, ?)",
@@ -160,8 +165,13 @@ class Store:
         row = self._conn.execute("SELECT COALESCE(MAX(queue_seq), 0) + 1 AS s FROM jobs").fetchone()
         return int(row["s"])
 
-    def create_job(self, task: str, params: dict[str, Any], on_failure: str,
-                   idempotency: tuple[str, str] | None = None) -> JobRow:
+    def create_job(
+        self,
+        task: str,
+        params: dict[str, Any],
+        on_failure: str,
+        idempotency: tuple[str, str] | None = None,
+    ) -> JobRow:
         """Insert a queued job (and its idempotency key) in one durable transaction."""
         with self._lock:
             self._conn.execute("BEGIN IMMEDIATE")

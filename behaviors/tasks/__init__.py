@@ -10,5 +10,14 @@ from ._catalog import CATALOG, Task, TaskCatalog, TaskError
 from ._context import PHASES, TaskContext
 from ._runner import TaskOutcome, execute_in_world, run_task
 
-__all__ = ["CATALOG", "PHASES", "Task", "TaskCatalog", "TaskContext", "TaskError",
-           "TaskOutcome", "execute_in_world", "run_task"]
+__all__ = [
+    "CATALOG",
+    "PHASES",
+    "Task",
+    "TaskCatalog",
+    "TaskContext",
+    "TaskError",
+    "TaskOutcome",
+    "execute_in_world",
+    "run_task",
+]

@@ -28,13 +28,20 @@ class TaskOutcome:
 
     def to_dict(self) -> dict[str, Any]:
         """DESIGN.md "Output conventions" for `bartop run --json`."""
-        return {"task": self.task, "params": self.params, "seed": self.seed,
-                "success": self.success, "failure_reason": self.failure_reason,
-                "result": self.result, "timings": self.timings}
+        return {
+            "task": self.task,
+            "params": self.params,
+            "seed": self.seed,
+            "success": self.success,
+            "failure_reason": self.failure_reason,
+            "result": self.result,
+            "timings": self.timings,
+        }
 
 
-def execute_in_world(world: World, task: str, params: dict[str, Any],
-                     max_sim_s: float = 120.0) -> TaskOutcome:
+def execute_in_world(
+    world: World, task: str, params: dict[str, Any], max_sim_s: float = 120.0
+) -> TaskOutcome:
     """Build the task's tree against `world` and tick it in lockstep until it finishes.
 
     Simulated time stands still while a worker leaf computes (fast mode); exceeding
@@ -63,8 +70,15 @@ def execute_in_world(world: World, task: str, params: dict[str, Any],
     return TaskOutcome(task, params, world.seed, success, reason, dict(ctx.result), timings, text)
 
 
-def run_task(task: str, params: dict[str, Any], *, seed: int = 0, realism: str = "realistic",
-             scene: str = "bench", max_sim_s: float = 120.0) -> TaskOutcome:
+def run_task(
+    task: str,
+    params: dict[str, Any],
+    *,
+    seed: int = 0,
+    realism: str = "realistic",
+    scene: str = "bench",
+    max_sim_s: float = 120.0,
+) -> TaskOutcome:
     """A fresh seeded world, one task, fast mode."""
     world = World(scene=scene, seed=seed, realism=realism)
     return execute_in_world(world, task, params, max_sim_s)

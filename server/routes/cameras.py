@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import io
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import numpy as np
 from fastapi import APIRouter, HTTPException, Path, Response
@@ -17,7 +17,9 @@ from ._deps import RuntimeDep
 
 router = APIRouter(tags=["cameras"], responses=AUTH_RESPONSES)
 CameraName = Annotated[str, Path(min_length=1, max_length=64)]
-NOT_FOUND = {404: {"model": ErrorBody, "description": "no such camera (or no depth)"}}
+NOT_FOUND: dict[int | str, dict[str, Any]] = {
+    404: {"model": ErrorBody, "description": "no such camera (or no depth)"}
+}
 
 
 def _camera(name: str, kind: Literal["rgb", "depth"] | None = None) -> None:
@@ -38,12 +40,17 @@ def colour_map_depth(depth_m: np.ndarray, near_m: float = 0.3, far_m: float = 2.
 
 @router.get("/api/cameras", response_model=list[CameraInfo])
 def list_cameras(_: CurrentViewer) -> list[CameraInfo]:
-    return [CameraInfo(name=c.name, width=c.width, height=c.height, kind=c.kind)  # type: ignore[arg-type]
-            for c in CAMERAS.values()]
+    return [
+        CameraInfo(name=c.name, width=c.width, height=c.height, kind=c.kind)
+        for c in CAMERAS.values()
+    ]
 
 
-@router.get("/api/cameras/{name}/image.jpg", response_class=Response, responses={
-    **NOT_FOUND, 200: {"content": {"image/jpeg": {}}}})
+@router.get(
+    "/api/cameras/{name}/image.jpg",
+    response_class=Response,
+    responses={**NOT_FOUND, 200: {"content": {"image/jpeg": {}}}},
+)
 def image(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
     _camera(name)
     if CAMERAS[name].kind == "depth":
@@ -55,8 +62,11 @@ def image(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
     return Response(buf.getvalue(), media_type="image/jpeg", headers={"Cache-Control": "no-store"})
 
 
-@router.get("/api/cameras/{name}/depth.png", response_class=Response, responses={
-    **NOT_FOUND, 200: {"content": {"image/png": {}}}})
+@router.get(
+    "/api/cameras/{name}/depth.png",
+    response_class=Response,
+    responses={**NOT_FOUND, 200: {"content": {"image/png": {}}}},
+)
 def depth(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
     """16-bit PNG of z-depth in millimetres; 0 means no return."""
     _camera(name, "depth")

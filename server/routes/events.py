@@ -32,10 +32,12 @@ async def events(ws: WebSocket) -> None:
     active = rt.jobs.active
     if active is not None:
         snap = active.executor.snapshot()
-        await ws.send_text(json.dumps({"type": "tree", "t": rt.world.now(),
-                                       "data": {**snap, "job_id": active.id}}))
-    await ws.send_text(json.dumps({"type": "estop", "t": rt.world.now(),
-                                   "data": {"estop": rt.world.estopped}}))
+        await ws.send_text(
+            json.dumps({"type": "tree", "t": rt.world.now(), "data": {**snap, "job_id": active.id}})
+        )
+    await ws.send_text(
+        json.dumps({"type": "estop", "t": rt.world.now(), "data": {"estop": rt.world.estopped}})
+    )
     reader = asyncio.create_task(_drain_incoming(ws))
     try:
         while not reader.done():

@@ -13,8 +13,11 @@ router = APIRouter(tags=["executor"], responses=AUTH_RESPONSES)
 
 def _status(rt: RuntimeDep) -> ExecutorStatus:
     j = rt.jobs
-    return ExecutorStatus(paused=j.queue_paused, reason=j.queue_paused_reason,
-                          current_job=None if j.active is None else j.active.id)
+    return ExecutorStatus(
+        paused=j.queue_paused,
+        reason=j.queue_paused_reason,
+        current_job=None if j.active is None else j.active.id,
+    )
 
 
 @router.get("/api/executor", response_model=ExecutorStatus)

@@ -13,23 +13,39 @@ from ._deps import RuntimeDep
 
 router = APIRouter(tags=["jobs"], responses=AUTH_RESPONSES)
 JobId = Annotated[int, Path(ge=1, le=2**62)]
-NOT_FOUND = {404: {"model": ErrorBody, "description": "no such job"}}
-CONFLICT = {409: {"model": ErrorBody, "description": "not allowed in the job's current state"}}
+NOT_FOUND: dict[int | str, dict[str, Any]] = {
+    404: {"model": ErrorBody, "description": "no such job"}
+}
+CONFLICT: dict[int | str, dict[str, Any]] = {
+    409: {"model": ErrorBody, "description": "not allowed in the job's current state"}
+}
 
 
 def _fail(exc: JobError) -> HTTPException:
     return HTTPException(exc.status, exc.message)
 
 
-@router.post("/api/jobs", status_code=201, response_model=JobPublic,
-             responses={200: {"model": JobPublic, "description": "replayed Idempotency-Key"},
-                        422: {"model": ErrorBody}})
-def submit(body: JobCreate, rt: RuntimeDep, who: CurrentOperator, response: Response,
-           idempotency_key: Annotated[str | None, Header(max_length=128)] = None) -> Any:
+@router.post(
+    "/api/jobs",
+    status_code=201,
+    response_model=JobPublic,
+    responses={
+        200: {"model": JobPublic, "description": "replayed Idempotency-Key"},
+        422: {"model": ErrorBody},
+    },
+)
+def submit(
+    body: JobCreate,
+    rt: RuntimeDep,
+    who: CurrentOperator,
+    response: Response,
+    idempotency_key: Annotated[str | None, Header(max_length=128)] = None,
+) -> Any:
     """Queue a job; it is committed to disk before this answers 201."""
     try:
-        row, created = rt.jobs.submit(body.task, body.params, body.on_failure, who.role,
-                                      idempotency_key)
+        row, created = rt.jobs.submit(
+            body.task, body.params, body.on_failure, who.role, idempotency_key
+        )
     except JobError as exc:
         raise _fail(exc) from None
     if not created:
@@ -38,8 +54,12 @@ def submit(body: JobCreate, rt: RuntimeDep, who: CurrentOperator, response: Resp
 
 
 @router.get("/api/jobs", response_model=list[JobPublic])
-def list_jobs(rt: RuntimeDep, _: CurrentViewer, state: JobState | None = None,
-              limit: int = Query(100, ge=1, le=1000)) -> Any:
+def list_jobs(
+    rt: RuntimeDep,
+    _: CurrentViewer,
+    state: JobState | None = None,
+    limit: int = Query(100, ge=1, le=1000),
+) -> Any:
     return [job_public(r) for r in rt.store.list_jobs(state, limit)]
 
 
@@ -62,17 +82,27 @@ def get_tree(job_id: JobId, rt: RuntimeDep, _: CurrentViewer) -> dict[str, Any]:
 
 def _job_action(action: Literal["pause", "resume", "cancel", "retry"], doc: str) -> None:
     def endpoint(job_id: JobId, rt: RuntimeDep, who: CurrentOperator) -> Any:
-        handler = {"pause": rt.jobs.pause, "resume": rt.jobs.resume, "cancel": rt.jobs.cancel,
-                   "retry": rt.jobs.retry}[action]
+        handler = {
+            "pause": rt.jobs.pause,
+            "resume": rt.jobs.resume,
+            "cancel": rt.jobs.cancel,
+            "retry": rt.jobs.retry,
+        }[action]
         try:
             return job_public(handler(job_id, who.role))
         except JobError as exc:
             raise _fail(exc) from None
 
     endpoint.__doc__ = doc
-    router.add_api_route(f"/api/jobs/{{job_id}}/{action}", endpoint, methods=["POST"],
-                         response_model=JobPublic, responses={**NOT_FOUND, **CONFLICT},
-                         name=f"{action}_job", summary=f"{action.capitalize()} a job")
+    router.add_api_route(
+        f"/api/jobs/{{job_id}}/{action}",
+        endpoint,
+        methods=["POST"],
+        response_model=JobPublic,
+        responses={**NOT_FOUND, **CONFLICT},
+        name=f"{action}_job",
+        summary=f"{action.capitalize()} a job",
+    )
 
 
 _job_action("pause", "Pause a running job: its leaves hold the robot where it is.")
@@ -82,18 +112,27 @@ _job_action("retry", "Queue the next attempt of a failed, cancelled or interrupt
 
 
 def _node_action(action: Literal["retry", "skip"], doc: str) -> None:
-    def endpoint(job_id: JobId, node_id: Annotated[int, Path(ge=0, le=1_000_000)],
-                 rt: RuntimeDep, who: CurrentOperator) -> Any:
+    def endpoint(
+        job_id: JobId,
+        node_id: Annotated[int, Path(ge=0, le=1_000_000)],
+        rt: RuntimeDep,
+        who: CurrentOperator,
+    ) -> Any:
         try:
             return job_public(rt.jobs.node_command(job_id, node_id, action, who.role))
         except JobError as exc:
             raise _fail(exc) from None
 
     endpoint.__doc__ = doc
-    router.add_api_route(f"/api/jobs/{{job_id}}/nodes/{{node_id}}/{action}", endpoint,
-                         methods=["POST"], response_model=JobPublic,
-                         responses={**NOT_FOUND, **CONFLICT}, name=f"{action}_node",
-                         summary=f"{action.capitalize()} a node of a paused job")
+    router.add_api_route(
+        f"/api/jobs/{{job_id}}/nodes/{{node_id}}/{action}",
+        endpoint,
+        methods=["POST"],
+        response_model=JobPublic,
+        responses={**NOT_FOUND, **CONFLICT},
+        name=f"{action}_node",
+        summary=f"{action.capitalize()} a node of a paused job",
+    )
 
 
 _node_action("retry", "Re-run a failed node's subtree; the parent carries on as if just reached.")

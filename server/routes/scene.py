@@ -19,8 +19,11 @@ def get_scene(rt: RuntimeDep, _: CurrentViewer) -> Any:
     return rt.scene()
 
 
-@router.post("/api/scene/reset", response_model=Scene,
-             responses={409: {"model": ErrorBody}, 422: {"model": ErrorBody}})
+@router.post(
+    "/api/scene/reset",
+    response_model=Scene,
+    responses={409: {"model": ErrorBody}, 422: {"model": ErrorBody}},
+)
 def reset_scene(body: SceneReset, rt: RuntimeDep, who: CurrentOperator) -> Any:
     try:
         rt.reset_scene(body.scene, body.seed, who.role)

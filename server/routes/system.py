@@ -28,8 +28,13 @@ def health(rt: RuntimeDep) -> Health:
     )
 
 
-@router.get("/login", response_class=RedirectResponse, status_code=303, tags=["system"],
-            responses={401: {"model": ErrorBody}})
+@router.get(
+    "/login",
+    response_class=RedirectResponse,
+    status_code=303,
+    tags=["system"],
+    responses={401: {"model": ErrorBody}, 422: {"model": ErrorBody}},
+)
 def login(rt: RuntimeDep, token: str = Query(..., min_length=1, max_length=256)) -> Any:
     """Exchange `?token=` for an HttpOnly SameSite cookie, then go to the console."""
     if rt.auth.role_of(token) is None:
@@ -42,7 +47,8 @@ def login(rt: RuntimeDep, token: str = Query(..., min_length=1, max_length=256))
 
 
 @router.get("/api/audit", tags=["system"], responses=AUTH_RESPONSES)
-def audit(rt: RuntimeDep, _: CurrentOperator,
-          limit: int = Query(100, ge=1, le=1000)) -> list[dict[str, Any]]:
+def audit(
+    rt: RuntimeDep, _: CurrentOperator, limit: int = Query(100, ge=1, le=1000)
+) -> list[dict[str, Any]]:
     """The append-only log of operator actions, newest first."""
     return rt.store.audit_log(limit)

@@ -14,5 +14,9 @@ router = APIRouter(tags=["tasks"], responses=AUTH_RESPONSES)
 
 @router.get("/api/tasks", response_model=list[TaskInfo])
 def list_tasks(_: CurrentViewer) -> list[TaskInfo]:
-    return [TaskInfo(name=t.name, title=t.title, description=t.description,
-                     params_schema=t.params_schema()) for t in CATALOG]
+    return [
+        TaskInfo(
+            name=t.name, title=t.title, description=t.description, params_schema=t.params_schema()
+        )
+        for t in CATALOG
+    ]

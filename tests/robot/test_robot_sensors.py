@@ -44,8 +44,9 @@ def test_realistic_table_height_error_matches_calibration_error() -> None:
         noisy = w.depth_image("tof", noisy=True)
         seen_depth = np.where(mask, noisy, np.nan)
         seen = depth_to_points(seen_depth, K, T_believed)
-        expected = depth_to_points(np.where(mask & np.isfinite(noisy), clean, np.nan), K,
-                                   T_believed)
+        expected = depth_to_points(
+            np.where(mask & np.isfinite(noisy), clean, np.nan), K, T_believed
+        )
         height_err = np.median(seen[:, 2]) - w.table_height_m()
         predicted_err = np.median(expected[:, 2]) - w.table_height_m()
         # The measured table height is off by what the calibration error predicts ...

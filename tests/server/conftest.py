@@ -23,8 +23,9 @@ class Api:
     data_dir: Path
 
     def submit(self, task: str, params: dict[str, Any] | None = None, **extra: Any) -> dict:
-        r = self.client.post("/api/jobs", json={"task": task, "params": params or {}, **extra},
-                             headers=self.op)
+        r = self.client.post(
+            "/api/jobs", json={"task": task, "params": params or {}, **extra}, headers=self.op
+        )
         assert r.status_code == 201, r.text
         return r.json()
 
@@ -36,8 +37,13 @@ class Api:
 
 
 def make_settings(data_dir: Path, **kw: Any) -> Settings:
-    base: dict[str, Any] = dict(realism="ideal", pacing="fast", data_dir=data_dir,
-                                token=OPERATOR_TOKEN, allowed_hosts=["testserver", "127.0.0.1"])
+    base: dict[str, Any] = dict(
+        realism="ideal",
+        pacing="fast",
+        data_dir=data_dir,
+        token=OPERATOR_TOKEN,
+        allowed_hosts=["testserver", "127.0.0.1"],
+    )
     base.update(kw)
     return Settings(**base)
 
@@ -52,8 +58,12 @@ def api_factory(tmp_path: Path) -> Iterator[Callable[..., Api]]:
         client.__enter__()
         clients.append(client)
         viewer = client.app.state.auth.issue("viewer")  # type: ignore[attr-defined]
-        return Api(client, {"Authorization": f"Bearer {OPERATOR_TOKEN}"},
-                   {"Authorization": f"Bearer {viewer}"}, tmp_path / "data")
+        return Api(
+            client,
+            {"Authorization": f"Bearer {OPERATOR_TOKEN}"},
+            {"Authorization": f"Bearer {viewer}"},
+            tmp_path / "data",
+        )
 
     yield make
     for c in clients:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from .conftest import Api
 
 
-def test_health_and_robot_state_from_a_running_simulation(api_factory, wait_until) -> None:  # noqa: ANN001
+def test_health_and_robot_state_from_a_running_simulation(api_factory, wait_until) -> None:
     api: Api = api_factory(pacing="realtime", rtf=5.0)
     first = api.client.get("/api/health").json()
     assert first["status"] == "ok" and first["estop"] is False and first["mode"] == "realtime"

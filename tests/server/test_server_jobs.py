@@ -12,13 +12,16 @@ from .conftest import Api
 TERMINAL = {"succeeded", "failed", "cancelled", "interrupted"}
 
 
-def wait_state(api: Api, job_id: int, states: set[str], wait_until, timeout_s: float = 60.0):  # noqa: ANN001, ANN201
-    wait_until(lambda: api.job(job_id)["state"] in states, timeout_s,
-               what=f"job {job_id} to reach {sorted(states)}")
+def wait_state(api: Api, job_id: int, states: set[str], wait_until, timeout_s: float = 60.0):
+    wait_until(
+        lambda: api.job(job_id)["state"] in states,
+        timeout_s,
+        what=f"job {job_id} to reach {sorted(states)}",
+    )
     return api.job(job_id)
 
 
-def test_move_to_pose_reaches_the_pose(api: Api, wait_until) -> None:  # noqa: ANN001
+def test_move_to_pose_reaches_the_pose(api: Api, wait_until) -> None:
     target = [0.55, 0.05, 0.95]
     job = api.submit("move_to_pose", {"position": target})
     done = wait_state(api, job["id"], TERMINAL, wait_until)
@@ -26,14 +29,13 @@ def test_move_to_pose_reaches_the_pose(api: Api, wait_until) -> None:  # noqa: A
     ee = api.client.get("/api/robot", headers=api.op).json()["ee"]
     assert np.linalg.norm(np.array(ee["pos"]) - target) < 5e-3
     # Palm down: the tool z axis points along world -z.
-    assert quat_wxyz_to_matrix(np.array(ee["quat_wxyz"]))[:, 2] @ [0, 0, -1] > np.cos(
-        np.deg2rad(2))
+    assert quat_wxyz_to_matrix(np.array(ee["quat_wxyz"]))[:, 2] @ [0, 0, -1] > np.cos(np.deg2rad(2))
     assert done["timings"]["motion"]["sim_s"] > 0.2 and done["timings"]["total"]["sim_s"] > 0
     tree = api.client.get(f"/api/jobs/{job['id']}/tree", headers=api.op).json()
     assert tree["root"]["status"] == "success"
 
 
-def test_move_joints_home_and_look_at_move_the_robot(api: Api, wait_until) -> None:  # noqa: ANN001
+def test_move_joints_home_and_look_at_move_the_robot(api: Api, wait_until) -> None:
     q = [0.3, 0.4, -0.2, 1.6, 0.2, 0.6, -0.4]
     job = api.submit("move_joints", {"q": q})
     assert wait_state(api, job["id"], TERMINAL, wait_until)["state"] == "succeeded"
@@ -53,7 +55,7 @@ def test_move_joints_home_and_look_at_move_the_robot(api: Api, wait_until) -> No
     assert abs(neck[0]) > 0.05  # the neck panned toward the point
 
 
-def test_pause_resume_cancel_retry_transitions(api: Api, wait_until) -> None:  # noqa: ANN001
+def test_pause_resume_cancel_retry_transitions(api: Api, wait_until) -> None:
     far = [1.2, 0.9, 0.8, 2.2, 0.9, 1.2, 1.5]
     job = api.submit("move_joints", {"q": far})
     jid = job["id"]
@@ -75,7 +77,7 @@ def test_pause_resume_cancel_retry_transitions(api: Api, wait_until) -> None:  #
     assert api.post(f"/api/jobs/{jid}/retry").status_code == 409  # succeeded jobs stay done
 
 
-def test_pause_on_failure_then_skip_and_node_retry(api: Api, wait_until) -> None:  # noqa: ANN001
+def test_pause_on_failure_then_skip_and_node_retry(api: Api, wait_until) -> None:
     unreachable = {"position": [1.8, 0.0, 0.9]}
     job = api.submit("move_to_pose", unreachable, on_failure="pause")
     paused = wait_state(api, job["id"], {"paused", "failed"}, wait_until)
@@ -102,12 +104,17 @@ def test_not_found_and_validation_messages(api: Api) -> None:
     assert r.status_code == 422 and "known: home, move_joints" in r.json()["detail"]
     r = c.post("/api/jobs", json={"task": "move_joints", "params": {"q": [False] * 7}}, headers=op)
     assert r.status_code == 422 and "valid number" in r.json()["detail"]
-    r = c.post("/api/jobs", json={"task": "move_joints", "params": {"q": [0, 0, 0, 5, 0, 0, 0]}},
-               headers=op)
+    r = c.post(
+        "/api/jobs",
+        json={"task": "move_joints", "params": {"q": [0, 0, 0, 5, 0, 0, 0]}},
+        headers=op,
+    )
     assert r.status_code == 422 and "wam_j4=5.0000 not in" in r.json()["detail"]
     r = c.post("/api/jobs", json={"task": "home", "params": {}, "colour": "red"}, headers=op)
     assert r.status_code == 422
-    r = c.post("/api/jobs", content=b"{not json", headers={**op, "content-type": "application/json"})
+    r = c.post(
+        "/api/jobs", content=b"{not json", headers={**op, "content-type": "application/json"}
+    )
     assert r.status_code == 422
     assert c.get("/api/jobs", headers=op).json() == []  # nothing half-done in the store
 
@@ -119,13 +126,14 @@ def test_idempotency_key_returns_the_original_job(api: Api) -> None:
     again = api.client.post("/api/jobs", json=body, headers=h)
     assert first.status_code == 201 and again.status_code == 200
     assert again.json()["id"] == first.json()["id"]
-    other = api.client.post("/api/jobs", json={"task": "home", "params": {"open_hand": False}},
-                            headers=h)
+    other = api.client.post(
+        "/api/jobs", json={"task": "home", "params": {"open_hand": False}}, headers=h
+    )
     assert other.status_code == 422 and "another body" in other.json()["detail"]
     assert len(api.client.get("/api/jobs", headers=api.op).json()) == 1
 
 
-def test_scene_reset_refused_during_a_job_and_validated(api: Api, wait_until) -> None:  # noqa: ANN001
+def test_scene_reset_refused_during_a_job_and_validated(api: Api, wait_until) -> None:
     c = api.client
     job = api.submit("move_joints", {"q": [1.0, 0.8, 0.6, 2.0, 0.7, 1.0, 1.2]})
     wait_state(api, job["id"], {"running"}, wait_until)
@@ -134,16 +142,22 @@ def test_scene_reset_refused_during_a_job_and_validated(api: Api, wait_until) ->
     assert r.status_code == 409
     after = c.get("/api/scene", headers=api.op).json()
     assert after["seed"] == before["seed"] == 0
-    assert np.allclose([o["pose"]["pos"] for o in after["objects"]],
-                       [o["pose"]["pos"] for o in before["objects"]], atol=1e-4)
+    assert np.allclose(
+        [o["pose"]["pos"] for o in after["objects"]],
+        [o["pose"]["pos"] for o in before["objects"]],
+        atol=1e-4,
+    )
     api.post(f"/api/jobs/{job['id']}/cancel")
     r = api.post("/api/scene/reset", json={"scene": "kitchen", "seed": 4})
     assert r.status_code == 422 and "known: bench" in r.json()["detail"]
     assert api.post("/api/scene/reset", json={"scene": "bench", "seed": -1}).status_code == 422
     r = api.post("/api/scene/reset", json={"scene": "bench", "seed": 4})
     assert r.status_code == 200 and r.json()["seed"] == 4
-    assert not np.allclose([o["pose"]["pos"] for o in r.json()["objects"]],
-                           [o["pose"]["pos"] for o in before["objects"]], atol=1e-2)
+    assert not np.allclose(
+        [o["pose"]["pos"] for o in r.json()["objects"]],
+        [o["pose"]["pos"] for o in before["objects"]],
+        atol=1e-2,
+    )
 
 
 @pytest.mark.parametrize("name", ["tof", "head_rgb"])

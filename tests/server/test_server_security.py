@@ -44,15 +44,19 @@ def test_no_token_is_401_and_viewer_is_403_on_every_mutating_route(api: Api) -> 
 
 
 def test_websocket_needs_a_token_and_our_origin(api: Api) -> None:
-    with pytest.raises(WebSocketDenialResponse) as denied:
-        with api.client.websocket_connect("/api/events"):
-            pass
+    with (
+        pytest.raises(WebSocketDenialResponse) as denied,
+        api.client.websocket_connect("/api/events"),
+    ):
+        pass
     assert denied.value.status_code == 401
-    with pytest.raises(WebSocketDenialResponse) as denied:
-        with api.client.websocket_connect(
+    with (
+        pytest.raises(WebSocketDenialResponse) as denied,
+        api.client.websocket_connect(
             "/api/events", headers={**api.op, "Origin": "http://evil.example"}
-        ):
-            pass
+        ),
+    ):
+        pass
     assert denied.value.status_code == 403
     with api.client.websocket_connect(
         "/api/events", headers={**api.viewer, "Origin": "http://127.0.0.1:8000"}
@@ -85,16 +89,18 @@ def test_foreign_host_and_cross_site_posts_are_refused(api: Api) -> None:
 
 def test_body_over_one_mebibyte_is_413_and_changes_nothing(api: Api) -> None:
     big = b'{"task": "home", "params": {"pad": "' + b"x" * (2 << 20) + b'"}}'
-    r = api.client.post("/api/jobs", content=big,
-                        headers={**api.op, "content-type": "application/json"})
+    r = api.client.post(
+        "/api/jobs", content=big, headers={**api.op, "content-type": "application/json"}
+    )
     assert r.status_code == 413
 
-    def chunks():  # noqa: ANN202 - a chunked body has no Content-Length to check up front
+    def chunks():
         for _ in range(40):
             yield b"x" * 65536
 
-    r = api.client.post("/api/jobs", content=chunks(),
-                        headers={**api.op, "content-type": "application/json"})
+    r = api.client.post(
+        "/api/jobs", content=chunks(), headers={**api.op, "content-type": "application/json"}
+    )
     assert r.status_code == 413
     assert api.client.get("/api/jobs", headers=api.op).json() == []
 
