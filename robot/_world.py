@@ -232,6 +232,25 @@ class World:
             None if objects is None else tuple(objects),
         )
 
+    # -- model access for robot-internal algorithms (planning, perception templates) -----------
+    @property
+    def mj_model(self) -> mujoco.MjModel:
+        """The compiled scene model. For code inside robot/ only (DESIGN.md's layering)."""
+        return self._m
+
+    def clone_data(self) -> mujoco.MjData:
+        """A private copy of the current simulation state, for planners and collision checks
+        that must not disturb the simulation (robot/ only)."""
+        with self.lock:
+            d = mujoco.MjData(self._m)
+            mujoco.mj_copyData(d, self._m, self._d)
+        return d
+
+    @property
+    def robot_qpos_addresses(self) -> NDArray[np.int_]:
+        """qpos indices of ROBOT_JOINTS in the scene model (robot/ only)."""
+        return self._qadr.copy()
+
     # -- time -----------------------------------------------------------------------------------
     @property
     def dt_s(self) -> float:
