@@ -117,8 +117,8 @@ class JobManager:
                 params,
                 on_failure,
                 None if idempotency_key is None else (idempotency_key, digest),
+                role,
             )
-            self.store.audit(role, "submit", f"job:{row.id}", {"task": task, "params": params})
         self._job_event(row)
         return row, True
 

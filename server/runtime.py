@@ -12,6 +12,7 @@ from __future__ import annotations
 import logging
 import threading
 import time
+from collections import deque
 from typing import Any
 
 from robot import Pacer, RobotError, World
@@ -46,8 +47,9 @@ class Runtime:
         self._pacer = Pacer(settings.pacing, settings.rtf)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
-        self.rtf = 0.0
-        self._last_state_wall = 0.0
+        self.rtf = 0.0  # achieved real-time factor over the last ~2 s
+        self._rtf_window: deque[tuple[float, float]] = deque(maxlen=60)
+        self._next_state_wall = 0.0
         self.error: str | None = None
 
     # -- lifecycle ------------------------------------------------------------------------------
@@ -83,11 +85,17 @@ class Runtime:
                 world.run_for(TICK_PERIOD_S)
                 jobs.tick()
                 now = time.perf_counter()
-                if now - self._last_state_wall >= STATE_PERIOD_S:
-                    self._last_state_wall = now
+                if now >= self._next_state_wall:
+                    # A schedule, not a minimum gap: at 50 Hz ticks a 33 ms gap gave 25 Hz.
+                    self._next_state_wall = max(
+                        self._next_state_wall + STATE_PERIOD_S, now - STATE_PERIOD_S
+                    )
                     state = world.state()
-                    self.hub.publish("state", state.t_s, state.to_dict())
-                    self.rtf = self._pacer.achieved_rtf(world.sim_time_s)
+                    # wall_s lets same-host clients measure delivery latency.
+                    self.hub.publish("state", state.t_s, {**state.to_dict(), "wall_s": time.time()})
+                    self._rtf_window.append((now, world.sim_time_s))
+                    w0, s0 = self._rtf_window[0]
+                    self.rtf = (world.sim_time_s - s0) / (now - w0) if now > w0 else 0.0
                 wait = self._pacer.wait_s(world.sim_time_s)
                 if wait > 0:
                     self._stop.wait(wait)

@@ -171,8 +171,10 @@ class Store:
         params: dict[str, Any],
         on_failure: str,
         idempotency: tuple[str, str] | None = None,
+        role: str = "operator",
     ) -> JobRow:
-        """Insert a queued job (and its idempotency key) in one durable transaction."""
+        """Insert a queued job, its idempotency key and its audit record in one durable
+        transaction: one fsync per enqueue, not two."""
         with self._lock:
             self._conn.execute("BEGIN IMMEDIATE")
             try:
@@ -188,6 +190,16 @@ class Store:
                         "VALUES(?, ?, ?, ?)",
                         (idempotency[0], idempotency[1], job_id, time.time()),
                     )
+                self._conn.execute(
+                    "INSERT INTO audit(t, role, action, target, detail) VALUES(?, ?, ?, ?, ?)",
+                    (
+                        time.time(),
+                        role,
+                        "submit",
+                        f"job:{job_id}",
+                        json.dumps({"task": task, "params": params}),
+                    ),
+                )
                 self._conn.execute("COMMIT")
             except BaseException:
                 self._conn.execute("ROLLBACK")

@@ -1,0 +1,206 @@
+"""API under load: durable enqueue rate, GET latency while a job runs, websocket fan-out.
+
+Starts a real `bartop serve` (realtime, rtf 1) on a free loopback port with a temporary data
+dir, then measures, in order:
+  enqueue_per_s   jobs POSTed (each committed to SQLite before its 201) per second, queue paused
+  get_p99_ms      GET /api/jobs/{id} and /api/robot latency with 4 client threads, a job running
+  ws_clients/ws_hz/ws_p99_ms   20 websocket clients: state messages per second each and the
+                  p99 delivery latency (server wall stamp to client receipt, same host)
+  rtf_drop        1 - (real-time factor under the websocket load) / (idle real-time factor)
+Run: `python bench/api_load.py [--jobs 500] [--clients 20] [--seconds 10]`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import json
+import os
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+import httpx
+import numpy as np
+import websockets
+
+TOKEN = "bench-token"
+H = {"Authorization": f"Bearer {TOKEN}"}
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def start_server(port: int, data_dir: str) -> subprocess.Popen[bytes]:
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "server.cli",
+            "serve",
+            "--port",
+            str(port),
+            "--data-dir",
+            data_dir,
+            "--realism",
+            "ideal",
+            "--rtf",
+            "1",
+        ],
+        env={**os.environ, "BARTOP_TOKEN": TOKEN},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline:
+        try:
+            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
+                return proc
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.2)
+    proc.kill()
+    raise RuntimeError("bartop serve did not start")
+
+
+def rtf_over(client: httpx.Client, seconds: float) -> float:
+    """Median of the server's windowed real-time factor sampled over `seconds`."""
+    samples = []
+    t_end = time.monotonic() + seconds
+    while time.monotonic() < t_end:
+        samples.append(client.get("/api/health").json()["rtf"])
+        time.sleep(0.25)
+    return float(statistics.median(samples))
+
+
+def bench_enqueue(client: httpx.Client, n: int) -> float:
+    client.post("/api/executor/pause")
+    t0 = time.perf_counter()
+    for _ in range(n):
+        r = client.post("/api/jobs", json={"task": "home", "params": {}})
+        assert r.status_code == 201, r.text
+    rate = n / (time.perf_counter() - t0)
+    for job in client.get("/api/jobs", params={"state": "queued", "limit": 1000}).json():
+        client.post(f"/api/jobs/{job['id']}/cancel")
+    return rate
+
+
+def bench_get_under_load(client: httpx.Client, base: str, seconds: float) -> float:
+    job = client.post(
+        "/api/jobs",
+        json={"task": "move_joints", "params": {"q": [1.0, 0.7, 0.6, 2.0, 0.6, 1.0, 1.2]}},
+    )
+    client.post("/api/executor/resume")
+    latencies: list[float] = []
+    lock = threading.Lock()
+
+    def worker() -> None:
+        with httpx.Client(base_url=base, headers=H, timeout=10) as c:
+            t_end = time.monotonic() + seconds
+            while time.monotonic() < t_end:
+                for path in (f"/api/jobs/{job.json()['id']}", "/api/robot"):
+                    t0 = time.perf_counter()
+                    c.get(path)
+                    with lock:
+                        latencies.append((time.perf_counter() - t0) * 1e3)
+
+    threads = [threading.Thread(target=worker) for _ in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    return float(np.percentile(latencies, 99))
+
+
+async def ws_client(url: str, seconds: float, lat: list[float], counts: list[int]) -> None:
+    async with websockets.connect(url, additional_headers=H, max_size=None) as ws:
+        n = 0
+        t_end = time.monotonic() + seconds
+        while time.monotonic() < t_end:
+            try:
+                msg = json.loads(await asyncio.wait_for(ws.recv(), timeout=1.0))
+            except TimeoutError:
+                continue
+            if msg["type"] == "state":
+                n += 1
+                lat.append((time.time() - msg["data"]["wall_s"]) * 1e3)
+        counts.append(n)
+
+
+async def bench_ws(port: int, clients: int, seconds: float) -> tuple[float, float]:
+    lat: list[float] = []
+    counts: list[int] = []
+    url = f"ws://127.0.0.1:{port}/api/events"
+    await asyncio.gather(*(ws_client(url, seconds, lat, counts) for _ in range(clients)))
+    return float(statistics.median(counts)) / seconds, float(np.percentile(lat, 99))
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--jobs", type=int, default=500)
+    ap.add_argument("--clients", type=int, default=20)
+    ap.add_argument("--seconds", type=float, default=10.0)
+    args = ap.parse_args()
+    port = free_port()
+    base = f"http://127.0.0.1:{port}"
+    with tempfile.TemporaryDirectory() as data_dir:
+        proc = start_server(port, data_dir)
+        try:
+            with httpx.Client(base_url=base, headers=H, timeout=10) as client:
+                rtf_idle = rtf_over(client, 3.0)
+                print(json.dumps({"step": "idle", "rtf": round(rtf_idle, 3)}), flush=True)
+                enqueue = bench_enqueue(client, args.jobs)
+                print(
+                    json.dumps(
+                        {"step": "enqueue", "jobs": args.jobs, "enqueue_per_s": round(enqueue, 1)}
+                    ),
+                    flush=True,
+                )
+                get_p99 = bench_get_under_load(client, base, min(args.seconds, 5.0))
+                print(json.dumps({"step": "get", "get_p99_ms": round(get_p99, 2)}), flush=True)
+                rtf_box: list[float] = []
+                sampler = threading.Thread(
+                    target=lambda: rtf_box.append(rtf_over(client, args.seconds - 1.0))
+                )
+                sampler.start()
+                ws_hz, ws_p99 = asyncio.run(bench_ws(port, args.clients, args.seconds))
+                sampler.join()
+                print(
+                    json.dumps(
+                        {
+                            "step": "ws",
+                            "ws_hz": round(ws_hz, 2),
+                            "ws_p99_ms": round(ws_p99, 2),
+                            "rtf": rtf_box[0],
+                        }
+                    ),
+                    flush=True,
+                )
+        finally:
+            proc.terminate()
+            proc.wait(20)
+    print(
+        json.dumps(
+            {
+                "summary": True,
+                "enqueue_per_s": round(enqueue, 1),
+                "get_p99_ms": round(get_p99, 2),
+                "ws_clients": args.clients,
+                "ws_hz": round(ws_hz, 2),
+                "ws_p99_ms": round(ws_p99, 2),
+                "rtf_drop": round(max(0.0, 1.0 - rtf_box[0] / rtf_idle), 3),
+            }
+        ),
+        flush=True,
+    )
+
+
+if __name__ == "__main__":
+    main()
