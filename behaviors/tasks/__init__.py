@@ -5,7 +5,7 @@ A task is a named, parameterised tree builder (`Task`) with a strict pydantic pa
 `run_task` runs one headless in fast mode.
 """
 
-from . import _motion_tasks  # noqa: F401  (registers the tasks)
+from . import _motion_tasks, _perception_tasks  # noqa: F401  (register the tasks)
 from ._catalog import CATALOG, Task, TaskCatalog, TaskError
 from ._context import PHASES, TaskContext
 from ._runner import TaskOutcome, execute_in_world, run_task

@@ -1,0 +1,123 @@
+"""Table-top perception (paper II-B): detect, verify and localise the bench objects.
+
+Functions over world-frame point clouds, composed into the paper's three layers:
+
+- detection: `observe` views (robot self-filtered), `detect(views, table, models)` — per view
+  a RANSAC table plane that also corrects the head camera's tilt and height error
+  (`fit_table_plane`, `plane_correction`), stitched object points, grid connected components
+  (`grid_components`), a size filter (`extent_compatible`) → `Candidate`s;
+- verification: `verify(candidate, centred_view, ...)` re-segments a view whose camera was
+  re-centred on the candidate (robot.look_at) and checks the cluster still fits a model;
+- localisation: `localize(candidate, camera_centre, table, models)` — height-map templates
+  over yaw (`load_library`, cached on disk by model hash under `default_cache_dir()` or
+  ``$BARTOP_TEMPLATE_CACHE``), then viewpoint-constrained 4-DoF ICP (`refine_pose`), the
+  best score wins → `Localization`. Colour (`colour_score`) joins the score when an RGB
+  frame is available; `find_red_dot` finds a red patch's 3-D point in RGB + depth.
+
+Bad input raises `PerceptionError` (a RobotError) with a `reason`: ``unknown_object``,
+``no_depth``, ``no_table``, ``bad_input``, ``not_detected``.
+
+Blackboard entries written by the perception leaves (behaviors/tasks/_perception_tasks.py),
+JSON-able, for the console's 3-D layers (world frame, metres)::
+
+    "candidates": [ {"centroid": [x, y, z], "extent": [long, short, height],
+                     "n_points": int, "truncated": bool, "yaw_rad": float,
+                     "verified": bool, "points": [[x, y, z], ...]  # ≤ 400, voxel-thinned
+                   }, ... ]
+    "localized": { name: {"name": str,
+                          "pose": {"pos": [x, y, z], "quat_wxyz": [w, x, y, z]},
+                          "score": float, "fitness": float, "rmse_m": float,
+                          "coverage": float, "template_score": float,
+                          "colour_score": float | None}, ... }
+
+A localised object's model is the scene MJCF body of that name drawn at "pose".
+"""
+
+from ._cloud import (
+    Observation,
+    TableModel,
+    crop_table_region,
+    observation_from_depth,
+    observe,
+    robot_mask,
+    table_model,
+    voxel_downsample,
+)
+from ._clusters import CELL_M, extent_compatible, footprint_extent, grid_components
+from ._colour import RedDot, colour_score, find_red_dot, image_is_informative, red_mask
+from ._errors import PerceptionError
+from ._icp import IcpResult, refine_pose, visible_mask
+from ._metrics import SYMMETRY, pose_errors
+from ._models import ObjectModel, build_model, check_names, object_models, sample_primitive
+from ._pipeline import (
+    SCORE_MIN,
+    Candidate,
+    Detection,
+    Localization,
+    SegmentedView,
+    detect,
+    localize,
+    make_candidate,
+    segment_view,
+    verify,
+)
+from ._plane import Plane, fit_table_plane, plane_correction, transform_points
+from ._templates import (
+    TemplateLibrary,
+    build_library,
+    default_cache_dir,
+    load_library,
+    match_templates,
+    observed_height_map,
+)
+
+__all__ = [
+    "CELL_M",
+    "SCORE_MIN",
+    "SYMMETRY",
+    "Candidate",
+    "Detection",
+    "IcpResult",
+    "Localization",
+    "ObjectModel",
+    "Observation",
+    "PerceptionError",
+    "Plane",
+    "RedDot",
+    "SegmentedView",
+    "TableModel",
+    "TemplateLibrary",
+    "build_library",
+    "build_model",
+    "check_names",
+    "colour_score",
+    "crop_table_region",
+    "default_cache_dir",
+    "detect",
+    "extent_compatible",
+    "find_red_dot",
+    "fit_table_plane",
+    "footprint_extent",
+    "grid_components",
+    "image_is_informative",
+    "load_library",
+    "localize",
+    "make_candidate",
+    "match_templates",
+    "object_models",
+    "observation_from_depth",
+    "observe",
+    "observed_height_map",
+    "plane_correction",
+    "pose_errors",
+    "red_mask",
+    "refine_pose",
+    "robot_mask",
+    "sample_primitive",
+    "segment_view",
+    "table_model",
+    "transform_points",
+    "verify",
+    "visible_mask",
+    "voxel_downsample",
+]
