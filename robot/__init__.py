@@ -24,6 +24,7 @@ from ._assets import (
 )
 from ._control import ArmMode, Gains, JointLimits, RobotController, limit_torques
 from ._errors import ConfigurationError, LimitError, RobotError, UnknownNameError
+from ._geometry import GeomSpec, scene_geoms
 from ._ik import IKResult, pose_error, solve_ik
 from ._kinematics import RobotModel, robot_joint_limits
 from ._neck import LookAtResult, look_at
@@ -65,6 +66,7 @@ __all__ = [
     "ConfigurationError",
     "EpisodeErrors",
     "Gains",
+    "GeomSpec",
     "IKResult",
     "Intrinsics",
     "JointLimits",
@@ -95,6 +97,7 @@ __all__ = [
     "robot_joint_limits",
     "rotation_angle_rad",
     "rotation_log",
+    "scene_geoms",
     "scene_path",
     "solve_ik",
 ]

@@ -30,6 +30,7 @@ from ._assets import (
 )
 from ._control import ARM, HAND, NECK, JointLimits, RobotController
 from ._errors import ConfigurationError, RobotError, UnknownNameError
+from ._geometry import GeomSpec, scene_geoms
 from ._kinematics import RobotModel
 from ._realism import EpisodeErrors, Realism, draw_episode_errors, realism_preset
 from ._scene import compile_scene, place_objects, scene_objects
@@ -250,6 +251,19 @@ class World:
     def robot_qpos_addresses(self) -> NDArray[np.int_]:
         """qpos indices of ROBOT_JOINTS in the scene model (robot/ only)."""
         return self._qadr.copy()
+
+    # -- drawing ----------------------------------------------------------------------------------
+    def geom_specs(self) -> list[GeomSpec]:
+        """Every visible geom, body-relative: what the console draws."""
+        return scene_geoms(self._m)
+
+    def body_names(self) -> list[str]:
+        return [self._m.body(i).name or "world" for i in range(self._m.nbody)]
+
+    def body_poses(self) -> tuple[FloatArray, FloatArray]:
+        """True positions (nbody×3) and orientations (nbody×4, wxyz) of every body."""
+        with self.lock:
+            return self._d.xpos.copy(), self._d.xquat.copy()
 
     # -- time -----------------------------------------------------------------------------------
     @property

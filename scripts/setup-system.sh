@@ -3,7 +3,8 @@
 # offscreen renderer, libusb for open3d). Needs root or sudo the first time.
 set -euo pipefail
 
-packages=(libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri libusb-1.0-0)
+# chromium (+ fonts) runs the console browser tests through Playwright.
+packages=(libegl1 libgl1 libegl-mesa0 libgl1-mesa-dri libusb-1.0-0 chromium fonts-dejavu-core)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

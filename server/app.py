@@ -11,11 +11,14 @@ from fastapi import FastAPI, Query, Request
 from fastapi.encoders import jsonable_encoder
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import HTMLResponse, JSONResponse, RedirectResponse, Response
+from fastapi.staticfiles import StaticFiles
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 
 from robot import __version__
 
 from .auth import COOKIE
+from .relay import RelayStats
+from .relay import router as relay_router
 from .routes import ROUTERS
 from .runtime import Runtime
 from .security import GuardMiddleware
@@ -48,6 +51,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.add_middleware(TrustedHostMiddleware, allowed_hosts=hosts)
     for router in ROUTERS:
         app.include_router(router)
+    app.include_router(relay_router)
+    app.state.relay_stats = RelayStats()
+    app.mount("/static", StaticFiles(directory=str(resources.files("static"))), name="static")
 
     @app.exception_handler(RequestValidationError)
     async def invalid_request(_: Request, exc: RequestValidationError) -> JSONResponse:

@@ -145,7 +145,18 @@ class ErrorBody(BaseModel):
 class Event(BaseModel):
     """One websocket message on /api/events."""
 
-    type: Literal["state", "tree", "tree_delta", "job", "announce", "log", "estop", "error", "done"]
+    type: Literal[
+        "state",
+        "tree",
+        "tree_delta",
+        "job",
+        "announce",
+        "log",
+        "estop",
+        "error",
+        "executor",
+        "done",
+    ]
     t: float
     data: Any
 

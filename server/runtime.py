@@ -15,9 +15,11 @@ import time
 from collections import deque
 from typing import Any
 
+from console import ConsoleScene
 from robot import Pacer, RobotError, World
 
 from .auth import Authenticator
+from .console_feed import ConsoleFeeder
 from .events import EventHub
 from .jobs import JobError, JobManager
 from .settings import Settings
@@ -44,9 +46,18 @@ class Runtime:
         self.jobs = JobManager(self.store, self.world, self.hub.publish, queue_paused=unclean)
         if self.store.get_flag("estop", "0") == "1":
             self.world.estop()  # the latch survives restarts until someone releases it
+        self.console: ConsoleScene | None = None
+        if settings.console:
+            self.console = ConsoleScene(
+                self.world.geom_specs(),
+                self.world.body_names(),
+                host="127.0.0.1",
+                port=settings.viser_port,
+            )
         self._pacer = Pacer(settings.pacing, settings.rtf)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
+        self._console_thread: threading.Thread | None = None
         self.rtf = 0.0  # achieved real-time factor over the last ~2 s
         self._rtf_window: deque[tuple[float, float]] = deque(maxlen=60)
         self._next_state_wall = 0.0
@@ -59,12 +70,22 @@ class Runtime:
         self._stop.clear()
         self._thread = threading.Thread(target=self._loop, name="bartop-sim", daemon=True)
         self._thread.start()
+        if self.console is not None:
+            self._console_thread = threading.Thread(
+                target=self._console_loop, name="bartop-console", daemon=True
+            )
+            self._console_thread.start()
 
     def stop(self) -> None:
         self._stop.set()
         if self._thread is not None:
             self._thread.join(timeout=10.0)
             self._thread = None
+        if self._console_thread is not None:
+            self._console_thread.join(timeout=10.0)
+            self._console_thread = None
+        if self.console is not None:
+            self.console.close()
         self.jobs.shutdown()
         self.store.set_flag("clean_shutdown", "1")
         self.store.close()
@@ -102,6 +123,22 @@ class Runtime:
         except Exception as exc:  # keep the API up and say what stopped the robot
             log.exception("simulation loop stopped by an error")
             self.error = f"{type(exc).__name__}: {exc}"
+
+    def _console_loop(self) -> None:
+        """Feeds the 3-D scene: body poses at 30 Hz, the depth cloud at 5 Hz, overlays at 2 Hz.
+        Its own thread, so drawing never slows the simulation loop's ticks."""
+        console = self.console
+        assert console is not None
+        feeder = ConsoleFeeder(console, self.world, lambda: self.jobs.active)
+        period = 1.0 / 30.0
+        next_t = time.perf_counter()
+        while not self._stop.is_set():
+            try:
+                feeder.step()
+            except Exception:  # a drawing error must never take the robot down
+                log.exception("console update failed")
+            next_t = max(next_t + period, time.perf_counter() - period)
+            self._stop.wait(max(0.0, next_t - time.perf_counter()))
 
     # -- operator actions that are not job commands ---------------------------------------------
     def estop(self, role: str) -> float:

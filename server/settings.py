@@ -21,6 +21,7 @@ class Settings(BaseSettings):
     rtf: float = Field(1.0, gt=0.0, le=100.0)
     pacing: Literal["realtime", "fast"] = "realtime"
     data_dir: Path = Path("data")
+    console: bool = Field(True, description="run the viser 3-D scene (and its /viser/ relay)")
     token: str | None = Field(None, description="an operator token accepted besides stored ones")
     allowed_hosts: list[str] = Field(
         default_factory=lambda: ["127.0.0.1", "localhost", "::1"],

@@ -40,6 +40,7 @@ def make_settings(data_dir: Path, **kw: Any) -> Settings:
     base: dict[str, Any] = dict(
         realism="ideal",
         pacing="fast",
+        console=False,
         data_dir=data_dir,
         token=OPERATOR_TOKEN,
         allowed_hosts=["testserver", "127.0.0.1"],

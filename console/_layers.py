@@ -1,0 +1,157 @@
+"""Overlay layers with visibility toggles: point cloud, localised objects, planned trajectory,
+grasp envelopes, coordinate frames and camera frustums."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import viser
+
+LAYERS = ("point_cloud", "objects", "trajectory", "envelopes", "frames", "cameras")
+MAX_CLOUD_POINTS = 8000  # a 50k cloud every frame starves viser's sender (FACTS.md)
+
+
+def downsample(points: np.ndarray, max_points: int, rng: np.random.Generator) -> np.ndarray:
+    if len(points) <= max_points:
+        return points
+    return points[rng.choice(len(points), max_points, replace=False)]
+
+
+class Layers:
+    """Each layer is a scene subtree `/layers/<name>` and a checkbox in the viser panel."""
+
+    def __init__(self, server: viser.ViserServer) -> None:
+        self.server = server
+        self._rng = np.random.default_rng(0)
+        self._visible = {name: name != "frames" for name in LAYERS}
+        self._roots = {
+            n: server.scene.add_frame(f"/layers/{n}", show_axes=False, visible=self._visible[n])
+            for n in LAYERS
+        }
+        with server.gui.add_folder("Layers"):
+            for name in LAYERS:
+                box = server.gui.add_checkbox(name.replace("_", " "), self._visible[name])
+                box.on_update(self._toggle(name, box))
+        self._handles: dict[str, list[Any]] = {n: [] for n in LAYERS}
+
+    def _toggle(self, name: str, box: Any) -> Any:
+        def cb(_: Any) -> None:
+            self._visible[name] = bool(box.value)
+            self._roots[name].visible = bool(box.value)
+
+        return cb
+
+    def visible(self, name: str) -> bool:
+        return self._visible[name]
+
+    def clear(self, name: str) -> None:
+        """Remove everything drawn in a layer."""
+        self._clear(name)
+
+    def _clear(self, name: str) -> None:
+        for h in self._handles[name]:
+            h.remove()
+        self._handles[name] = []
+
+    def set_point_cloud(
+        self, points_world_m: np.ndarray, colour: tuple[int, int, int] = (80, 200, 255)
+    ) -> None:
+        pts = downsample(np.asarray(points_world_m, dtype=np.float32), MAX_CLOUD_POINTS, self._rng)
+        self._clear("point_cloud")
+        self._handles["point_cloud"].append(
+            self.server.scene.add_point_cloud(
+                "/layers/point_cloud/cloud", pts, colour, point_size=0.006, precision="float16"
+            )
+        )
+
+    def set_objects(self, objects: list[dict[str, Any]]) -> None:
+        """Localised objects: {name, pose: {pos, quat_wxyz}, size: [x, y, z], score}."""
+        self._clear("objects")
+        for o in objects:
+            base = f"/layers/objects/{o['name']}"
+            pose = o["pose"]
+            self._handles["objects"].append(
+                self.server.scene.add_box(
+                    base,
+                    (255, 210, 60),
+                    tuple(o.get("size", (0.05, 0.05, 0.05))),
+                    wireframe=True,
+                    position=tuple(pose["pos"]),
+                    wxyz=tuple(pose["quat_wxyz"]),
+                )
+            )
+            label = f"{o['name']} {o.get('score', 0):.2f}" if "score" in o else o["name"]
+            self._handles["objects"].append(
+                self.server.scene.add_label(
+                    f"{base}_label", label, position=tuple(np.add(pose["pos"], [0, 0, 0.08]))
+                )
+            )
+
+    def set_trajectory(
+        self, points_world_m: np.ndarray, colour: tuple[int, int, int] = (255, 90, 200)
+    ) -> None:
+        """The planned tool path as line segments."""
+        self._clear("trajectory")
+        p = np.asarray(points_world_m, dtype=np.float32)
+        if len(p) < 2:
+            return
+        segs = np.stack([p[:-1], p[1:]], axis=1)
+        self._handles["trajectory"].append(
+            self.server.scene.add_line_segments(
+                "/layers/trajectory/path", segs, colour, thickness=3.0
+            )
+        )
+
+    def set_envelope(
+        self, segments_world_m: np.ndarray, colour: tuple[int, int, int] = (120, 255, 120)
+    ) -> None:
+        """A grasp envelope drawn as wire segments (N×2×3)."""
+        self._clear("envelopes")
+        segs = np.asarray(segments_world_m, dtype=np.float32)
+        if len(segs):
+            self._handles["envelopes"].append(
+                self.server.scene.add_line_segments(
+                    "/layers/envelopes/wire", segs, colour, thickness=2.0
+                )
+            )
+
+    def set_frames(self, frames: dict[str, np.ndarray]) -> None:
+        """Named coordinate frames (4×4 world transforms)."""
+        self._clear("frames")
+        from robot import matrix_to_quat_wxyz
+
+        for name, T in frames.items():
+            self._handles["frames"].append(
+                self.server.scene.add_frame(
+                    f"/layers/frames/{name}",
+                    axes_length=0.08,
+                    axes_radius=0.004,
+                    position=tuple(T[:3, 3]),
+                    wxyz=tuple(matrix_to_quat_wxyz(T[:3, :3])),
+                )
+            )
+
+    def set_camera(
+        self,
+        name: str,
+        T_world_cam: np.ndarray,
+        fov_rad: float,
+        aspect: float,
+        image: np.ndarray | None = None,
+    ) -> None:
+        from robot import matrix_to_quat_wxyz
+
+        # viser frustums look along +z; MuJoCo cameras along −z: flip about x.
+        T = T_world_cam.copy()
+        T[:3, 1:3] *= -1
+        handle = self.server.scene.add_camera_frustum(
+            f"/layers/cameras/{name}",
+            fov=fov_rad,
+            aspect=aspect,
+            scale=0.08,
+            image=image,
+            position=tuple(T[:3, 3]),
+            wxyz=tuple(matrix_to_quat_wxyz(T[:3, :3])),
+        )
+        self._handles["cameras"].append(handle)

@@ -1,0 +1,87 @@
+"""The console's viser 3-D scene: the robot and objects from the MJCF, plus overlay layers.
+
+The runtime calls `update_poses()` at 30 Hz with the World's body poses (one atomic batch per
+update, so clients never see half a robot) and the overlay setters when new data arrives.
+Operators toggle layers in the viser panel; control never goes through viser.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import viser
+
+from robot import GeomSpec
+
+from ._geoms import add_geom
+from ._layers import LAYERS, Layers
+
+
+class ConsoleError(RuntimeError):
+    """The 3-D console could not start as configured."""
+
+
+class ConsoleScene:
+    def __init__(
+        self, geoms: list[GeomSpec], bodies: list[str], host: str = "127.0.0.1", port: int = 8081
+    ) -> None:
+        self.server = viser.ViserServer(host=host, port=port, verbose=False)
+        got = self.server.get_port()
+        if got != port:  # viser silently takes the next free port; we promised this one
+            self.server.stop()
+            raise ConsoleError(
+                f"viser port {port} is busy (viser moved to {got}); "
+                "pass --viser-port with a free port"
+            )
+        self.port = port
+        self.server.gui.configure_theme(
+            show_share_button=False, show_logo=False, dark_mode=True
+        )
+        self.server.scene.set_up_direction("+z")
+        self.server.scene.add_grid(
+            "/grid", width=4.0, height=4.0, cell_size=0.25, position=(0.0, 0.0, 0.0005)
+        )
+        self._build(geoms, bodies)
+        self.layers = Layers(self.server)
+        self.updates = 0
+
+    def _build(self, geoms: list[GeomSpec], bodies: list[str]) -> None:
+        drawn = {g.body for g in geoms}
+        # Only bodies that carry visible geoms get a frame node; their index into the World's
+        # body arrays is kept so each update is a gather, not a dict walk.
+        self._bodies = [(i, b) for i, b in enumerate(bodies) if b in drawn and b != "world"]
+        self._frames: list[Any] = []
+        self._geoms: list[Any] = []
+        for _, body in self._bodies:
+            self._frames.append(self.server.scene.add_frame(f"/world/{body}", show_axes=False))
+        for g in geoms:
+            parent = "/world" if g.body == "world" else f"/world/{g.body}"
+            self._geoms.append(add_geom(self.server, parent, g))
+        self._index = np.array([i for i, _ in self._bodies], dtype=int)
+
+    def rebuild(self, geoms: list[GeomSpec], bodies: list[str]) -> None:
+        """Redraw the robot and objects after the scene changed (a reset with other objects)."""
+        for h in self._geoms + self._frames:
+            if h is not None:
+                h.remove()
+        self._build(geoms, bodies)
+
+    @property
+    def clients(self) -> int:
+        return len(self.server.get_clients())
+
+    def update_poses(self, pos_m: np.ndarray, quat_wxyz: np.ndarray) -> None:
+        """Move every drawn body; one atomic batch."""
+        p, q = pos_m[self._index], quat_wxyz[self._index]
+        with self.server.atomic():
+            for frame, pi, qi in zip(self._frames, p, q, strict=True):
+                frame.position = pi
+                frame.wxyz = qi
+        self.updates += 1
+
+    def close(self) -> None:
+        self.server.stop()
+
+
+__all__ = ["LAYERS", "ConsoleError", "ConsoleScene"]

@@ -1,0 +1,75 @@
+"""Feeds the viser scene from the World and the running job (the console thread's work)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from console import ConsoleScene
+from robot import CAMERAS, World
+
+CLOUD_EVERY = 6  # of the 30 Hz steps: a 5 Hz point cloud
+OVERLAY_EVERY = 15  # 2 Hz overlays from the job's blackboard
+CAMERA_EVERY = 30  # 1 Hz camera frustums
+
+
+class ConsoleFeeder:
+    def __init__(self, console: ConsoleScene, world: World, active_job: Callable[[], Any]) -> None:
+        self.console = console
+        self.world = world
+        self._active_job = active_job
+        self._model = world.mj_model
+        self._steps = 0
+
+    def step(self) -> None:
+        world, console = self.world, self.console
+        if world.mj_model is not self._model:  # the scene was reset with other objects
+            self._model = world.mj_model
+            console.rebuild(world.geom_specs(), world.body_names())
+        pos, quat = world.body_poses()
+        console.update_poses(pos, quat)
+        self._steps += 1
+        if console.clients == 0:
+            return  # nobody is looking: skip the expensive layers
+        layers = console.layers
+        if self._steps % CLOUD_EVERY == 0 and layers.visible("point_cloud"):
+            layers.set_point_cloud(world.point_cloud("tof", noisy=True, believed=True))
+        if self._steps % CAMERA_EVERY == 0 and layers.visible("cameras"):
+            layers.clear("cameras")
+            for name in ("tof", "head_rgb"):
+                spec = CAMERAS[name]
+                assert world.cameras is not None
+                K = world.cameras.intrinsics(name)
+                fov = 2.0 * float(np.arctan(0.5 * spec.height / K.f_px))
+                layers.set_camera(
+                    name, world.T_world_camera(name, believed=True), fov, spec.width / spec.height
+                )
+        if self._steps % OVERLAY_EVERY == 0:
+            self._overlays()
+
+    def _overlays(self) -> None:
+        job = self._active_job()
+        if job is None:
+            return
+        bb = job.ctx.blackboard
+        layers = self.console.layers
+        if "localized" in bb:
+            objs = []
+            sizes = {o.name: o.size_m for o in self.world.objects_info()}
+            for name, loc in dict(bb["localized"]).items():
+                entry = {"name": name, "pose": loc["pose"], "score": loc.get("score", 0.0)}
+                if name in sizes:
+                    entry["size"] = sizes[name].tolist()
+                objs.append(entry)
+            layers.set_objects(objs)
+        if "planned_path_world" in bb:
+            layers.set_trajectory(np.asarray(bb["planned_path_world"], dtype=float))
+        if "envelope_segments" in bb:
+            layers.set_envelope(np.asarray(bb["envelope_segments"], dtype=float))
+        frames = {}
+        if "grasp_pose" in bb:
+            frames["grasp"] = np.asarray(bb["grasp_pose"], dtype=float)
+        frames["tool"] = self.world.true_ee_pose()
+        layers.set_frames(frames)
