@@ -31,7 +31,7 @@ from ._templates import MIN_HEIGHT_M, best_yaws, load_library, match_templates, 
 
 VOXEL_M = 0.005
 MIN_CLUSTER_POINTS = 12
-SCORE_MIN = 0.45  # below this no model explains the cluster (see tests/perception: score split)
+SCORE_MIN = 0.6  # correct poses score 0.85-0.95 (0.7 when partly hidden); a 3.6 cm shift 0.53
 COLOUR_WEIGHT = 0.25  # exponent of the colour term when an RGB frame is available
 HYPOTHESES_PER_MODEL = 2
 RMSE_SCALE_M = 0.02

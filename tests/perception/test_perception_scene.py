@@ -1,0 +1,147 @@
+"""Perception on generated bench scenes with ground truth (ideal preset, no GL)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from behaviors.tasks import CATALOG, TaskContext, execute_in_world
+from behaviors.tasks._perception_tasks import localize_skill
+from robot import BENCH_OBJECTS, World, look_at, make_transform, quat_wxyz_to_matrix
+from robot.perception import (
+    SCORE_MIN,
+    Candidate,
+    Observation,
+    PerceptionError,
+    detect,
+    localize,
+    object_models,
+    observe,
+    pose_errors,
+    refine_pose,
+    segment_view,
+    table_model,
+    verify,
+)
+from robot.perception._pipeline import score_of
+
+
+def _aim(w: World, p: np.ndarray) -> None:
+    s = w.state()
+    q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+    w.set_neck(look_at(w.robot, q, np.asarray(p, dtype=float)).q_neck)
+    w.run_for(0.8)
+
+
+def _truth(w: World, name: str) -> np.ndarray:
+    p, q = w.object_pose(name)
+    return make_transform(quat_wxyz_to_matrix(q), p)
+
+
+@pytest.fixture(scope="module")
+def full_scene() -> tuple[World, list[Observation]]:
+    w = World(seed=2, realism="ideal", use_gl=False)
+    views = []
+    for y in (-0.25, 0.25):
+        _aim(w, np.array([0.6, y, 0.75]))
+        views.append(observe(w))
+    return w, views
+
+
+def test_table_plane_in_the_ideal_scene(full_scene) -> None:
+    w, views = full_scene
+    seg = segment_view(views[0], table_model(w))
+    assert np.rad2deg(np.arccos(seg.plane.normal[2])) < 0.05
+    assert abs(-seg.plane.d / seg.plane.normal[2] - w.table_height_m()) < 0.0005
+    assert seg.n_table_points > 5000
+
+
+def test_candidate_count_matches_the_objects(full_scene) -> None:
+    w, views = full_scene
+    det = detect(views, table_model(w), object_models())
+    assert len(det.candidates) == len(BENCH_OBJECTS)
+    truth = np.array([w.object_pose(n)[0][:2] for n in w.objects])
+    for c in det.candidates:  # each candidate sits on one object
+        assert np.min(np.linalg.norm(truth - c.centroid_world_m[:2], axis=1)) < 0.12
+
+
+@pytest.mark.parametrize("name", BENCH_OBJECTS)
+def test_each_object_verified_and_localised_within_5mm_3deg(name: str) -> None:
+    w = World(seed=3, realism="ideal", use_gl=False, objects=[name])
+    table, models = table_model(w), object_models()
+    _aim(w, np.array([0.6, 0.0, 0.75]))
+    det = detect([observe(w)], table, models)
+    assert len(det.candidates) == 1
+    _aim(w, det.candidates[0].centroid_world_m)  # verification: re-centre and re-sample
+    vc, seg = verify(det.candidates[0], observe(w), table, models)
+    assert vc is not None and not vc.truncated
+    loc = localize(vc, seg.camera_centre_world_m, table, models)
+    assert loc is not None and loc.name == name
+    pe, re = pose_errors(name, loc.T_world_object, _truth(w, name))
+    assert pe < 0.005 and np.rad2deg(re) < 3.0, (pe, np.rad2deg(re))
+
+
+def test_verification_rejects_an_empty_spot(full_scene) -> None:
+    w, views = full_scene
+    ghost = Candidate(np.array([0.6, 0.0, 0.78]), np.array([0.1, 0.05, 0.03]), 50, np.zeros((0, 3)))
+    vc, _ = verify(ghost, views[0], table_model(w), object_models())
+    assert vc is None  # the target sheet is flat: nothing there
+
+
+def test_score_separates_correct_from_wrong_poses() -> None:
+    w = World(seed=4, realism="ideal", use_gl=False, objects=["hammer", "radio"])
+    table, models = table_model(w), object_models()
+    _aim(w, np.array([0.6, 0.0, 0.75]))
+    det = detect([observe(w)], table, models)
+    cam = det.views[0].camera_centre_world_m
+    for name in ("hammer", "radio"):
+        T = _truth(w, name)
+        c = min(det.candidates, key=lambda c: np.linalg.norm(c.centroid_world_m[:2] - T[:2, 3]))
+        pts = c.points_world_m
+
+        def score(model: str, T0: np.ndarray) -> float:
+            r = refine_pose(models[model], T0, pts, cam, table.height_m, iterations=0)
+            return score_of(r, None)
+
+        good = score(name, T)
+        shifted = T.copy()
+        shifted[:2, 3] += [0.03, -0.02]
+        turned = T.copy()
+        c30, s30 = np.cos(0.6), np.sin(0.6)
+        turned[:3, :3] = np.array([[c30, -s30, 0], [s30, c30, 0], [0, 0, 1]]) @ T[:3, :3]
+        other = "radio" if name == "hammer" else "hammer"
+        wrong_obj = models[other].pose(T[0, 3], T[1, 3], table.height_m + models[other].rest_height_m, 0.3)
+        bad = [score(name, shifted), score(name, turned), score(other, wrong_obj)]
+        assert good > SCORE_MIN > max(bad), (good, bad)
+
+
+def test_no_table_in_view_is_a_perception_error(full_scene) -> None:
+    w, views = full_scene
+    v = views[0]
+    floor = v.points_world_m[v.points_world_m[:, 2] < 0.5]
+    blind = Observation(floor, np.zeros(len(floor), bool), v.camera_centre_world_m, v.T_world_camera)
+    with pytest.raises(PerceptionError, match="no table in view"):
+        detect([blind], table_model(w), object_models())
+
+
+def test_detect_objects_task_reports_name_pose_score() -> None:
+    w = World(seed=5, realism="ideal", use_gl=False, objects=["ball", "shovel"])
+    out = execute_in_world(w, "detect_objects", {"objects": ["ball", "shovel"]}, max_sim_s=30)
+    assert out.success, out.failure_reason
+    got = {o["name"]: o for o in out.result["objects"]}
+    assert set(got) == {"ball", "shovel"}
+    for o in got.values():
+        assert o["score"] > SCORE_MIN and o["pos_err_mm"] < 5.0
+        assert len(o["pose"]["pos"]) == 3 and len(o["pose"]["quat_wxyz"]) == 4
+    assert out.timings["perception"]["wall_s"] > 0
+
+
+def test_task_params_and_leaf_failures_are_clear() -> None:
+    task = CATALOG.get("detect_objects")
+    with pytest.raises(ValueError, match="unknown object 'hamer'; known: rock"):
+        task.parse({"objects": ["hamer"]})
+    w = World(seed=0, realism="ideal", use_gl=False, objects=["ball"])
+    ctx = TaskContext(w)
+    assert localize_skill(ctx, "hamer").execute() is False  # no exception escapes the tree
+    assert ctx.failure_reason == "unknown_object"
+    assert "known: ball" in (ctx.failure_detail or "")
