@@ -15,9 +15,49 @@ from ._collision import (
     sdf_halfspace,
     sdf_sphere,
 )
+from ._chomp import ChompCost, ChompOutcome, ChompParams, ChompProblem, WorkspaceBound, resample
+from ._constraints import AxisConstraint
 from ._errors import PlanningError
+from ._hierarchy import LAYERS, Planner, PlannerConfig, PlanResult
+from ._ik_layer import IKCandidate, UtilityWeights, batch_ik, ik_solutions
+from ._osc import (
+    GuardedMove,
+    PoseServo,
+    ResolvedRate,
+    damped_pinv,
+    joint_limit_utility,
+)
+from ._rrt import RRTConnect, RRTOutcome, RRTParams
+from ._seeds import DEFAULT_RANKING_PATH, SEED_NAMES, SeedRanking
 
 __all__ = [
+    "DEFAULT_RANKING_PATH",
+    "LAYERS",
+    "SEED_NAMES",
+    "AxisConstraint",
+    "ChompCost",
+    "ChompOutcome",
+    "ChompParams",
+    "ChompProblem",
+    "GuardedMove",
+    "IKCandidate",
+    "PlanResult",
+    "Planner",
+    "PlannerConfig",
+    "PoseServo",
+    "RRTConnect",
+    "RRTOutcome",
+    "RRTParams",
+    "ResolvedRate",
+    "SeedRanking",
+    "UtilityWeights",
+    "WorkspaceBound",
+    "arm_chain",
+    "batch_ik",
+    "damped_pinv",
+    "ik_solutions",
+    "joint_limit_utility",
+    "resample",
     "ArmChain",
     "ChainFrames",
     "CollisionChecker",
@@ -34,3 +74,8 @@ __all__ = [
     "sdf_halfspace",
     "sdf_sphere",
 ]
+
+
+def arm_chain(world: object) -> ArmChain:
+    """The batched arm chain of a World's current state (hand frozen as it is now)."""
+    return ArmChain(world.mj_model, world.clone_data())  # type: ignore[attr-defined]

@@ -21,7 +21,7 @@ from ._constraints import AxisConstraint
 from ._errors import PlanningError
 from ._ik_layer import IKCandidate, check_straight, ik_solutions, pose_distance
 from ._rrt import RRTConnect, RRTParams
-from ._seeds import SeedRanking, seed_via_points
+from ._seeds import SEED_NAMES, SeedRanking, seed_via_points
 
 LAYERS = ("ik", "chomp", "rrt")
 
@@ -51,6 +51,7 @@ class PlannerConfig:
     n_ik_seeds: int = 24
     ik_candidates: int = 1  # how many ranked IK goals the straight-path layer tries
     chomp: ChompParams = field(default_factory=ChompParams)
+    chomp_seeds: tuple[str, ...] = SEED_NAMES  # the candidates the learned ranking orders
     rrt: RRTParams = field(default_factory=RRTParams)
     clearance_m: float = 0.0
     pos_tol_m: float = 1e-3
@@ -77,6 +78,9 @@ class Planner:
         bad = [layer for layer in self.config.layers if layer not in LAYERS]
         if bad or not self.config.layers:
             raise PlanningError(f"unknown planning layer(s) {bad}; known: {', '.join(LAYERS)}")
+        bad = [s for s in self.config.chomp_seeds if s not in SEED_NAMES]
+        if bad or not self.config.chomp_seeds:
+            raise PlanningError(f"unknown CHOMP seed(s) {bad}; known: {', '.join(SEED_NAMES)}")
         self.scene = PlanningScene.build(
             model, data, arm_qpos_adr, ignore, self.config.clearance_m
         )
@@ -213,7 +217,8 @@ class Planner:
         sc, p = self.scene, self.config.chomp
         context = "constrained" if constraint is not None else "free"
         seeds = seed_via_points(sc, q0, q1, self.q_home)
-        order = self.ranking.order(context, list(seeds))
+        names = [s for s in self.config.chomp_seeds if s in seeds]
+        order = self.ranking.order(context, names)
         prob = ChompProblem(sc, q0, q1, p, self.workspace)
         outcomes: dict[str, bool] = {}
         for name in order:
