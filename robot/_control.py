@@ -121,6 +121,7 @@ class RobotController:
         self._traj: JointTrajectory | None = None
         self._traj_t0 = 0.0
         self._qd_cmd = np.zeros(N_ARM)
+        self._stiffness_scale: FloatArray | None = None  # VELOCITY-mode compliance (7×7)
         self._last_t = 0.0
         self.hand_target = np.zeros(N_HAND)
         self.hand_tau_max = limits.tau_max[HAND].copy()
@@ -165,11 +166,34 @@ class RobotController:
     def trajectory_done(self, t_now_s: float) -> bool:
         return self._traj is None or t_now_s - self._traj_t0 >= self._traj.duration_s
 
-    def set_arm_velocity(self, qd_arm: FloatArray, q_now: FloatArray | None = None) -> None:
-        """Servo the arm to a joint velocity [rad/s] (resolved-rate control feeds this)."""
+    def set_arm_velocity(
+        self,
+        qd_arm: FloatArray,
+        q_now: FloatArray | None = None,
+        stiffness_scale: FloatArray | None = None,
+    ) -> None:
+        """Servo the arm to a joint velocity [rad/s] (resolved-rate control feeds this).
+
+        `stiffness_scale` (optional, 7×7 symmetric with eigenvalues in [0, 1]) scales the
+        tracking feedback: I - (1 - s) P softens the joint direction P projects on, which is how
+        a low Cartesian wrist impedance along one direction is obtained. None keeps it stiff.
+        """
         qd = np.asarray(qd_arm, dtype=float)
         if qd.shape != (N_ARM,) or not np.all(np.isfinite(qd)):
             raise LimitError(f"expected {N_ARM} finite joint velocities, got {qd.tolist()}")
+        if stiffness_scale is not None:
+            S = np.asarray(stiffness_scale, dtype=float)
+            if S.shape != (N_ARM, N_ARM) or not np.all(np.isfinite(S)):
+                raise LimitError(f"stiffness_scale must be a finite {N_ARM}×{N_ARM} matrix")
+            ev = np.linalg.eigvalsh(0.5 * (S + S.T))
+            if ev.min() < -1e-9 or ev.max() > 1.0 + 1e-9:
+                raise LimitError(
+                    "stiffness_scale eigenvalues must lie in [0, 1], "
+                    f"got [{ev.min():.3g}, {ev.max():.3g}]"
+                )
+            self._stiffness_scale = 0.5 * (S + S.T)
+        else:
+            self._stiffness_scale = None
         if self.mode is not ArmMode.VELOCITY:
             self.q_des = (self.q_hold if q_now is None else np.asarray(q_now)).copy()
         v_lim = self.limits.v_max[ARM]
@@ -222,7 +246,9 @@ class RobotController:
         elif self.mode is ArmMode.VELOCITY:
             lo, hi = self.limits.q_lower[ARM], self.limits.q_upper[ARM]
             self.q_des = np.clip(self.q_des + self._qd_cmd * dt, lo, hi)
-            a[ARM] = kp * (self.q_des - q_arm) + kd * (self._qd_cmd - v_arm)
+            fb = kp * (self.q_des - q_arm) + kd * (self._qd_cmd - v_arm)
+            S = self._stiffness_scale
+            a[ARM] = fb if S is None else S @ fb
             self.q_hold = self.q_des.copy()
         elif self.mode is ArmMode.BRAKE:
             # Decelerate first; once at rest, hold that pose stiffly so it can't sag.

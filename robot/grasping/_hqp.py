@@ -1,0 +1,167 @@
+"""Lexicographic solve of a stack of prioritised inequality tasks (APPLE eqs. 1-4).
+
+Level p minimises its slack ||w_p|| subject to A_p qd <= b_p + w_p while every earlier level
+keeps the slack it settled for (A_i qd <= b_i + w_i*, eq. 4). Rows arrive double-sided
+(lower <= A qd <= upper, the paper's stacked [-J; J] form) and are normalised to unit norm, so a
+slack is the distance in qd-space to the row's hyperplane and one badly scaled task can't
+dominate a level; reported slacks are converted back to the rows' own units.
+
+Backends, chosen by measurement (bench/hqp.py, 2-core dev machine, 3 levels x ~20 rows,
+7 joints, median over 200 random feasible/infeasible problems): DAQP 0.11's native hierarchical
+mode ~0.03-0.08 ms per full hierarchy; the quadprog cascade (one QP per level, earlier levels
+frozen at max(w*, 0) + tol) ~0.3 ms. DAQP is the default; quadprog is the exact reference the
+tests check DAQP against.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from .._spatial import FloatArray
+from ._errors import GraspingError
+from ._tasks import Rows
+
+Backend = Literal["daqp", "quadprog"]
+BACKENDS: tuple[str, ...] = ("daqp", "quadprog")
+_BIG = 1e30  # DAQP's "no bound"
+_ZERO_ROW = 1e-10  # rows with a smaller norm are constant: satisfied or not, no qd changes that
+FREEZE_TOL = 1e-7  # >= both solvers' feasibility tolerances (DAQP primal_tol 1e-6 scaled rows)
+
+
+@dataclass(frozen=True)
+class HQPResult:
+    qd: FloatArray  # the P-th solution of eq. 4
+    slacks: tuple[FloatArray, ...]  # per level, per row: violation >= 0 in the row's units
+    status: str  # "ok" or "failed: <why>"
+    backend: str
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"
+
+
+def level_violation(rows: Rows, qd: FloatArray) -> FloatArray:
+    """Per-row slack a solution needs: max(A qd - upper, lower - A qd, 0)."""
+    if rows.m == 0:
+        return np.zeros(0)
+    Ax = rows.A @ qd
+    return np.maximum(np.maximum(Ax - rows.upper, rows.lower - Ax), 0.0)
+
+
+def _validate(levels: Sequence[Rows], n: int) -> None:
+    if not isinstance(n, int | np.integer) or n < 1:
+        raise GraspingError(f"number of variables must be a positive integer, got {n!r}")
+    if len(levels) == 0:
+        raise GraspingError("solve_hierarchy needs at least one level")
+    for p, r in enumerate(levels, 1):
+        m = r.lower.shape[0] if r.lower.ndim == 1 else -1
+        if r.A.ndim != 2 or r.A.shape[1] != n or r.A.shape[0] != m or r.upper.shape != (m,):
+            raise GraspingError(
+                f"level {p} ({r.name or 'unnamed'}): expected A (m×{n}) with lower/upper (m,), got "
+                f"A {r.A.shape}, lower {r.lower.shape}, upper {r.upper.shape}"
+            )
+        if not np.isfinite(r.A.sum()) or np.isnan(r.lower).any() or np.isnan(r.upper).any():
+            raise GraspingError(f"level {p} ({r.name or 'unnamed'}): rows contain NaN or inf in A")
+        if (r.lower > r.upper).any():
+            bad = np.nonzero(r.lower > r.upper)[0].tolist()
+            raise GraspingError(
+                f"level {p} ({r.name or 'unnamed'}): rows {bad} have lower > upper "
+                "(inverted bounds)"
+            )
+
+
+def _normalise(r: Rows) -> tuple[FloatArray, FloatArray, FloatArray]:
+    norm = np.linalg.norm(r.A, axis=1)
+    keep = norm > _ZERO_ROW
+    s = 1.0 / norm[keep]
+    return r.A[keep] * s[:, None], r.lower[keep] * s, r.upper[keep] * s
+
+
+def solve_hierarchy(
+    levels: Sequence[Rows], n: int, backend: Backend = "daqp", tol: float = FREEZE_TOL
+) -> HQPResult:
+    """Solve eq. 4 for p = 1..P and return qd, each level's slack and a status.
+
+    A pure function: no state between calls. Bad input (shapes, NaN, inverted bounds, unknown
+    backend) raises GraspingError; a solver that fails to converge returns status "failed: ..."
+    with qd = 0, which callers treat as "hold position".
+    """
+    if backend not in BACKENDS:
+        raise GraspingError(f"unknown HQP backend {backend!r}; known: {', '.join(BACKENDS)}")
+    _validate(levels, n)
+    normed = [_normalise(r) for r in levels]
+    if backend == "daqp":
+        qd, status = _solve_daqp(normed, n)
+    else:
+        qd, status = _solve_quadprog(normed, n, tol)
+    if status != "ok" or not np.all(np.isfinite(qd)):
+        qd = np.zeros(n)
+        status = status if status != "ok" else "failed: non-finite solution"
+    return HQPResult(qd, tuple(level_violation(r, qd) for r in levels), status, backend)
+
+
+def _solve_daqp(
+    normed: list[tuple[FloatArray, FloatArray, FloatArray]], n: int
+) -> tuple[FloatArray, str]:
+    import daqp
+
+    parts = [x for x in normed if x[0].shape[0]]
+    if not parts:
+        return np.zeros(n), "ok"
+    A = np.ascontiguousarray(np.vstack([x[0] for x in parts]))
+    lo = np.concatenate([x[1] for x in parts])
+    hi = np.concatenate([x[2] for x in parts])
+    lo = np.where(np.isfinite(lo), lo, -_BIG)
+    hi = np.where(np.isfinite(hi), hi, _BIG)
+    # A leading empty level makes the first real level soft as well: without it DAQP treats the
+    # first level as hard and returns exitflag 3 (and qd = 0) when that level is infeasible.
+    bp = np.concatenate([[0], np.cumsum([x[0].shape[0] for x in parts])]).astype(np.int32)
+    sense = np.zeros(A.shape[0], dtype=np.int32)
+    x, _, flag, _ = daqp.solve(np.eye(n), np.zeros(n), A, hi, lo, sense, break_points=bp)
+    if flag not in (1, 2):  # 1: optimal, 2: optimal with soft (slack) constraints
+        return np.zeros(n), f"failed: daqp exitflag {flag}"
+    return np.asarray(x, dtype=float), "ok"
+
+
+def _one_sided(A: FloatArray, lo: FloatArray, hi: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The paper's upper-bound form G x <= h of lo <= A x <= hi (finite sides only)."""
+    up, dn = np.isfinite(hi), np.isfinite(lo)
+    return np.vstack([A[up], -A[dn]]), np.concatenate([hi[up], -lo[dn]])
+
+
+def _solve_quadprog(
+    normed: list[tuple[FloatArray, FloatArray, FloatArray]], n: int, tol: float
+) -> tuple[FloatArray, str]:
+    import quadprog
+
+    frozen_G: list[FloatArray] = []
+    frozen_h: list[FloatArray] = []
+    x = np.zeros(n)
+    eps = 1e-9  # quadprog needs a positive definite Hessian: a whisper of ||qd||^2
+    for A, lo, hi in normed:
+        G, h = _one_sided(A, lo, hi)
+        m = G.shape[0]
+        if m == 0:
+            continue
+        nz = n + m
+        H = np.diag(np.concatenate([np.full(n, eps), np.ones(m)]))
+        # quadprog: min 1/2 z'Hz - a'z  s.t.  C'z >= b.   Current level: G x - w <= h.
+        C_rows = [np.hstack([-G, np.eye(m)])]
+        b_rows = [-h]
+        if frozen_G:
+            Gf = np.vstack(frozen_G)
+            C_rows.append(np.hstack([-Gf, np.zeros((Gf.shape[0], m))]))
+            b_rows.append(-np.concatenate(frozen_h))
+        C = np.vstack(C_rows)
+        try:
+            z = quadprog.solve_qp(H, np.zeros(nz), C.T, np.concatenate(b_rows), 0)[0]
+        except ValueError as exc:
+            return np.zeros(n), f"failed: quadprog {exc}"
+        x, w = z[:n], z[n:]
+        frozen_G.append(G)
+        frozen_h.append(h + np.maximum(w, 0.0) + tol)
+    return x, "ok"
