@@ -31,7 +31,9 @@ from ._templates import MIN_HEIGHT_M, best_yaws, load_library, match_templates, 
 
 VOXEL_M = 0.005
 MIN_CLUSTER_POINTS = 12
-SCORE_MIN = 0.6  # correct poses score 0.85-0.95 (0.7 when partly hidden); a 3.6 cm shift 0.53
+# Correct poses score 0.75-0.9 (about 0.55 when partly hidden); poses 3.6 cm or 34° off
+# score under 0.42 (tests/perception/test_perception_scene.py).
+SCORE_MIN = 0.48
 COLOUR_WEIGHT = 0.25  # exponent of the colour term when an RGB frame is available
 HYPOTHESES_PER_MODEL = 2
 RMSE_SCALE_M = 0.02
@@ -272,7 +274,7 @@ def _hypotheses(
 def score_of(icp: IcpResult, colour: float | None) -> float:
     # The rmse factor only breaks near-ties (a pose and its 180° flip often explain the same
     # points); alone it does not separate good poses from bad ones (FACTS.md).
-    geometric = float(np.sqrt(max(icp.fitness, 0.0) * max(icp.coverage, 0.0)))
+    geometric = max(icp.fitness, 0.0) * max(icp.coverage, 0.0)
     geometric *= float(np.exp(-icp.rmse_m / RMSE_SCALE_M)) if np.isfinite(icp.rmse_m) else 0.0
     if colour is None:
         return geometric

@@ -60,9 +60,14 @@ def test_candidate_count_matches_the_objects(full_scene) -> None:
     w, views = full_scene
     det = detect(views, table_model(w), object_models())
     assert len(det.candidates) == len(BENCH_OBJECTS)
-    truth = np.array([w.object_pose(n)[0][:2] for n in w.objects])
-    for c in det.candidates:  # each candidate sits on one object
-        assert np.min(np.linalg.norm(truth - c.centroid_world_m[:2], axis=1)) < 0.12
+    for n in w.objects:  # each object's origin lies on exactly one candidate
+        xy = w.object_pose(n)[0][:2]
+        near = [c for c in det.candidates if _xy_gap(c, xy) < 0.03]
+        assert len(near) == 1, n
+
+
+def _xy_gap(c: Candidate, xy: np.ndarray) -> float:
+    return float(np.min(np.linalg.norm(c.points_world_m[:, :2] - xy, axis=1)))
 
 
 @pytest.mark.parametrize("name", BENCH_OBJECTS)
