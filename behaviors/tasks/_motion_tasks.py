@@ -12,7 +12,8 @@ from robot import ARM_JOINTS, make_transform, quat_wxyz_to_matrix, robot_joint_l
 
 from ._catalog import CATALOG, Task
 from ._context import TaskContext
-from ._skills import check_pose_skill, hand_skill, ik_skill, look_at_skill, move_joints_skill
+from ._planning_skills import execute, plan_to
+from ._skills import check_pose_skill, hand_skill, look_at_skill, move_joints_skill
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 # Reachable-workspace box around the robot [m]: anything else is a typo, not a target.
@@ -104,12 +105,10 @@ def _move_joints(p: MoveJointsParams, ctx: TaskContext) -> Node:
 
 def _move_to_pose(p: MoveToPoseParams, ctx: TaskContext) -> Node:
     T = make_transform(quat_wxyz_to_matrix(np.array(p.orientation_wxyz)), np.array(p.position))
+    # The planning hierarchy (IK straight path, then CHOMP, then RRT) around the scene.
     return (
-        ik_skill(ctx, T, "ik_goal")
-        & Announce(
-            move_joints_skill(ctx, lambda: ctx.blackboard["ik_goal"], "move_arm"),
-            "Caution, moving arm",
-        )
+        plan_to(ctx, T, "plan")
+        & Announce(execute(ctx, "plan", "move_arm"), "Caution, moving arm")
         & check_pose_skill(ctx, T, p.tolerance_m, np.deg2rad(p.tolerance_deg))
     )
 
@@ -130,8 +129,9 @@ for _task in (
     Task(
         "move_to_pose",
         "Move to pose",
-        "Solve IK for a tool pose, move there along a smooth joint trajectory, and check the "
-        "true pose is within tolerance.",
+        "Plan to a tool pose (IK straight path, then CHOMP, then RRT-Connect, around the "
+        "scene), move there along a smooth joint trajectory, and check the true pose is within "
+        "tolerance.",
         MoveToPoseParams,
         _move_to_pose,
     ),
