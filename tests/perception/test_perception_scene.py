@@ -115,7 +115,9 @@ def test_score_separates_correct_from_wrong_poses() -> None:
         c30, s30 = np.cos(0.6), np.sin(0.6)
         turned[:3, :3] = np.array([[c30, -s30, 0], [s30, c30, 0], [0, 0, 1]]) @ T[:3, :3]
         other = "radio" if name == "hammer" else "hammer"
-        wrong_obj = models[other].pose(T[0, 3], T[1, 3], table.height_m + models[other].rest_height_m, 0.3)
+        wrong_obj = models[other].pose(
+            T[0, 3], T[1, 3], table.height_m + models[other].rest_height_m, 0.3
+        )
         bad = [score(name, shifted), score(name, turned), score(other, wrong_obj)]
         assert good > SCORE_MIN > max(bad), (good, bad)
 
@@ -124,7 +126,9 @@ def test_no_table_in_view_is_a_perception_error(full_scene) -> None:
     w, views = full_scene
     v = views[0]
     floor = v.points_world_m[v.points_world_m[:, 2] < 0.5]
-    blind = Observation(floor, np.zeros(len(floor), bool), v.camera_centre_world_m, v.T_world_camera)
+    blind = Observation(
+        floor, np.zeros(len(floor), bool), v.camera_centre_world_m, v.T_world_camera
+    )
     with pytest.raises(PerceptionError, match="no table in view"):
         detect([blind], table_model(w), object_models())
 

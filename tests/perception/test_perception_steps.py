@@ -69,7 +69,9 @@ def _box_points(centre: tuple[float, float], half: tuple[float, float, float], s
     xs = np.arange(-half[0], half[0] + 1e-9, s)
     ys = np.arange(-half[1], half[1] + 1e-9, s)
     X, Y = np.meshgrid(xs, ys)
-    top = np.column_stack([X.ravel() + centre[0], Y.ravel() + centre[1], np.full(X.size, H + 2 * half[2])])
+    top = np.column_stack(
+        [X.ravel() + centre[0], Y.ravel() + centre[1], np.full(X.size, H + 2 * half[2])]
+    )
     return top
 
 
@@ -116,8 +118,17 @@ def test_bad_depth_images() -> None:
 def test_models_sample_the_geom_surfaces() -> None:
     models = object_models()
     assert sorted(models) == sorted(
-        ["rock", "maglite", "ball", "radio", "screwdriver", "hammer", "shovel", "pelican_case",
-         "floodlight"]
+        [
+            "rock",
+            "maglite",
+            "ball",
+            "radio",
+            "screwdriver",
+            "hammer",
+            "shovel",
+            "pelican_case",
+            "floodlight",
+        ]
     )
     ball = models["ball"]
     assert np.allclose(np.linalg.norm(ball.points_body_m, axis=1), 0.035, atol=1e-9)
@@ -125,7 +136,9 @@ def test_models_sample_the_geom_surfaces() -> None:
     radio = models["radio"]
     assert radio.extent_m[0] == pytest.approx(0.21, abs=0.005)
     # No sampled point lies strictly inside the radio's main box (interior faces dropped).
-    inside = np.all(np.abs(radio.points_body_m) < [0.065 - 1e-3, 0.03 - 1e-3, 0.0175 - 1e-3], axis=1)
+    inside = np.all(
+        np.abs(radio.points_body_m) < [0.065 - 1e-3, 0.03 - 1e-3, 0.0175 - 1e-3], axis=1
+    )
     assert not inside.any()
     with pytest.raises(PerceptionError, match="unknown object 'hamer'; known: ball, floodlight"):
         check_names(["hamer"], models)
