@@ -183,9 +183,10 @@ class JointLimitTask:
     """Joint position, speed and acceleration limits as one box on qd per joint (hard level).
 
     Position: qd moves q toward [q_lo + margin, q_hi - margin] no faster than the decay rate
-    (mink's ConfigurationLimit gain / dt form); speed: |qd| <= v_scale v_max; acceleration:
-    |qd - qd_prev| <= a_max dt. When they conflict (already moving fast toward a limit) the
-    acceleration box wins, as physics would, and the position bound is taken as near as it allows.
+    (mink's ConfigurationLimit gain / dt form) and never faster than the arm can brake from,
+    v dt + v^2 / (2 a_max) <= d; speed: |qd| <= v_scale v_max; acceleration: |qd - qd_prev| <= a_max dt.
+    When they conflict the acceleration box wins, as physics would, and the position bound is
+    taken as near as it allows (the braking bound makes that rare; the margin absorbs it).
     """
 
     name = "joint_limits"
@@ -224,6 +225,12 @@ class JointLimitTask:
         lo = np.minimum(lo, self.v_max)
         hi = np.maximum(hi, -self.v_max)
         if self.a_max is not None:
+            # Never faster toward a limit than lets the arm stop before it, counting this
+            # step's own travel: v dt + v^2 / (2 a) <= d.
+            a, dt = self.a_max, self.dt_s
+            v_lo = a * (np.sqrt(dt * dt + 2.0 * np.maximum(q - self.q_lower, 0.0) / a) - dt)
+            v_hi = a * (np.sqrt(dt * dt + 2.0 * np.maximum(self.q_upper - q, 0.0) / a) - dt)
+            lo, hi = np.maximum(lo, -v_lo), np.minimum(hi, v_hi)
             da = self.a_max * self.dt_s
             alo, ahi = self.qd_prev - da, self.qd_prev + da
             lo, hi = np.clip(lo, alo, ahi), np.clip(hi, alo, ahi)
@@ -284,7 +291,7 @@ class FramePoseTask:
 
     The orientation error is the axial vector of the skew part of R R*^T (zero at the target,
     equal to the rotation vector to first order); its exact Jacobian is
-    1/2 (tr(M) I - M^T) J_w with M = R R*^T.
+    1/2 (tr(M) I - M) J_w with M = R R*^T (from [w]M + M^T[w] = [(tr(M) I - M) w]x).
     """
 
     name = "frame_pose"
@@ -309,7 +316,7 @@ class FramePoseTask:
         R, _ = kin.pose(fid)
         J = kin.jacobian(fid)
         M = R @ self.T[:3, :3].T
-        Jr = 0.5 * (np.trace(M) * np.eye(3) - M.T) @ J[3:]
+        Jr = 0.5 * (np.trace(M) * np.eye(3) - M) @ J[3:]
         return np.vstack([J[:3], Jr])
 
     def rows(self, kin: KinematicState) -> Rows:
