@@ -33,7 +33,9 @@ def _down(p: np.ndarray, yaw: float) -> np.ndarray:
     return make_transform(Rz @ R_DOWN, p)
 
 
-def _queries(world: World, rng: np.random.Generator, n_free: int, n_obst: int, n_con: int) -> list[dict[str, Any]]:
+def _queries(
+    world: World, rng: np.random.Generator, n_free: int, n_obst: int, n_con: int
+) -> list[dict[str, Any]]:
     """Start configurations (from home via the planner) and goal poses for one world."""
     helper = Planner.from_world(world, seed_ranking=SeedRanking(persist=False), rng=1)
     home = world.home_configuration()
@@ -70,9 +72,11 @@ def _queries(world: World, rng: np.random.Generator, n_free: int, n_obst: int, n
     return out
 
 
-def _ompl_solve(planner: Planner, q0: np.ndarray, q1: np.ndarray, con: AxisConstraint | None) -> tuple[bool, float]:
-    from ompl import base as ob  # noqa: PLC0415
-    from ompl import geometric as og  # noqa: PLC0415
+def _ompl_solve(
+    planner: Planner, q0: np.ndarray, q1: np.ndarray, con: AxisConstraint | None
+) -> tuple[bool, float]:
+    from ompl import base as ob
+    from ompl import geometric as og
 
     sc = planner.scene
     space = ob.RealVectorStateSpace(7)
@@ -112,13 +116,13 @@ def main() -> None:
     worlds = [0] if args.quick else [0, 1, 2, 3, 4, 5]
     per = (2, 2, 1) if args.quick else (4, 4, 2)
     try:
-        import ompl  # noqa: F401, PLC0415
+        import ompl  # noqa: F401
 
         have_ompl = True
     except ImportError:
         have_ompl = False
     if have_ompl:
-        from ompl import util as ou  # noqa: PLC0415
+        from ompl import util as ou
 
         ou.setLogLevel(ou.LogLevel.LOG_WARN)
     ranking_file = Path(tempfile.mkdtemp()) / "seed_ranking.json"
@@ -159,7 +163,9 @@ def main() -> None:
         "solved_rate": len(solved) / len(rows),
         "median_ms": float(np.median(ms_all)),
         "p95_ms": float(np.percentile(ms_all, 95)),
-        "ik_ms_median": float(np.median([r["ik_ms_per_solution"] for r in rows if r["ik_solutions"]])),
+        "ik_ms_median": float(
+            np.median([r["ik_ms_per_solution"] for r in rows if r["ik_solutions"]])
+        ),
     }
     for layer in ("ik", "chomp", "rrt"):
         summary[f"share_{layer}"] = sum(r["layer"] == layer for r in solved) / max(len(solved), 1)
@@ -174,8 +180,14 @@ def main() -> None:
         summary["ompl_ratio"] = summary["ompl_median_ms"] / ours if om and ours else None
         # OMPL is handed our goal configuration; with the goal IK it would also need:
         with_ik = [r["ompl_ms"] + r["layer_ms"].get("ik", 0.0) for r in om if r["layer"] != "ik"]
-        with_ik += [r["ompl_ms"] + r["ik_ms_per_solution"] * r["ik_solutions"] for r in om if r["layer"] == "ik"]
-        summary["ompl_plus_goal_ik_ratio"] = float(np.median(with_ik)) / ours if om and ours else None
+        with_ik += [
+            r["ompl_ms"] + r["ik_ms_per_solution"] * r["ik_solutions"]
+            for r in om
+            if r["layer"] == "ik"
+        ]
+        summary["ompl_plus_goal_ik_ratio"] = (
+            float(np.median(with_ik)) / ours if om and ours else None
+        )
     else:
         summary["ompl_ratio"] = None
         summary["ompl_note"] = "ompl not importable: pip install ompl"

@@ -193,7 +193,10 @@ def _outcome(ctx: TaskContext, name: str, ctl: PoseServo | GuardedMove) -> bool:
 
 
 def servo_to(
-    ctx: TaskContext, T_world_goal: Target, name: str = "servo_to", timeout_s: float = SERVO_TIMEOUT_S
+    ctx: TaskContext,
+    T_world_goal: Target,
+    name: str = "servo_to",
+    timeout_s: float = SERVO_TIMEOUT_S,
 ) -> Behavior:
     """Servo the tool straight to a pose: xd = −K (x − x_d), resolved by eq. 5."""
 

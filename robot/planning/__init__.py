@@ -1,6 +1,7 @@
 """Motion planning and operational-space control: the paper's three-layer planner (II-E, II-F.1)."""
 
 from ._chain import ArmChain, ChainFrames
+from ._chomp import ChompCost, ChompOutcome, ChompParams, ChompProblem, WorkspaceBound, resample
 from ._collision import (
     CollisionChecker,
     Contact,
@@ -15,7 +16,6 @@ from ._collision import (
     sdf_halfspace,
     sdf_sphere,
 )
-from ._chomp import ChompCost, ChompOutcome, ChompParams, ChompProblem, WorkspaceBound, resample
 from ._constraints import AxisConstraint
 from ._errors import PlanningError
 from ._hierarchy import LAYERS, Planner, PlannerConfig, PlanResult
@@ -34,21 +34,30 @@ __all__ = [
     "DEFAULT_RANKING_PATH",
     "LAYERS",
     "SEED_NAMES",
+    "ArmChain",
     "AxisConstraint",
+    "ChainFrames",
     "ChompCost",
     "ChompOutcome",
     "ChompParams",
     "ChompProblem",
+    "CollisionChecker",
+    "Contact",
+    "Environment",
     "GuardedMove",
     "IKCandidate",
     "PlanResult",
     "Planner",
     "PlannerConfig",
+    "PlanningError",
+    "PlanningScene",
     "PoseServo",
+    "Primitive",
     "RRTConnect",
     "RRTOutcome",
     "RRTParams",
     "ResolvedRate",
+    "RobotSpheres",
     "SeedRanking",
     "UtilityWeights",
     "WorkspaceBound",
@@ -57,17 +66,8 @@ __all__ = [
     "damped_pinv",
     "ik_solutions",
     "joint_limit_utility",
-    "resample",
-    "ArmChain",
-    "ChainFrames",
-    "CollisionChecker",
-    "Contact",
-    "Environment",
-    "PlanningError",
-    "PlanningScene",
-    "Primitive",
-    "RobotSpheres",
     "obstacle_cost",
+    "resample",
     "sdf_box",
     "sdf_capsule",
     "sdf_cylinder",

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._spatial import FloatArray
-from ._chain import N_ARM
+from ._chain import N_ARM, ChainFrames
 from ._collision import PlanningScene, obstacle_cost
 from ._errors import PlanningError
 
@@ -55,7 +55,9 @@ class WorkspaceBound:
         if self.axis not in (0, 1, 2):
             raise PlanningError(f"WorkspaceBound.axis must be 0, 1 or 2, got {self.axis}")
         if np.isnan(self.lower) or np.isnan(self.upper) or self.lower > self.upper:
-            raise PlanningError(f"WorkspaceBound needs lower <= upper, got {self.lower}, {self.upper}")
+            raise PlanningError(
+                f"WorkspaceBound needs lower <= upper, got {self.lower}, {self.upper}"
+            )
 
 
 @dataclass(frozen=True)
@@ -115,7 +117,7 @@ class ChompProblem:
     # -- obstacle term ----------------------------------------------------------------------------
     def _sphere_costs(
         self, Q: FloatArray
-    ) -> tuple[FloatArray, FloatArray, FloatArray, object]:
+    ) -> tuple[FloatArray, FloatArray, FloatArray, ChainFrames]:
         sc = self.scene
         x, fr = sc.spheres.centers_world(sc.chain, Q)  # (T, S, 3)
         d, g = sc.env.distances(x, sc.spheres.radius_m, self.p.epsilon_m)
@@ -125,7 +127,7 @@ class ChompProblem:
     def obstacle_static(self, xi: FloatArray) -> tuple[float, FloatArray]:
         """Σ_t Σ_s c(d(x_s(q_t))) Δt and its exact gradient Σ_s J_sᵀ ∇c (no speed weighting)."""
         x, c, gc, fr = self._sphere_costs(xi)
-        J = self.scene.chain.point_jacobian(fr, x, self.scene.spheres.link)  # type: ignore[arg-type]
+        J = self.scene.chain.point_jacobian(fr, x, self.scene.spheres.link)
         grad = np.einsum("tsij,tsi->tj", J, gc) * self.dt
         return float(c.sum() * self.dt), grad
 
@@ -149,9 +151,8 @@ class ChompProblem:
             ..., None
         ] ** 2
         f_x = speed[..., None] * (proj_g - ci[..., None] * kappa) * dt  # (n, S, 3)
-        sub = type(fr)(  # the interior waypoints' frames
-            fr.T_world_link[1:-1], fr.axis_world[1:-1], fr.origin_world_m[1:-1]  # type: ignore[attr-defined]
-        )
+        # The interior waypoints' frames.
+        sub = ChainFrames(fr.T_world_link[1:-1], fr.axis_world[1:-1], fr.origin_world_m[1:-1])
         J = self.scene.chain.point_jacobian(sub, x[1:-1], self.scene.spheres.link)
         grad = np.einsum("tsij,tsi->tj", J, f_x)
         return float(np.sum(ci * speed) * dt), grad
@@ -171,15 +172,13 @@ class ChompProblem:
             gp[:, wb.axis] += 2 * (lo + hi)
         return f * self.dt, np.einsum("tij,ti->tj", J[:, :3], gp) * self.dt
 
-    # -- eq. 1 ---------------------------------------------------------------------------------------
+    # -- eq. 1 -------------------------------------------------------------------------------
     def cost(self, xi: FloatArray) -> ChompCost:
         fs, _ = self.smoothness(xi)
         fo, _ = self.obstacle(xi)
         fw, _ = self.workspace_cost(xi)
         p = self.p
-        return ChompCost(
-            p.w_smooth * fs + p.w_obstacle * fo + p.w_workspace * fw, fs, fo, fw
-        )
+        return ChompCost(p.w_smooth * fs + p.w_obstacle * fo + p.w_workspace * fw, fs, fo, fw)
 
     def gradient(self, xi: FloatArray) -> tuple[float, FloatArray]:
         p = self.p

@@ -19,7 +19,7 @@ import numpy as np
 
 from .._errors import UnknownNameError
 from .._spatial import FloatArray
-from ._chain import ArmChain, _pose
+from ._chain import ArmChain, ChainFrames, _pose
 from ._errors import PlanningError
 
 _EPS = 1e-12
@@ -51,7 +51,9 @@ def sdf_sphere(p: FloatArray, radius: FloatArray) -> tuple[FloatArray, FloatArra
     return n - radius, g
 
 
-def sdf_capsule(p: FloatArray, radius: FloatArray, half_len: FloatArray) -> tuple[FloatArray, FloatArray]:
+def sdf_capsule(
+    p: FloatArray, radius: FloatArray, half_len: FloatArray
+) -> tuple[FloatArray, FloatArray]:
     """Capsule along local z from -half_len to +half_len."""
     t = np.clip(p[..., 2], -half_len, half_len)
     diff = p.copy()
@@ -104,7 +106,7 @@ class RobotSpheres:
     link: FloatArray  # (S,) int: 0..6 = wam_link1..7
     geom: FloatArray  # (S,) int: the MuJoCo geom each sphere covers
 
-    def centers_world(self, chain: ArmChain, Q: FloatArray) -> tuple[FloatArray, object]:
+    def centers_world(self, chain: ArmChain, Q: FloatArray) -> tuple[FloatArray, ChainFrames]:
         fr = chain.frames(Q)
         T = fr.T_world_link[:, self.link]  # (B, S, 4, 4)
         c = np.einsum("bsij,sj->bsi", T[:, :, :3, :3], self.center_link_m) + T[:, :, :3, 3]
@@ -255,7 +257,7 @@ class Environment:
                 g_all[mi, col + ni] = np.einsum("kij,kj->ki", Rk, gk)
             d_all[:, col : col + n] = d
             col += n
-        return d_all.reshape(shape + (self.n,)), g_all.reshape(shape + (self.n, 3))
+        return d_all.reshape((*shape, self.n)), g_all.reshape((*shape, self.n, 3))
 
 
 def environment_from_model(
@@ -286,7 +288,7 @@ def environment_from_model(
     return Environment(prims)
 
 
-# -- exact checks with MuJoCo ------------------------------------------------------------------------
+# -- exact checks with MuJoCo ------------------------------------------------------------
 @dataclass(frozen=True)
 class Contact:
     robot_geom: str
@@ -334,9 +336,9 @@ class CollisionChecker:
             robot[g] = bb > 0 and (m.geom_contype[g] != 0 or m.geom_conaffinity[g] != 0)
         self.robot_geoms = np.nonzero(robot)[0]
         env = ~robot & ((m.geom_contype & 2) > 0)
-        for g in np.nonzero(env)[0]:
-            if int(m.geom_bodyid[g]) in ignored_bodies:
-                env[g] = False
+        for ge in np.nonzero(env)[0]:
+            if int(m.geom_bodyid[ge]) in ignored_bodies:
+                env[ge] = False
         self.env_geoms = np.nonzero(env)[0]
         # Only robot-vs-environment pairs: environment geoms keep affinity for the robot bit
         # alone (no object-object or object-table pairs to compute), ignored bodies none, and
@@ -384,10 +386,7 @@ class CollisionChecker:
         q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)
         n = max(1, int(np.ceil(np.max(np.abs(q1 - q0)) / max_step_rad)))
         # Check the end first, then bisection order: a collision is usually found sooner.
-        for s in _bisection_order(n):
-            if self.in_collision(q0 + (q1 - q0) * (s / n)):
-                return False
-        return True
+        return all(not self.in_collision(q0 + (q1 - q0) * (s / n)) for s in _bisection_order(n))
 
     def path_free(self, path: FloatArray, max_step_rad: float = 0.03) -> bool:
         P = np.asarray(path, dtype=float)

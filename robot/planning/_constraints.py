@@ -48,7 +48,7 @@ class AxisConstraint:
             T, J = scene.chain.ee_jacobian(q)
             v = T[0, :3, :3] @ self.axis_tool
             r = np.cross(v, self.axis_world)  # rotation that turns v toward the target
-            s = np.linalg.norm(r)
+            s = float(np.linalg.norm(r))
             ang = float(np.arctan2(s, v @ self.axis_world))
             if ang <= 0.5 * self.tol_rad:
                 return q

@@ -81,14 +81,10 @@ class Planner:
         bad = [s for s in self.config.chomp_seeds if s not in SEED_NAMES]
         if bad or not self.config.chomp_seeds:
             raise PlanningError(f"unknown CHOMP seed(s) {bad}; known: {', '.join(SEED_NAMES)}")
-        self.scene = PlanningScene.build(
-            model, data, arm_qpos_adr, ignore, self.config.clearance_m
-        )
+        self.scene = PlanningScene.build(model, data, arm_qpos_adr, ignore, self.config.clearance_m)
         self.q_home = None if q_home is None else np.asarray(q_home, dtype=float)
         self.ranking = (
-            seed_ranking
-            if isinstance(seed_ranking, SeedRanking)
-            else SeedRanking(seed_ranking)
+            seed_ranking if isinstance(seed_ranking, SeedRanking) else SeedRanking(seed_ranking)
         )
         self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         self.workspace = tuple(workspace)
@@ -123,7 +119,9 @@ class Planner:
         g = np.asarray(goal, dtype=float)
         sc = self.scene
         if q0.shape != (7,) or not np.all(np.isfinite(q0)):
-            return self._fail(res, "invalid_input", f"start must be 7 finite joint values, got {q0.tolist()}")
+            return self._fail(
+                res, "invalid_input", f"start must be 7 finite joint values, got {q0.tolist()}"
+            )
         if g.shape not in ((7,), (4, 4)) or not np.all(np.isfinite(g)):
             return self._fail(
                 res, "invalid_input", "goal must be 7 finite joint values or a finite 4×4 pose"
@@ -134,9 +132,13 @@ class Planner:
         if sc.checker.in_collision(q0):
             c = sc.checker.contacts(q0)
             what = f"{c[0].robot_geom} touches {c[0].env_geom}" if c else "collision"
-            return self._fail(res, "start_in_collision", f"the start configuration collides ({what})")
+            return self._fail(
+                res, "start_in_collision", f"the start configuration collides ({what})"
+            )
         if constraint is not None and constraint.error_rad(sc, q0)[0] > constraint.tol_rad:
-            return self._fail(res, "start_violates_constraint", "the start violates the pose constraint")
+            return self._fail(
+                res, "start_violates_constraint", "the start violates the pose constraint"
+            )
 
         # -- goal configurations -------------------------------------------------------------------
         t0 = time.perf_counter()
@@ -154,9 +156,15 @@ class Planner:
             res.ik_solutions, res.ik_ms = n_found, ik_ms
             if n_found == 0:
                 res.time_ms["ik"] = ik_ms
-                return self._fail(res, "unreachable", "no IK solution reaches the goal pose (ik layer)")
+                return self._fail(
+                    res, "unreachable", "no IK solution reaches the goal pose (ik layer)"
+                )
             if constraint is not None:
-                goals = [c for c in goals if constraint.error_rad(sc, c.q_arm_rad)[0] <= constraint.tol_rad]
+                goals = [
+                    c
+                    for c in goals
+                    if constraint.error_rad(sc, c.q_arm_rad)[0] <= constraint.tol_rad
+                ]
             if not goals:
                 res.time_ms["ik"] = ik_ms
                 return self._fail(
@@ -166,7 +174,9 @@ class Planner:
                 )
         else:
             if np.any(g < sc.q_lower - 1e-6) or np.any(g > sc.q_upper + 1e-6):
-                return self._fail(res, "invalid_input", "goal configuration is outside the joint limits")
+                return self._fail(
+                    res, "invalid_input", "goal configuration is outside the joint limits"
+                )
             if np.max(np.abs(g - q0)) < 1e-6:
                 return self._fail(res, "zero_length", "the goal configuration equals the start")
             if sc.checker.in_collision(g):

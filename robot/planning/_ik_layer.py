@@ -1,4 +1,4 @@
-"""Layer 1: many IK solutions per pose, ranked by utility, and the straight C-space path to the best.
+"""Layer 1: many IK solutions per pose, ranked by utility; the straight C-space path to the best.
 
 The paper uses IK-fast's closed-form solution set; we get a set the numerical way: damped
 least squares from many seeds at once (the chain is batched, so 16 seeds cost about what one
@@ -153,7 +153,7 @@ def check_straight(
     """Why the straight path q0 → q1 is not usable (None when it is): samples at regular
     intervals checked for collision, joint limits, singularities and the pose constraint."""
     P = straight_path(q0, q1, max_step_rad)
-    if np.any(P < scene.q_lower - 1e-9) or np.any(P > scene.q_upper + 1e-9):
+    if np.any(scene.q_lower - 1e-9 > P) or np.any(scene.q_upper + 1e-9 < P):
         return "joint limits"
     if np.min(manipulability(scene, P)) < min_manipulability:
         return "passes near a singularity"

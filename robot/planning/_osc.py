@@ -42,8 +42,14 @@ class ResolvedRate:
     def joint_velocity(self, q_arm: FloatArray, xd: FloatArray) -> FloatArray:
         q = np.asarray(q_arm, dtype=float)
         xd = np.asarray(xd, dtype=float)
-        if q.shape != (7,) or xd.shape != (6,) or not (np.all(np.isfinite(q)) and np.all(np.isfinite(xd))):
-            raise PlanningError("resolved-rate control needs 7 finite joints and a finite 6-D twist")
+        if (
+            q.shape != (7,)
+            or xd.shape != (6,)
+            or not (np.all(np.isfinite(q)) and np.all(np.isfinite(xd)))
+        ):
+            raise PlanningError(
+                "resolved-rate control needs 7 finite joints and a finite 6-D twist"
+            )
         _, J = self.chain.ee_jacobian(q)
         J = J[0]
         Jp = damped_pinv(J, self.damping)

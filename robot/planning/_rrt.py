@@ -86,9 +86,10 @@ class RRTConnect:
         big = np.max(np.abs(d))
         q = q_to.copy() if big <= step else q_from + d * (step / big)
         if self.constraint is not None:
-            q = self.constraint.project(self.scene, q)  # type: ignore[assignment]
-            if q is None or np.max(np.abs(q - q_from)) > 3 * step:
+            qp = self.constraint.project(self.scene, q)
+            if qp is None or np.max(np.abs(qp - q_from)) > 3 * step:
                 return None
+            q = qp
         if not self._valid_edge(q_from, q):
             return None
         return q

@@ -62,11 +62,19 @@ def seed_via_points(
     return seeds
 
 
+def _score(live: list[dict[str, bool]], seed: str, names: Sequence[str]) -> tuple[float, int]:
+    """Laplace-smoothed success rate of `seed` in the live records; ties keep the given order."""
+    tried = [r[seed] for r in live if seed in r]
+    return (sum(tried) + 1.0) / (len(tried) + 2.0), -list(names).index(seed)
+
+
 class SeedRanking:
     """Recorded seed outcomes per context, persisted as JSON, and the greedy order they imply."""
 
     def __init__(self, path: str | os.PathLike[str] | None = None, persist: bool = True) -> None:
-        self.path = Path(path).expanduser() if path is not None else DEFAULT_RANKING_PATH.expanduser()
+        self.path = (
+            Path(path).expanduser() if path is not None else DEFAULT_RANKING_PATH.expanduser()
+        )
         self.persist = persist
         self.records: dict[str, list[dict[str, bool]]] = {}
         self._load()
@@ -116,11 +124,8 @@ class SeedRanking:
         chosen: list[str] = []
         live = list(recs)
         while remaining:
-            def score(s: str) -> tuple[float, int]:
-                tried = [r[s] for r in live if s in r]
-                return (sum(tried) + 1.0) / (len(tried) + 2.0), -list(names).index(s)
-
-            best = max(remaining, key=score)
+            scores = {s: _score(live, s, names) for s in remaining}
+            best = max(remaining, key=scores.__getitem__)
             chosen.append(best)
             remaining.remove(best)
             live = [r for r in live if r.get(best) is False]

@@ -33,7 +33,7 @@ def test_eq5_tracks_a_cartesian_velocity_and_the_null_space_avoids_limits() -> N
         q = q_start.copy()
         for _ in range(steps):
             qd = rr.joint_velocity(q, xd)
-            T0, J = chain.ee_jacobian(q)
+            _T0, J = chain.ee_jacobian(q)
             # The achieved tool twist is the commanded one: the null-space term does not leak.
             assert np.allclose(J[0] @ qd, xd, atol=2e-3)
             q = q + qd * dt

@@ -34,7 +34,7 @@ def scene(world: World) -> PlanningScene:
     return PlanningScene.build(world.mj_model, world.clone_data(), world.robot_qpos_addresses[:7])
 
 
-def _fd(f, x: np.ndarray, h: float = H) -> np.ndarray:  # noqa: ANN001
+def _fd(f, x: np.ndarray, h: float = H) -> np.ndarray:
     g = np.zeros_like(x)
     for i in np.ndindex(x.shape):
         e = np.zeros_like(x)
@@ -57,14 +57,18 @@ def test_sdf_gradients_match_finite_differences(kind: str) -> None:
     rng = np.random.default_rng(1)
     f = SDFS[kind]
     for p in rng.uniform(-0.3, 0.3, (40, 3)):
-        d, g = f(p[None])
+        _d, g = f(p[None])
         fd = _fd(lambda x: float(f(x[None])[0][0]), p)
         assert np.allclose(g[0], fd, atol=1e-5), (kind, p)
 
 
 def test_sdf_signs_and_values() -> None:
-    assert sdf_box(np.array([[0.0, 0.0, 0.0]]), np.array([0.1, 0.1, 0.1]))[0][0] == pytest.approx(-0.1)
-    assert sdf_box(np.array([[0.2, 0.0, 0.0]]), np.array([0.1, 0.1, 0.1]))[0][0] == pytest.approx(0.1)
+    assert sdf_box(np.array([[0.0, 0.0, 0.0]]), np.array([0.1, 0.1, 0.1]))[0][0] == pytest.approx(
+        -0.1
+    )
+    assert sdf_box(np.array([[0.2, 0.0, 0.0]]), np.array([0.1, 0.1, 0.1]))[0][0] == pytest.approx(
+        0.1
+    )
     assert sdf_cylinder(np.array([[0.0, 0.0, 0.3]]), 0.05, 0.1)[0][0] == pytest.approx(0.2)
     assert sdf_capsule(np.array([[0.1, 0.0, 0.3]]), 0.05, 0.1)[0][0] == pytest.approx(
         np.hypot(0.1, 0.2) - 0.05
@@ -74,7 +78,7 @@ def test_sdf_signs_and_values() -> None:
 def test_obstacle_cost_derivative_and_facts_formula() -> None:
     eps = 0.04
     d = np.linspace(-0.1, 0.1, 101) + 1e-4
-    c, dc = obstacle_cost(d, eps)
+    _c, dc = obstacle_cost(d, eps)
     fd = (obstacle_cost(d + H, eps)[0] - obstacle_cost(d - H, eps)[0]) / (2 * H)
     assert np.allclose(dc, fd, atol=1e-5)
     assert obstacle_cost(np.array([-0.01]), eps)[0][0] == pytest.approx(0.01 + eps / 2)
@@ -100,7 +104,7 @@ def test_chain_matches_pinocchio_and_its_jacobians_finite_differences(
     for j in range(7):
         e = np.zeros(7)
         e[j] = H
-        fd = (sph.centers_world(scene.chain, q + e)[0] - sph.centers_world(scene.chain, q - e)[0])
+        fd = sph.centers_world(scene.chain, q + e)[0] - sph.centers_world(scene.chain, q - e)[0]
         assert np.allclose(Jp[:, :, j], fd[0] / (2 * H), atol=1e-6)
 
 
@@ -120,7 +124,10 @@ def _problem(scene: PlanningScene, n: int = 12) -> tuple[ChompProblem, np.ndarra
     q0 = np.array([-0.6, 1.1, 0.0, 1.5, 0.0, 0.4, 0.0])
     q1 = np.array([0.6, 1.2, 0.0, 1.4, 0.0, 0.5, 0.0])
     prob = ChompProblem(
-        scene, q0, q1, ChompParams(n_waypoints=n, epsilon_m=0.1),
+        scene,
+        q0,
+        q1,
+        ChompParams(n_waypoints=n, epsilon_m=0.1),
         workspace=[WorkspaceBound(2, lower=1.2), WorkspaceBound(0, upper=0.3)],
     )
     xi = resample(np.vstack([q0, q1]), n) + np.random.default_rng(4).normal(0, 0.05, (n, 7))
@@ -130,7 +137,7 @@ def _problem(scene: PlanningScene, n: int = 12) -> tuple[ChompProblem, np.ndarra
 def test_smoothness_workspace_and_static_obstacle_gradients(scene: PlanningScene) -> None:
     prob, xi = _problem(scene)
     for term in (prob.smoothness, prob.workspace_cost, prob.obstacle_static):
-        f0, g = term(xi)
+        _f0, g = term(xi)
         fd = _fd(lambda x, t=term: t(x)[0], xi, 1e-6)
         assert np.abs(g).max() > 1e-6, term.__name__  # the query exercises every term
         assert np.allclose(g, fd, atol=1e-5 * max(1.0, np.abs(fd).max())), term.__name__

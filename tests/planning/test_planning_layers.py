@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import json
 from pathlib import Path
 
@@ -35,7 +36,7 @@ def world() -> World:
 
 
 @pytest.fixture
-def planner_factory(world: World, tmp_path: Path):  # noqa: ANN201
+def planner_factory(world: World, tmp_path: Path):
     def make(**kw: object) -> Planner:
         kw.setdefault("seed_ranking", SeedRanking(tmp_path / "ranking.json"))
         return Planner.from_world(world, **kw)
@@ -48,7 +49,7 @@ BLOCKED = [0.5, -0.4, 0.9]
 FREE = [0.6, 0.0, 0.95]
 
 
-def test_ik_layer_solves_free_space(world: World, planner_factory) -> None:  # noqa: ANN001
+def test_ik_layer_solves_free_space(world: World, planner_factory) -> None:
     res = planner_factory().plan(world.home_configuration(), T_down(FREE))
     assert res.success and res.layer == "ik" and res.attempts == []
     assert res.ik_solutions >= 2  # several IK solutions per pose, ranked
@@ -57,7 +58,7 @@ def test_ik_layer_solves_free_space(world: World, planner_factory) -> None:  # n
 
 
 def test_chomp_decreases_its_objective_and_removes_the_collision(
-    world: World, planner_factory  # noqa: ANN001
+    world: World, planner_factory
 ) -> None:
     pl = planner_factory()
     sc = pl.scene
@@ -76,7 +77,7 @@ def test_chomp_decreases_its_objective_and_removes_the_collision(
     assert prob.cost(out.path[1:-1]).obstacle < prob.cost(xi0).obstacle
 
 
-def test_rrt_path_keeps_the_upright_constraint_everywhere(world: World, planner_factory) -> None:  # noqa: ANN001
+def test_rrt_path_keeps_the_upright_constraint_everywhere(world: World, planner_factory) -> None:
     pl = planner_factory(config=PlannerConfig(layers=("rrt",)))
     sc = pl.scene
     con = AxisConstraint(tol_rad=np.deg2rad(6.0))
@@ -86,13 +87,13 @@ def test_rrt_path_keeps_the_upright_constraint_everywhere(world: World, planner_
     # Densely along every segment, not only at the nodes.
     P = res.path
     dense = np.vstack(
-        [a + (b - a) * s for a, b in zip(P[:-1], P[1:], strict=True) for s in np.linspace(0, 1, 20)[:, None]]
+        [a + (b - a) * s for a, b in itertools.pairwise(P) for s in np.linspace(0, 1, 20)[:, None]]
     )
     assert np.max(con.error_rad(sc, dense)) <= con.tol_rad
     assert sc.checker.path_free(P)
 
 
-def test_rrt_alone_connects_a_blocked_query(world: World, planner_factory) -> None:  # noqa: ANN001
+def test_rrt_alone_connects_a_blocked_query(world: World, planner_factory) -> None:
     pl = planner_factory()
     q0 = world.home_configuration()
     q1 = pl.plan(q0, T_down(BLOCKED)).path[-1]
@@ -101,7 +102,7 @@ def test_rrt_alone_connects_a_blocked_query(world: World, planner_factory) -> No
     assert pl.scene.checker.path_free(out.path)
 
 
-def test_hierarchy_falls_through_in_order(world: World, planner_factory) -> None:  # noqa: ANN001
+def test_hierarchy_falls_through_in_order(world: World, planner_factory) -> None:
     q0 = world.home_configuration()
     # CHOMP crippled (the straight seed, one tiny step): IK's line collides, CHOMP fails, RRT
     # solves.
@@ -137,7 +138,7 @@ def test_seed_ranking_is_greedy_submodular_and_persisted(tmp_path: Path) -> None
     assert broken.order("free", names) == names and "unreadable" in broken.load_error
 
 
-def test_bad_input_is_a_clear_planning_failure(world: World, planner_factory) -> None:  # noqa: ANN001
+def test_bad_input_is_a_clear_planning_failure(world: World, planner_factory) -> None:
     pl = planner_factory()
     q0 = world.home_configuration()
     cases = {
@@ -160,7 +161,7 @@ def test_bad_input_is_a_clear_planning_failure(world: World, planner_factory) ->
         AxisConstraint(axis_world=np.zeros(3))
 
 
-def test_ignoring_the_grasp_target_lets_the_hand_reach_it(world: World, planner_factory) -> None:  # noqa: ANN001
+def test_ignoring_the_grasp_target_lets_the_hand_reach_it(world: World, planner_factory) -> None:
     # Palm 3 cm above the case: the open fingers reach into it, but stay clear of the table.
     p, _ = world.object_pose("pelican_case")
     goal = T_down([p[0], p[1], p[2] + 0.055 + 0.03])
