@@ -16,6 +16,7 @@ from dataclasses import dataclass, field, replace
 from typing import Literal
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .._assets import EE_SITE
 from .._spatial import FloatArray
@@ -29,7 +30,7 @@ HAND_SPAN_M = 0.2  # widest object the open hand closes across
 _DEG = np.pi / 180.0
 
 
-def _unit(v: FloatArray, what: str) -> FloatArray:
+def _unit(v: ArrayLike, what: str) -> FloatArray:
     v = np.asarray(v, dtype=float)
     n = float(np.linalg.norm(v)) if v.shape == (3,) else 0.0
     if v.shape != (3,) or not np.isfinite(n) or n < 1e-9:
@@ -39,7 +40,7 @@ def _unit(v: FloatArray, what: str) -> FloatArray:
     return v / n
 
 
-def _point(v: FloatArray, what: str) -> FloatArray:
+def _point(v: ArrayLike, what: str) -> FloatArray:
     v = np.asarray(v, dtype=float)
     if v.shape != (3,) or not np.all(np.isfinite(v)):
         raise GraspingError(
@@ -228,7 +229,7 @@ class Envelope:
     def units(self) -> tuple[Unit, ...]:
         return tuple(t.unit for t in self.terms)
 
-    def evaluate(self, T_world_tool: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def evaluate(self, T_world_tool: ArrayLike) -> tuple[FloatArray, FloatArray]:
         """Values g (m,) and gradients G (m×6 over the tool twist [v; w])."""
         T = np.asarray(T_world_tool, dtype=float)
         if T.shape != (4, 4) or not np.all(np.isfinite(T)):
@@ -240,13 +241,13 @@ class Envelope:
             g[i], G[i] = t.evaluate(R, o)
         return g, G
 
-    def violation(self, T_world_tool: FloatArray) -> FloatArray:
+    def violation(self, T_world_tool: ArrayLike) -> FloatArray:
         """Per-term violation >= 0 (metres for position terms, cosine for cones)."""
         g, _ = self.evaluate(T_world_tool)
         lo, hi = self.bounds()
         return np.maximum(np.maximum(lo - g, g - hi), 0.0)
 
-    def contains(self, T_world_tool: FloatArray, tol: float = 1e-6) -> bool:
+    def contains(self, T_world_tool: ArrayLike, tol: float = 1e-6) -> bool:
         return bool(np.all(self.violation(T_world_tool) <= tol))
 
     def truncated(self, *extra: Term) -> Envelope:
@@ -316,8 +317,8 @@ def _table_term(table_z_m: float | None, clearance_m: float) -> tuple[Term, ...]
 
 
 def cylinder_side_envelope(
-    center_m: FloatArray,
-    axis: FloatArray,
+    center_m: ArrayLike,
+    axis: ArrayLike,
     radius_m: float,
     length_m: float,
     *,
@@ -327,7 +328,7 @@ def cylinder_side_envelope(
     approach_cone_deg: float = 30.0,
     table_z_m: float | None = None,
     clearance_m: float = 0.06,
-    free_dir: FloatArray | None = None,
+    free_dir: ArrayLike | None = None,
 ) -> Envelope:
     """Fig. 3(a): o in the shell r1 <= rho <= r2 about the axis, between the two end planes;
     palm y (the wrap axis) in a cone about the object axis; approach z in a cone about the
@@ -365,12 +366,12 @@ def cylinder_side_envelope(
 
 
 def top_envelope(
-    top_center_m: FloatArray,
+    top_center_m: ArrayLike,
     radius_xy_m: float,
     *,
     height_m: tuple[float, float] = (0.04, 0.12),
     approach_cone_deg: float = 20.0,
-    closing_axis: FloatArray | None = None,
+    closing_axis: ArrayLike | None = None,
     closing_cone_deg: float = 25.0,
 ) -> Envelope:
     """Top grasp: o within `radius_xy_m` of the vertical through the object's top centre and
@@ -397,8 +398,8 @@ FACES = ("+x", "-x", "+y", "-y", "+z", "-z")
 
 
 def box_envelope(
-    T_world_box: FloatArray,
-    size_m: FloatArray,
+    T_world_box: ArrayLike,
+    size_m: ArrayLike,
     face: str = "+z",
     *,
     standoff_m: tuple[float, float] = (0.03, 0.10),
@@ -452,8 +453,8 @@ def box_envelope(
 
 
 def cluster_envelope(
-    closest_point_m: FloatArray,
-    approach_dir: FloatArray,
+    closest_point_m: ArrayLike,
+    approach_dir: ArrayLike,
     *,
     depth_m: tuple[float, float] = (-0.12, -0.03),
     height_m: tuple[float, float] = (0.0, 0.06),

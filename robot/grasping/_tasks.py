@@ -14,6 +14,7 @@ from typing import Literal, Protocol
 
 import numpy as np
 import pinocchio as pin
+from numpy.typing import ArrayLike
 
 from .._assets import ARM_JOINTS, EE_SITE, ROBOT_JOINTS
 from .._kinematics import RobotModel
@@ -184,7 +185,8 @@ class JointLimitTask:
 
     Position: qd moves q toward [q_lo + margin, q_hi - margin] no faster than the decay rate
     (mink's ConfigurationLimit gain / dt form) and never faster than the arm can brake from,
-    v dt + v^2 / (2 a_max) <= d; speed: |qd| <= v_scale v_max; acceleration: |qd - qd_prev| <= a_max dt.
+    v dt + v^2 / (2 a_max) <= d; speed: |qd| <= v_scale v_max; acceleration:
+    |qd - qd_prev| <= a_max dt.
     When they conflict the acceleration box wins, as physics would, and the position bound is
     taken as near as it allows (the braking bound makes that rare; the margin absorbs it).
     """
@@ -242,7 +244,7 @@ class PostureTask:
 
     name = "posture"
 
-    def __init__(self, q_ref_arm: FloatArray, gain_1_s: float = 1.0) -> None:
+    def __init__(self, q_ref_arm: ArrayLike, gain_1_s: float = 1.0) -> None:
         q = np.asarray(q_ref_arm, float)
         if q.shape != (N_ARM,) or not np.all(np.isfinite(q)):
             raise GraspingError(
@@ -267,7 +269,7 @@ class FramePointTask:
 
     name = "frame_point"
 
-    def __init__(self, target_m: FloatArray, frame: str = EE_SITE, gain_1_s: float = 5.0) -> None:
+    def __init__(self, target_m: ArrayLike, frame: str = EE_SITE, gain_1_s: float = 5.0) -> None:
         t = np.asarray(target_m, float)
         if t.shape != (3,) or not np.all(np.isfinite(t)):
             raise GraspingError(f"target point must be 3 finite coordinates [m], got {t.tolist()}")

@@ -78,13 +78,13 @@ def test_top_box_and_cluster_envelopes() -> None:
 def test_object_envelopes_are_sized_from_the_objects(world: World) -> None:
     kinds = {o: object_envelope(world, o).kind for o in ("maglite", "ball", "radio", "hammer")}
     assert kinds == {"maglite": "cylinder_side", "ball": "top", "radio": "box", "hammer": "box"}
-    T, size = object_box(world, "maglite")
+    _, size = object_box(world, "maglite")
     env = object_envelope(world, "maglite")
     shell = env.terms[0]
     r = 0.25 * (sorted(size)[0] + sorted(size)[1])
-    assert shell.lo == pytest.approx(r + 0.03)  # type: ignore[union-attr]
+    assert shell.lo == pytest.approx(r + 0.03)
     assert env.meta["object"] == "maglite"
-    table = [t for t in env.terms if t.name == "table"][0]
+    table = next(t for t in env.terms if t.name == "table")
     assert table.lo > world.table_height_m() + 0.1  # open fingers' reach + gap
 
 
@@ -115,7 +115,7 @@ def test_degenerate_envelopes_are_refused(make: object, match: str) -> None:
 
 
 def test_unknown_object_and_kind(world: World) -> None:
-    with pytest.raises(UnknownNameError, match="unknown object 'hamer'; known: .*hammer"):
+    with pytest.raises(UnknownNameError, match=r"unknown object 'hamer'; known: .*hammer"):
         object_envelope(world, "hamer")
     with pytest.raises(GraspingError, match="unknown envelope kind 'side'; known: auto"):
         object_envelope(world, "maglite", "side")  # type: ignore[arg-type]

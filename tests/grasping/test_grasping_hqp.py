@@ -3,6 +3,8 @@ the least slack (eq. 3); bad rows are refused with a clear error."""
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 import pytest
 
@@ -10,6 +12,7 @@ from robot import RobotError
 from robot.grasping import GraspingError, Rows, level_violation, solve_hierarchy
 
 N = 7
+BACKEND_NAMES: tuple[Literal["daqp", "quadprog"], ...] = ("daqp", "quadprog")
 
 
 def _random_levels(rng: np.random.Generator, sizes: tuple[int, ...] = (20, 20, 20)) -> list[Rows]:
@@ -68,8 +71,8 @@ def test_feasible_levels_are_met_exactly_and_the_last_one_regularises() -> None:
         Rows(e[1:2], np.array([3.0]), np.array([3.0])),
         Rows(e, np.zeros(N), np.zeros(N)),
     ]
-    for backend in ("daqp", "quadprog"):
-        r = solve_hierarchy(levels, N, backend)  # type: ignore[arg-type]
+    for backend in BACKEND_NAMES:
+        r = solve_hierarchy(levels, N, backend)
         expected = np.zeros(N)
         expected[0], expected[1] = -1.0, 3.0
         np.testing.assert_allclose(r.qd, expected, atol=1e-6)
@@ -77,8 +80,10 @@ def test_feasible_levels_are_met_exactly_and_the_last_one_regularises() -> None:
         assert np.all(r.slacks[0] < 1e-6) and np.all(r.slacks[1] < 1e-6)
 
 
-@pytest.mark.parametrize("backend", ["daqp", "quadprog"])
-def test_infeasible_top_level_leaves_least_squares_slack(backend: str) -> None:
+@pytest.mark.parametrize("backend", BACKEND_NAMES)
+def test_infeasible_top_level_leaves_least_squares_slack(
+    backend: Literal["daqp", "quadprog"],
+) -> None:
     """Eq. 3: qd0 <= -1 and qd0 >= 1 cannot both hold; min ||w|| splits it (qd0 = 0, w = 1, 1),
     and the next level is still solved in the freedom left (qd1 = 3)."""
     e = np.eye(N)
@@ -87,7 +92,7 @@ def test_infeasible_top_level_leaves_least_squares_slack(backend: str) -> None:
         Rows(e[1:2], np.array([3.0]), np.array([3.0])),
         Rows(e, np.zeros(N), np.zeros(N)),
     ]
-    r = solve_hierarchy(levels, N, backend)  # type: ignore[arg-type]
+    r = solve_hierarchy(levels, N, backend)
     assert r.ok
     assert r.qd[0] == pytest.approx(0.0, abs=1e-6)
     assert r.qd[1] == pytest.approx(3.0, abs=1e-6)
@@ -96,7 +101,7 @@ def test_infeasible_top_level_leaves_least_squares_slack(backend: str) -> None:
     levels[0] = Rows(
         np.vstack([2 * e[0], e[0]]), np.array([-np.inf, 3.0]), np.array([-2.0, np.inf])
     )
-    r = solve_hierarchy(levels, N, backend)  # type: ignore[arg-type]
+    r = solve_hierarchy(levels, N, backend)
     assert r.qd[0] == pytest.approx(1.0, abs=1e-6)
     np.testing.assert_allclose(r.slacks[0], [4.0, 2.0], atol=1e-5)  # in each row's own units
 
@@ -108,8 +113,8 @@ def test_infeasible_middle_level_keeps_the_top_level_exact() -> None:
         Rows(e[:1], np.array([2.0]), np.array([2.0])),  # wants qd0 = 2: best is 0.5
         Rows(e, np.zeros(N), np.zeros(N)),
     ]
-    for backend in ("daqp", "quadprog"):
-        r = solve_hierarchy(levels, N, backend)  # type: ignore[arg-type]
+    for backend in BACKEND_NAMES:
+        r = solve_hierarchy(levels, N, backend)
         assert r.qd[0] == pytest.approx(0.5, abs=1e-6)
         assert r.slacks[0][0] < 1e-7
         assert r.slacks[1][0] == pytest.approx(1.5, abs=1e-6)
@@ -122,8 +127,8 @@ def test_zero_rows_and_empty_levels_are_harmless() -> None:
         Rows(np.vstack([np.zeros(N), e[2]]), np.array([-1.0, 0.3]), np.array([1.0, 0.3])),
         Rows(e, np.zeros(N), np.zeros(N)),
     ]
-    for backend in ("daqp", "quadprog"):
-        r = solve_hierarchy(levels, N, backend)  # type: ignore[arg-type]
+    for backend in BACKEND_NAMES:
+        r = solve_hierarchy(levels, N, backend)
         assert r.ok and r.qd[2] == pytest.approx(0.3, abs=1e-6)
         assert r.slacks[0].shape == (0,)
 

@@ -81,7 +81,7 @@ def _envelopes() -> dict[str, object]:
         "cylinder_side": cylinder_side_envelope(
             c, [1.0, 0.3, 0.0], 0.03, 0.25, table_z_m=0.75, free_dir=[0, 0, 1]
         ),
-        "top": top_envelope(c + [0, 0, 0.04], 0.02, closing_axis=[1.0, 1.0, 0.0]),
+        "top": top_envelope(c + np.array([0, 0, 0.04]), 0.02, closing_axis=[1.0, 1.0, 0.0]),
         "box": box_envelope(T_box, [0.2, 0.06, 0.04], "+z", table_z_m=0.75),
         "box_side": box_envelope(T_box, [0.2, 0.06, 0.14], "-y"),
         "cluster": cluster_envelope(c, [1.0, 0.2, 0.0]),
@@ -174,7 +174,7 @@ def test_segment_distance_matches_brute_force() -> None:
 
 def test_capsule_distances_closed_form() -> None:
     # Two crossing capsules 0.5 m apart along z, radii 0.1 and 0.05.
-    d, c1, c2, u = capsule_capsule(
+    d, _, _, u = capsule_capsule(
         np.array([[-1.0, 0, 0.5]]),
         np.array([[1.0, 0, 0.5]]),
         np.array([0.1]),
