@@ -5,7 +5,11 @@ A task is a named, parameterised tree builder (`Task`) with a strict pydantic pa
 `run_task` runs one headless in fast mode.
 """
 
-from . import _motion_tasks, _perception_tasks  # noqa: F401  (register the tasks)
+from . import (  # noqa: F401  (register the tasks)
+    _motion_tasks,
+    _perception_tasks,
+    _reactive_skills,
+)
 from ._catalog import CATALOG, Task, TaskCatalog, TaskError
 from ._context import PHASES, TaskContext
 from ._runner import TaskOutcome, execute_in_world, run_task
