@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from robot import World, make_transform
-from robot.planning import AxisConstraint, Planner, SeedRanking
+from robot.planning import AxisConstraint, Planner, SeedRanking, ik_solutions
 
 R_DOWN = np.diag([1.0, -1.0, -1.0])
 
@@ -45,10 +45,20 @@ def _queries(
         res = helper.plan(home, _down(p, yaw))
         return res.path[-1] if res.success else None
 
+    def feasible(T: np.ndarray) -> bool:
+        # The suite holds solvable queries only: some IK solution of the goal is collision-free
+        # (a random pose can put the open fingers into a tall object).
+        sols, _ = ik_solutions(helper.scene, T, home, np.random.default_rng(7), n_seeds=48)
+        return bool(sols)
+
     out: list[dict[str, Any]] = []
-    for _ in range(n_free):
+    tries = 0
+    while sum(q["kind"] == "free" for q in out) < n_free and tries < 50:
+        tries += 1
         p = np.array([rng.uniform(0.4, 0.75), rng.uniform(-0.35, 0.35), rng.uniform(0.95, 1.1)])
-        out.append({"kind": "free", "start": home, "goal": _down(p, rng.uniform(-1, 1))})
+        goal = _down(p, rng.uniform(-1, 1))
+        if feasible(goal):
+            out.append({"kind": "free", "start": home, "goal": goal})
     tries = 0
     while sum(q["kind"] == "obstacles" for q in out) < n_obst and tries < 50:
         tries += 1

@@ -10,6 +10,7 @@ Everything is vectorised over waypoints × spheres × obstacles.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 
@@ -188,14 +189,19 @@ class ChompProblem:
         total = p.w_smooth * fs + p.w_obstacle * fo + p.w_workspace * fw
         return total, p.w_smooth * gs + p.w_obstacle * go + p.w_workspace * gw
 
-    def optimise(self, xi0: FloatArray, constraint: object | None = None) -> ChompOutcome:
-        """Covariant gradient descent until the path is collision-free (checked exactly)."""
+    def optimise(
+        self, xi0: FloatArray, constraint: object | None = None, deadline_s: float | None = None
+    ) -> ChompOutcome:
+        """Covariant gradient descent until the path is collision-free (checked exactly), for
+        at most max_iterations or until time.perf_counter() passes `deadline_s`."""
         p = self.p
         lo, hi = self.scene.q_lower, self.scene.q_upper
         xi = np.clip(np.asarray(xi0, dtype=float).copy(), lo, hi)
         costs: list[float] = []
         checker = self.scene.checker
         for it in range(1, p.max_iterations + 1):
+            if deadline_s is not None and time.perf_counter() > deadline_s:
+                return ChompOutcome(False, self.full(xi), it - 1, costs, "out of time")
             f, g = self.gradient(xi)
             costs.append(f)
             dxi = -p.step * (self.A_inv @ g)

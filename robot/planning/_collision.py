@@ -436,8 +436,9 @@ class PlanningScene:
         env = environment_from_model(model, data, env_skip)
         return PlanningScene(chain, spheres, env, checker, chain.q_lower, chain.q_upper)
 
-    def sphere_distances(self, Q: FloatArray) -> FloatArray:
-        """Signed distance (B, S) of each robot sphere to the nearest environment primitive."""
+    def sphere_distances(self, Q: FloatArray, cutoff_m: float = np.inf) -> FloatArray:
+        """Signed distance (B, S) of each robot sphere to the nearest environment primitive
+        (read as `cutoff_m` where nothing is nearer than that)."""
         c, _ = self.spheres.centers_world(self.chain, Q)
-        d, _ = self.env.distances(c, self.spheres.radius_m)
+        d, _ = self.env.distances(c, self.spheres.radius_m, cutoff_m)
         return d.min(axis=-1) if d.shape[-1] else np.full(c.shape[:2], np.inf)

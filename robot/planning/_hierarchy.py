@@ -52,6 +52,8 @@ class PlannerConfig:
     ik_candidates: int = 1  # how many ranked IK goals the straight-path layer tries
     chomp: ChompParams = field(default_factory=ChompParams)
     chomp_seeds: tuple[str, ...] = SEED_NAMES  # the candidates the learned ranking orders
+    chomp_max_seeds: int = 3  # the ranking puts the likely ones first; RRT is cheaper after
+    chomp_budget_ms: float = 200.0  # all seeds together, then fall through to RRT
     rrt: RRTParams = field(default_factory=RRTParams)
     clearance_m: float = 0.0
     pos_tol_m: float = 1e-3
@@ -229,14 +231,22 @@ class Planner:
         seeds = seed_via_points(sc, q0, q1, self.q_home)
         names = [s for s in self.config.chomp_seeds if s in seeds]
         order = self.ranking.order(context, names)
+        order = order[: self.config.chomp_max_seeds]
         prob = ChompProblem(sc, q0, q1, p, self.workspace)
         outcomes: dict[str, bool] = {}
+        deadline = time.perf_counter() + self.config.chomp_budget_ms / 1e3
         for name in order:
+            if time.perf_counter() > deadline:
+                break
             xi0 = resample(seeds[name](), p.n_waypoints)
-            out = prob.optimise(xi0, constraint)
+            out = prob.optimise(xi0, constraint, deadline)
             outcomes[name] = out.success
             if out.success:
                 self.ranking.record(context, outcomes)
                 return True, out.path, ""
         self.ranking.record(context, outcomes)
-        return False, np.zeros((0, 7)), f"all {len(order)} seeds stayed in collision"
+        return (
+            False,
+            np.zeros((0, 7)),
+            (f"{len(outcomes)} seed(s) ({', '.join(outcomes)}) stayed in collision or out of time"),
+        )

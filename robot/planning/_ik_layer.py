@@ -45,9 +45,9 @@ def batch_ik(
     *,
     pos_tol_m: float = 1e-4,
     rot_tol_rad: float = 1e-3,
-    max_iterations: int = 40,
-    damping: float = 0.05,
-    give_up_after: int = 15,
+    max_iterations: int = 25,
+    damping: float = 0.1,
+    give_up_after: int = 10,
 ) -> tuple[FloatArray, FloatArray]:
     """Damped least squares from every seed at once; returns (Q (B, 7), converged (B,))."""
     lo, hi = scene.q_lower, scene.q_upper
@@ -118,7 +118,7 @@ def ik_solutions(
         return [], n_found
     F = np.array(free)
     man = manipulability(scene, F)
-    clear = scene.sphere_distances(F).min(axis=1)
+    clear = scene.sphere_distances(F, cutoff_m=0.1).min(axis=1)  # counted up to 0.1 m
     dist = np.linalg.norm(F - q_start, axis=1)
     util = (
         w.manipulability * man / 0.05

@@ -14,7 +14,7 @@ from robot import World, make_transform
 R_DOWN = np.diag([1.0, -1.0, -1.0])
 
 
-def _run(world: World, tree, ctx: TaskContext, max_s: float = 30.0) -> Status:  # noqa: ANN001
+def _run(world: World, tree, ctx: TaskContext, max_s: float = 30.0) -> Status:
     with Executor(tree, clock=world, blackboard=ctx.blackboard) as ex:
         t0 = world.now()
         while not ex.done and world.now() - t0 < max_s:
