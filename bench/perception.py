@@ -54,7 +54,7 @@ def scene(seed: int, n_objects: int) -> dict:
         aim(w, c.centroid_world_m)
         obs = observe(w)
         t0 = time.perf_counter()
-        vc, seg = verify(c, obs, table, models, sigma, seed=seed + i)
+        vc, seg = verify(c, obs, table, models, sigma, seed=seed + i, camera_fix=det.camera_fix)
         t["verify"] += (time.perf_counter() - t0) * 1e3
         if vc is None:
             continue
@@ -119,7 +119,7 @@ def main() -> None:
         "step_ms_median": {k: med(k) for k in ("detect", "verify", "localize")},
         "detect_step_ms_median": {
             k: float(np.median([r["detect_steps_ms"][k] for r in rows]))
-            for k in ("segment", "cluster", "filter")
+            for k in ("calibrate", "segment", "cluster", "filter")
         },
     }
     print(json.dumps(summary))

@@ -36,6 +36,11 @@ class Observation:
     rgb: NDArray[np.uint8] | None = field(default=None, repr=False)
     K_rgb: Intrinsics | None = None
     T_world_rgb: FloatArray | None = None
+    # The depth image behind the points (optional): `pixel_index[i]` is point i's flat pixel
+    # index in `depth_m` (K.height × K.width). The camera self-calibration needs the image.
+    depth_m: NDArray[np.floating] | None = field(default=None, repr=False)
+    K: Intrinsics | None = None
+    pixel_index: NDArray[np.int_] | None = field(default=None, repr=False)
 
 
 @dataclass(frozen=True)
@@ -72,7 +77,15 @@ def observation_from_depth(
     pts = pts_cam @ T_world_cam[:3, :3].T + T_world_cam[:3, 3]
     border = (u < BORDER_PX) | (v < BORDER_PX)
     border |= (u >= K.width - BORDER_PX) | (v >= K.height - BORDER_PX)
-    return Observation(pts, border, T_world_cam[:3, 3].copy(), T_world_cam.copy())
+    return Observation(
+        pts,
+        border,
+        T_world_cam[:3, 3].copy(),
+        T_world_cam.copy(),
+        depth_m=d,
+        K=K,
+        pixel_index=v * K.width + u,
+    )
 
 
 def voxel_downsample(points: FloatArray, voxel_m: float) -> FloatArray:
@@ -174,4 +187,7 @@ def observe(world: World, camera: str = "tof", rgb_camera: str | None = None) ->
         rgb,
         K_rgb,
         T_rgb,
+        obs.depth_m,
+        obs.K,
+        None if obs.pixel_index is None else obs.pixel_index[keep],
     )

@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._spatial import FloatArray, matrix_to_quat_wxyz
+from ._calibration import CameraCorrection, apply_camera_correction, estimate_camera_correction
 from ._cloud import Observation, TableModel, crop_table_region, voxel_downsample
 from ._clusters import CELL_M, extent_compatible, footprint_extent, grid_components
 from ._colour import colour_score
@@ -107,6 +108,9 @@ class Detection:
     rejected: list[Candidate]
     views: list[SegmentedView]
     timings_ms: dict[str, float] = field(default_factory=dict)
+    # The head camera's extrinsic fix found from the table edges in the survey views (None:
+    # no view showed enough of the edges); pass it to `verify` for every later view.
+    camera_fix: CameraCorrection | None = None
 
 
 def segment_view(
@@ -159,12 +163,22 @@ def detect(
     sigma_m: float = 0.0,
     cell_m: float = CELL_M,
     seed: int = 0,
+    calibrate: bool = True,
 ) -> Detection:
-    """Survey views → stitched object points → connected components → size-filtered candidates."""
+    """Survey views → stitched object points → connected components → size-filtered candidates.
+
+    With `calibrate`, the head camera's extrinsic error is first estimated from the views'
+    table plane and edges (`estimate_camera_correction`) and every view is corrected with it.
+    """
     if len(views) == 0:
         raise PerceptionError("no_depth", "detection needs at least one view")
     t0 = time.perf_counter()
-    seg = [segment_view(v, table, sigma_m, seed + i) for i, v in enumerate(views)]
+    fix = estimate_camera_correction(views, table, sigma_m, seed) if calibrate else None
+    tc = time.perf_counter()
+    seg = [
+        segment_view(apply_camera_correction(v, fix), table, sigma_m, seed + i)
+        for i, v in enumerate(views)
+    ]
     t1 = time.perf_counter()
     pts = np.concatenate([s.object_points_m for s in seg])
     border = np.concatenate([s.at_border for s in seg])
@@ -180,8 +194,13 @@ def detect(
         )
         (kept if _plausible(c, models) else rejected).append(c)
     t3 = time.perf_counter()
-    ms = {"segment": (t1 - t0) * 1e3, "cluster": (t2 - t1) * 1e3, "filter": (t3 - t2) * 1e3}
-    return Detection(kept, rejected, seg, ms)
+    ms = {
+        "calibrate": (tc - t0) * 1e3,
+        "segment": (t1 - tc) * 1e3,
+        "cluster": (t2 - t1) * 1e3,
+        "filter": (t3 - t2) * 1e3,
+    }
+    return Detection(kept, rejected, seg, ms, fix)
 
 
 def _only_border_view(g: NDArray[np.int_], seg: list[SegmentedView]) -> bool:
@@ -209,9 +228,13 @@ def verify(
     sigma_m: float = 0.0,
     radius_m: float = 0.06,
     seed: int = 0,
+    camera_fix: CameraCorrection | None = None,
 ) -> tuple[Candidate | None, SegmentedView]:
-    """Re-segment a view centred on the candidate; the cluster nearest it must still fit a model."""
-    seg = segment_view(view, table, sigma_m, seed)
+    """Re-segment a view centred on the candidate; the cluster nearest it must still fit a model.
+
+    `camera_fix` (Detection.camera_fix) corrects the view's extrinsics first.
+    """
+    seg = segment_view(apply_camera_correction(view, camera_fix), table, sigma_m, seed)
     pts = seg.object_points_m
     if len(pts) == 0:
         return None, seg
