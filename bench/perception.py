@@ -2,8 +2,11 @@
 
 Each scene: a seeded World (realistic preset, no GL) with a seeded subset of 3 objects, a
 two-pan survey, detection, then per candidate: re-centre the neck, re-sample, verify,
-localise against all nine models. cycle_ms is detect + verify + localise compute (one core);
-neck motion is simulated time and not counted.
+localise against all nine models. cycle_ms is the CPU time
+(time.process_time: every thread of the process, so never less than one core's share) of
+detect + verify + localise per scene of K objects (K = --objects, printed as
+objects_per_scene); neck motion and rendering are simulated/sensor time and not counted.
+cycle_wall_ms is the same span in wall-clock time (inflated when the CPUs are shared).
 
     .venv/bin/python bench/perception.py --scenes 100
 """
@@ -46,21 +49,25 @@ def scene(seed: int, n_objects: int) -> dict:
         aim(w, np.array([0.6, y, table.height_m]))
         views.append(observe(w))
     t = {"detect": 0.0, "verify": 0.0, "localize": 0.0}
-    t0 = time.perf_counter()
+    wall = 0.0
+    w0, t0 = time.perf_counter(), time.process_time()
     det = detect(views, table, models, sigma, seed=seed)
-    t["detect"] = (time.perf_counter() - t0) * 1e3
+    t["detect"] = (time.process_time() - t0) * 1e3
+    wall += time.perf_counter() - w0
     locs = []
     for i, c in enumerate(det.candidates):
         aim(w, c.centroid_world_m)
         obs = observe(w)
-        t0 = time.perf_counter()
+        w0, t0 = time.perf_counter(), time.process_time()
         vc, seg = verify(c, obs, table, models, sigma, seed=seed + i, camera_fix=det.camera_fix)
-        t["verify"] += (time.perf_counter() - t0) * 1e3
+        t["verify"] += (time.process_time() - t0) * 1e3
+        wall += time.perf_counter() - w0
         if vc is None:
             continue
-        t0 = time.perf_counter()
+        w0, t0 = time.perf_counter(), time.process_time()
         loc = localize(vc, seg.camera_centre_world_m, table, models)
-        t["localize"] += (time.perf_counter() - t0) * 1e3
+        t["localize"] += (time.process_time() - t0) * 1e3
+        wall += time.perf_counter() - w0
         if loc is not None:
             locs.append(loc)
     objs = []
@@ -84,6 +91,7 @@ def scene(seed: int, n_objects: int) -> dict:
         "objects": objs,
         "timings_ms": t,
         "cycle_ms": cycle,
+        "cycle_wall_ms": wall * 1e3,
         "detect_steps_ms": det.timings_ms,
     }
 
@@ -115,6 +123,7 @@ def main() -> None:
         "rot_err_deg_median": float(np.median(re)) if len(re) else None,
         "rot_err_deg_p90": float(np.percentile(re, 90)) if len(re) else None,
         "cycle_ms_median": float(np.median([r["cycle_ms"] for r in rows])),
+        "cycle_wall_ms_median": float(np.median([r["cycle_wall_ms"] for r in rows])),
         "cycle_ms_per_object_median": float(np.median([r["cycle_ms"] / a.objects for r in rows])),
         "step_ms_median": {k: med(k) for k in ("detect", "verify", "localize")},
         "detect_step_ms_median": {

@@ -23,6 +23,26 @@ STAGES_M = (0.02, 0.006)  # FACTS.md: point-to-plane at 2.0 then 0.6 cm correspo
 ITERATIONS = 12
 ZBUF_CELL_M = 0.005  # visibility z-buffer cell at the object's distance (model spacing × 1.7)
 ZBUF_DEPTH_TOL_M = 0.006
+ICP_MAX_POINTS = 8000  # bigger models (pelican case, floodlight) are voxel-thinned to about this many
+_THIN: dict[tuple[str, str], NDArray[np.int_]] = {}
+
+
+def icp_subset(model: ObjectModel) -> NDArray[np.int_]:
+    """Indices of the model points the iterations use: one per voxel for big models.
+
+    The final fitness and coverage still use every model point.
+    """
+    key = (model.name, model.geometry_hash)
+    if key not in _THIN:
+        P = model.points_body_m
+        if len(P) <= ICP_MAX_POINTS:
+            _THIN[key] = np.arange(len(P))
+        else:
+            voxel = 0.003 * np.sqrt(len(P) / ICP_MAX_POINTS)  # surface points scale as 1/s²
+            keys = np.floor(P / voxel).astype(np.int64)
+            _, first = np.unique(keys, axis=0, return_index=True)
+            _THIN[key] = np.sort(first)
+    return _THIN[key]
 
 
 @dataclass(frozen=True)
@@ -71,9 +91,15 @@ def _yaw_matrix(a: float) -> FloatArray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _segmentable(model: ObjectModel, T: FloatArray, table_height_m: float) -> NDArray[np.bool_]:
+def _segmentable_all(
+    model: ObjectModel, T: FloatArray, table_height_m: float
+) -> NDArray[np.bool_]:
     z = model.points_body_m @ T[2, :3] + T[2, 3]
     return z >= table_height_m + MIN_HEIGHT_M
+
+
+def _segmentable(model: ObjectModel, T: FloatArray, table_height_m: float) -> NDArray[np.bool_]:
+    return _segmentable_all(model, T, table_height_m)[icp_subset(model)]
 
 
 def refine_pose(
@@ -89,7 +115,8 @@ def refine_pose(
     T = np.array(T_init, dtype=float)
     q = np.asarray(observed_world_m, dtype=float)
     cam = np.asarray(camera_centre_world_m, dtype=float)
-    P, N = model.points_body_m, model.normals_body
+    sub = icp_subset(model)
+    P, N = model.points_body_m[sub], model.normals_body[sub]
     vis = np.zeros(len(P), dtype=bool)
     for max_d in stages_m:
         R, t = T[:3, :3], T[:3, 3]
@@ -122,7 +149,8 @@ def refine_pose(
             if abs(x[0]) < 1e-5 and np.linalg.norm(x[1:]) < 1e-5:
                 break
     R, t = T[:3, :3], T[:3, 3]
-    vis = visible_mask(P @ R.T + t, N @ R.T, cam) & _segmentable(model, T, table_height_m)
+    P, N = model.points_body_m, model.normals_body
+    vis = visible_mask(P @ R.T + t, N @ R.T, cam) & _segmentable_all(model, T, table_height_m)
     final_d = stages_m[-1]
     if vis.sum() == 0:
         return IcpResult(T, 0.0, float("inf"), 0.0, 0)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -38,7 +38,8 @@ SCORE_MIN = 0.48
 COLOUR_WEIGHT = 0.25  # exponent of the colour term when an RGB frame is available
 HYPOTHESES_PER_MODEL = 2
 RMSE_SCALE_M = 0.02
-MODEL_PRUNE = 0.6  # models whose best template score is below this × the best are skipped
+MODEL_PRUNE = 0.6
+SHRINK_M = 0.03  # a re-sampled cluster this much shorter than its candidate saw less of it  # models whose best template score is below this × the best are skipped
 
 
 @dataclass(frozen=True)
@@ -172,18 +173,18 @@ def detect(
     """
     if len(views) == 0:
         raise PerceptionError("no_depth", "detection needs at least one view")
-    t0 = time.perf_counter()
+    t0 = time.process_time()
     fix = estimate_camera_correction(views, table, sigma_m, seed) if calibrate else None
-    tc = time.perf_counter()
+    tc = time.process_time()
     seg = [
         segment_view(apply_camera_correction(v, fix), table, sigma_m, seed + i)
         for i, v in enumerate(views)
     ]
-    t1 = time.perf_counter()
+    t1 = time.process_time()
     pts = np.concatenate([s.object_points_m for s in seg])
     border = np.concatenate([s.at_border for s in seg])
     groups = grid_components(pts, cell_m, MIN_CLUSTER_POINTS) if len(pts) else []
-    t2 = time.perf_counter()
+    t2 = time.process_time()
     kept, rejected = [], []
     for g in groups:
         # A cluster seen whole in any view is whole; voxel-thin it for the size statistics.
@@ -193,7 +194,7 @@ def detect(
             table.height_m,
         )
         (kept if _plausible(c, models) else rejected).append(c)
-    t3 = time.perf_counter()
+    t3 = time.process_time()
     ms = {
         "calibrate": (tc - t0) * 1e3,
         "segment": (t1 - tc) * 1e3,
@@ -247,7 +248,15 @@ def verify(
     if best is None or best_d > radius_m:
         return None, seg
     c = make_candidate(pts[best], bool(seg.at_border[best].any()), table.height_m)
-    return (c if _plausible(c, models) else None), seg
+    if not _plausible(c, models):
+        return None, seg
+    # The re-centred view can show less of the object than the survey did (the arm in front,
+    # the image border): then the survey's stitched points describe it better.
+    if (c.truncated and not candidate.truncated) or (
+        c.extent_m[0] < candidate.extent_m[0] - SHRINK_M and len(candidate.points_world_m)
+    ):
+        return replace(candidate, truncated=candidate.truncated), seg
+    return c, seg
 
 
 @dataclass(frozen=True)
