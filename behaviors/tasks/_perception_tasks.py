@@ -123,6 +123,7 @@ def detect_objects_skill(ctx: TaskContext, views_key: str = "survey_views") -> B
                 )
             except PerceptionError as exc:
                 return ctx.fail(exc.reason, str(exc))
+        ctx.blackboard["camera_fix"] = det.camera_fix  # the head camera's extrinsic fix
         ctx.blackboard["candidate_objects"] = det.candidates[:MAX_CANDIDATES]
         ctx.blackboard["candidates"] = [_candidate_entry(c, False) for c in det.candidates]
         ctx.blackboard["queue"] = list(range(min(len(det.candidates), MAX_CANDIDATES)))
@@ -150,6 +151,7 @@ def verify_skill(ctx: TaskContext, index: Callable[[], int]) -> Behavior:
                     models,
                     ctx.world.realism.depth_noise_sigma_m,
                     seed=ctx.world.seed + i,
+                    camera_fix=ctx.blackboard.get("camera_fix"),
                 )
             except PerceptionError as exc:
                 return ctx.fail(exc.reason, str(exc))
@@ -231,9 +233,13 @@ class DetectObjectsParams(Params):
 def _build(p: DetectObjectsParams, ctx: TaskContext) -> Node:
     h = ctx.world.table_height_m()
     survey: Node = capture_skill(ctx, "survey_views", "capture_view")
+
+    def aim_at(xy: tuple[float, float]) -> Callable[[], np.ndarray | None]:
+        return lambda: np.array([xy[0], xy[1], h])
+
     if p.survey:
         steps = [
-            aim_neck_skill(ctx, lambda xy=xy: np.array([xy[0], xy[1], h]), f"survey_{i}")
+            aim_neck_skill(ctx, aim_at(xy), f"survey_{i}")
             & capture_skill(ctx, "survey_views", f"capture_{i}")
             for i, xy in enumerate(SURVEY_POINTS_M)
         ]

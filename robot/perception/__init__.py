@@ -2,12 +2,16 @@
 
 Functions over world-frame point clouds, composed into the paper's three layers:
 
-- detection: `observe` views (robot self-filtered), `detect(views, table, models)` — per view
-  a RANSAC table plane that also corrects the head camera's tilt and height error
-  (`fit_table_plane`, `plane_correction`), stitched object points, grid connected components
+- detection: `observe` views (robot self-filtered), `detect(views, table, models)` — first the
+  head camera's extrinsic error, estimated once from the survey views' table plane and table-top
+  edges (`estimate_camera_correction` → `Detection.camera_fix`, a `CameraCorrection` that
+  `apply_camera_correction` applies to any later view), then per view a RANSAC table plane
+  that mops up residual tilt and height (`fit_table_plane`, `plane_correction`), stitched
+  object points, grid connected components
   (`grid_components`), a size filter (`extent_compatible`) → `Candidate`s;
-- verification: `verify(candidate, centred_view, ...)` re-segments a view whose camera was
-  re-centred on the candidate (robot.look_at) and checks the cluster still fits a model;
+- verification: `verify(candidate, centred_view, ..., camera_fix=det.camera_fix)` re-segments
+  a view whose camera was re-centred on the candidate (robot.look_at) and checks the cluster
+  still fits a model (if that view shows less of it, the survey's points are kept);
 - localisation: `localize(candidate, camera_centre, table, models)` — height-map templates
   over yaw (`load_library`, cached on disk by model hash under `default_cache_dir()` or
   ``$BARTOP_TEMPLATE_CACHE``), then viewpoint-constrained 4-DoF ICP (`refine_pose`), the
@@ -33,6 +37,13 @@ JSON-able, for the console's 3-D layers (world frame, metres)::
 A localised object's model is the scene MJCF body of that name drawn at "pose".
 """
 
+from ._calibration import (
+    CameraCorrection,
+    apply_camera_correction,
+    edge_samples,
+    estimate_camera_correction,
+    fit_edges,
+)
 from ._cloud import (
     Observation,
     TableModel,
@@ -75,6 +86,7 @@ __all__ = [
     "CELL_M",
     "SCORE_MIN",
     "SYMMETRY",
+    "CameraCorrection",
     "Candidate",
     "Detection",
     "IcpResult",
@@ -87,6 +99,7 @@ __all__ = [
     "SegmentedView",
     "TableModel",
     "TemplateLibrary",
+    "apply_camera_correction",
     "build_library",
     "build_model",
     "check_names",
@@ -94,8 +107,11 @@ __all__ = [
     "crop_table_region",
     "default_cache_dir",
     "detect",
+    "edge_samples",
+    "estimate_camera_correction",
     "extent_compatible",
     "find_red_dot",
+    "fit_edges",
     "fit_table_plane",
     "footprint_extent",
     "grid_components",

@@ -23,7 +23,7 @@ STAGES_M = (0.02, 0.006)  # FACTS.md: point-to-plane at 2.0 then 0.6 cm correspo
 ITERATIONS = 12
 ZBUF_CELL_M = 0.005  # visibility z-buffer cell at the object's distance (model spacing × 1.7)
 ZBUF_DEPTH_TOL_M = 0.006
-ICP_MAX_POINTS = 8000  # bigger models (pelican case, floodlight) are voxel-thinned to about this many
+ICP_MAX_POINTS = 8000  # bigger models (pelican case, floodlight) are thinned to about this
 _THIN: dict[tuple[str, str], NDArray[np.int_]] = {}
 
 
@@ -91,9 +91,7 @@ def _yaw_matrix(a: float) -> FloatArray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def _segmentable_all(
-    model: ObjectModel, T: FloatArray, table_height_m: float
-) -> NDArray[np.bool_]:
+def _segmentable_all(model: ObjectModel, T: FloatArray, table_height_m: float) -> NDArray[np.bool_]:
     z = model.points_body_m @ T[2, :3] + T[2, 3]
     return z >= table_height_m + MIN_HEIGHT_M
 

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
+from numpy.typing import NDArray
 
 from .._assets import TABLE_GEOM
 from .._scene import compile_scene, scene_objects
@@ -100,25 +101,25 @@ def sample_primitive(
         n = u / r**2
         nrm.append(n / np.linalg.norm(n, axis=1, keepdims=True))
     elif gtype in (_G.mjGEOM_CYLINDER, _G.mjGEOM_CAPSULE):
-        r, hl = float(size[0]), float(size[1])
-        na = max(int(2 * np.pi * r / s), 8)
+        rc, hl = float(size[0]), float(size[1])
+        na = max(int(2 * np.pi * rc / s), 8)
         nz = max(int(2 * hl / s), 1)
         th = np.arange(na) / na * 2 * np.pi
         zz = (np.arange(nz) + 0.5) / nz * 2 * hl - hl
-        T, Z = np.meshgrid(th, zz)
-        T, Z = T.ravel(), Z.ravel()
-        pts.append(np.stack([r * np.cos(T), r * np.sin(T), Z], 1))
+        TT, ZZ = np.meshgrid(th, zz)
+        T, Z = TT.ravel(), ZZ.ravel()
+        pts.append(np.stack([rc * np.cos(T), rc * np.sin(T), Z], 1))
         nrm.append(np.stack([np.cos(T), np.sin(T), np.zeros_like(T)], 1))
         if gtype == _G.mjGEOM_CYLINDER:
-            u, v = _disk(r, s)
+            u, v = _disk(rc, s)
             for sign in (-1.0, 1.0):
                 pts.append(np.stack([u, v, np.full_like(u, sign * hl)], 1))
                 nrm.append(np.tile([0.0, 0.0, sign], (len(u), 1)))
         else:
-            sph = _fibonacci_sphere(max(int(4 * np.pi * r * r / s**2), 20))
+            sph = _fibonacci_sphere(max(int(4 * np.pi * rc * rc / s**2), 20))
             for sign in (-1.0, 1.0):
                 cap = sph[sph[:, 2] * sign >= 0]
-                pts.append(cap * r + np.array([0.0, 0.0, sign * hl]))
+                pts.append(cap * rc + np.array([0.0, 0.0, sign * hl]))
                 nrm.append(cap)
     else:
         raise PerceptionError(
@@ -129,7 +130,9 @@ def sample_primitive(
     return np.concatenate(pts), np.concatenate(nrm)
 
 
-def inside_primitive(gtype: int, size: FloatArray, p: FloatArray, eps: float = 1e-4) -> FloatArray:
+def inside_primitive(
+    gtype: int, size: FloatArray, p: FloatArray, eps: float = 1e-4
+) -> NDArray[np.bool_]:
     """Mask of geom-frame points strictly inside a primitive (by `eps`)."""
     if gtype == _G.mjGEOM_BOX:
         return np.all(np.abs(p) < size[:3] - eps, axis=1)

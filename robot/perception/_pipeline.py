@@ -38,8 +38,8 @@ SCORE_MIN = 0.48
 COLOUR_WEIGHT = 0.25  # exponent of the colour term when an RGB frame is available
 HYPOTHESES_PER_MODEL = 2
 RMSE_SCALE_M = 0.02
-MODEL_PRUNE = 0.6
-SHRINK_M = 0.03  # a re-sampled cluster this much shorter than its candidate saw less of it  # models whose best template score is below this × the best are skipped
+MODEL_PRUNE = 0.6  # models whose best template score is below this × the best are skipped
+SHRINK_M = 0.03  # a re-sampled cluster this much shorter than its candidate saw less of it
 
 
 @dataclass(frozen=True)
@@ -185,7 +185,8 @@ def detect(
     border = np.concatenate([s.at_border for s in seg])
     groups = grid_components(pts, cell_m, MIN_CLUSTER_POINTS) if len(pts) else []
     t2 = time.process_time()
-    kept, rejected = [], []
+    kept: list[Candidate] = []
+    rejected: list[Candidate] = []
     for g in groups:
         # A cluster seen whole in any view is whole; voxel-thin it for the size statistics.
         c = make_candidate(

@@ -64,7 +64,7 @@ def fit_table_plane(
     model, _ = pc.segment_plane(thr, 3, iterations)
     n = np.asarray(model[:3], dtype=float)
     d = float(model[3])
-    s = np.linalg.norm(n)
+    s = float(np.linalg.norm(n))
     n, d = n / s, d / s
     if n[2] < 0:
         n, d = -n, -d

@@ -14,6 +14,7 @@ from robot.perception import (
     Observation,
     PerceptionError,
     detect,
+    estimate_camera_correction,
     localize,
     object_models,
     observe,
@@ -38,6 +39,9 @@ def _truth(w: World, name: str) -> np.ndarray:
     return make_transform(quat_wxyz_to_matrix(q), p)
 
 
+FullScene = tuple[World, list[Observation]]
+
+
 @pytest.fixture(scope="module")
 def full_scene() -> tuple[World, list[Observation]]:
     w = World(seed=2, realism="ideal", use_gl=False)
@@ -48,7 +52,7 @@ def full_scene() -> tuple[World, list[Observation]]:
     return w, views
 
 
-def test_table_plane_in_the_ideal_scene(full_scene) -> None:
+def test_table_plane_in_the_ideal_scene(full_scene: FullScene) -> None:
     w, views = full_scene
     seg = segment_view(views[0], table_model(w))
     assert np.rad2deg(np.arccos(seg.plane.normal[2])) < 0.05
@@ -56,7 +60,7 @@ def test_table_plane_in_the_ideal_scene(full_scene) -> None:
     assert seg.n_table_points > 5000
 
 
-def test_candidate_count_matches_the_objects(full_scene) -> None:
+def test_candidate_count_matches_the_objects(full_scene: FullScene) -> None:
     w, views = full_scene
     det = detect(views, table_model(w), object_models())
     assert len(det.candidates) == len(BENCH_OBJECTS)
@@ -86,7 +90,7 @@ def test_each_object_verified_and_localised_within_5mm_3deg(name: str) -> None:
     assert pe < 0.005 and np.rad2deg(re) < 3.0, (pe, np.rad2deg(re))
 
 
-def test_verification_rejects_an_empty_spot(full_scene) -> None:
+def test_verification_rejects_an_empty_spot(full_scene: FullScene) -> None:
     w, views = full_scene
     ghost = Candidate(np.array([0.6, 0.0, 0.78]), np.array([0.1, 0.05, 0.03]), 50, np.zeros((0, 3)))
     vc, _ = verify(ghost, views[0], table_model(w), object_models())
@@ -104,7 +108,7 @@ def test_score_separates_correct_from_wrong_poses() -> None:
         c = min(det.candidates, key=lambda c: np.linalg.norm(c.centroid_world_m[:2] - T[:2, 3]))
         pts = c.points_world_m
 
-        def score(model: str, T0: np.ndarray) -> float:
+        def score(model: str, T0: np.ndarray, pts: np.ndarray = pts) -> float:
             r = refine_pose(models[model], T0, pts, cam, table.height_m, iterations=0)
             return score_of(r, None)
 
@@ -122,7 +126,7 @@ def test_score_separates_correct_from_wrong_poses() -> None:
         assert good > SCORE_MIN > max(bad), (good, bad)
 
 
-def test_no_table_in_view_is_a_perception_error(full_scene) -> None:
+def test_no_table_in_view_is_a_perception_error(full_scene: FullScene) -> None:
     w, views = full_scene
     v = views[0]
     floor = v.points_world_m[v.points_world_m[:, 2] < 0.5]
@@ -154,3 +158,42 @@ def test_task_params_and_leaf_failures_are_clear() -> None:
     assert localize_skill(ctx, "hamer").execute() is False  # no exception escapes the tree
     assert ctx.failure_reason == "unknown_object"
     assert "known: ball" in (ctx.failure_detail or "")
+
+
+def test_camera_self_calibration_from_the_table_edges() -> None:
+    """The realistic preset's ~1 cm / 0.5° head-camera error: the survey views' table plane
+    and edges give E⁻¹, and it carries to a view at another neck pose."""
+    w = World(seed=4, realism="realistic", use_gl=False, objects=["rock"])
+    table = table_model(w)
+    views = []
+    for y in (-0.25, 0.25):
+        _aim(w, np.array([0.6, y, 0.75]))
+        views.append(observe(w))
+    fix = estimate_camera_correction(views, table, w.realism.depth_noise_sigma_m)
+    assert fix is not None and fix.n_edge_samples > 100 and all(fix.solved)
+    _aim(w, np.array([0.75, 0.1, 0.75]))  # a later view, not used for the estimate
+    T_true = w.T_world_camera("tof", believed=False)
+    T_b = w.T_world_camera("tof", believed=True)
+    p = np.array([0.75, 0.1, 0.75, 1.0])
+
+    def err_mm(T: np.ndarray) -> float:
+        return float(np.linalg.norm((T @ np.linalg.inv(T_true) @ p - p)[:3]) * 1e3)
+
+    assert err_mm(T_b) > 8.0  # this seed's error is large...
+    assert err_mm(T_b @ fix.T_cam_fix) < 3.0  # ...and the edges remove most of it
+    # Without a depth image (hand-made clouds) there is nothing to calibrate from.
+    bare = Observation(
+        views[0].points_world_m,
+        views[0].at_border,
+        views[0].camera_centre_world_m,
+        views[0].T_world_camera,
+    )
+    assert estimate_camera_correction([bare], table) is None
+
+
+def test_ideal_camera_needs_no_correction(full_scene: FullScene) -> None:
+    w, views = full_scene
+    fix = estimate_camera_correction(views, table_model(w))
+    assert fix is not None
+    assert np.linalg.norm(fix.T_cam_fix[:3, 3]) < 0.003
+    assert np.rad2deg(np.arccos((np.trace(fix.T_cam_fix[:3, :3]) - 1) / 2)) < 0.15

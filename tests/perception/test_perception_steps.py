@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -32,7 +34,7 @@ H = 0.75
 
 
 def _tilted_table(rng: np.random.Generator, n: int = 3000) -> tuple[np.ndarray, np.ndarray]:
-    xy = rng.uniform(-0.4, 0.4, (n, 2)) + [0.6, 0.0]
+    xy = rng.uniform(-0.4, 0.4, (n, 2)) + np.array([0.6, 0.0])
     pts = np.column_stack([xy, np.full(n, H)])
     a = np.deg2rad(1.5)  # a mis-calibrated camera tilts and lifts the table
     R = np.array([[1, 0, 0], [0, np.cos(a), -np.sin(a)], [0, np.sin(a), np.cos(a)]])
@@ -65,7 +67,9 @@ def test_no_table_is_a_clear_error() -> None:
     assert isinstance(e.value, RobotError)
 
 
-def _box_points(centre: tuple[float, float], half: tuple[float, float, float], s: float = 0.005):
+def _box_points(
+    centre: tuple[float, float], half: tuple[float, float, float], s: float = 0.005
+) -> np.ndarray:
     xs = np.arange(-half[0], half[0] + 1e-9, s)
     ys = np.arange(-half[1], half[1] + 1e-9, s)
     X, Y = np.meshgrid(xs, ys)
@@ -144,7 +148,7 @@ def test_models_sample_the_geom_surfaces() -> None:
         check_names(["hamer"], models)
 
 
-def test_template_library_is_cached_on_disk_by_model_hash(tmp_path) -> None:
+def test_template_library_is_cached_on_disk_by_model_hash(tmp_path: Path) -> None:
     m = object_models()["hammer"]
     lib = load_library(m, tmp_path)
     files = list(tmp_path.glob("hammer-*.npz"))
@@ -168,7 +172,7 @@ def test_templates_find_the_yaw_by_depth_comparison() -> None:
 
 def test_visibility_culls_back_faces_and_hidden_points() -> None:
     ball = object_models()["ball"]
-    pts = ball.points_body_m + [0.5, 0.0, 0.8]
+    pts = ball.points_body_m + np.array([0.5, 0.0, 0.8])
     vis = visible_mask(pts, ball.normals_body, np.array([0.5, 0.0, 2.0]))
     assert 0.3 < vis.mean() < 0.55
     assert np.all(pts[vis, 2] > 0.8 - 1e-9)
