@@ -95,7 +95,7 @@ def reach_envelope(
                                 "infeasible",
                                 f"{name}: the arm cannot get closer to the {env.kind} envelope "
                                 f"(violation {cmd.violation:.3f}, envelope slack "
-                                f"{float(np.max(cmd.slacks[1], initial=0.0)):.3f})",
+                                f"{cmd.envelope_slack:.3f})",
                             )
                     else:
                         stuck_since = None

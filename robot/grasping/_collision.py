@@ -258,11 +258,14 @@ class DistanceTask:
                 ri, ei = np.nonzero(self._allowed & (gap < self.influence_m))
             else:
                 ri, ei = self._ri, self._ei
-            d, c1, _, u = capsule_capsule(a[ri], b[ri], rr[ri], sc.a[ei], sc.b[ei], sc.radius[ei])
-            ds.append(d)
-            us.append(u)
-            ps.append(c1)
-            idx.append(ri)
+            if len(ri):
+                d, c1, _, u = capsule_capsule(
+                    a[ri], b[ri], rr[ri], sc.a[ei], sc.b[ei], sc.radius[ei]
+                )
+                ds.append(d)
+                us.append(u)
+                ps.append(c1)
+                idx.append(ri)
         if not ds:
             return np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, int)
         return np.concatenate(ds), np.vstack(us), np.vstack(ps), np.concatenate(idx)

@@ -21,6 +21,7 @@ from numpy.typing import ArrayLike
 from .._assets import EE_SITE
 from .._spatial import FloatArray
 from ._errors import GraspingError
+from ._primitives import cross3
 from ._tasks import KinematicState, Rows, _check_gain, decay_rows
 
 Unit = Literal["m", "cos"]
@@ -50,9 +51,9 @@ def _point(v: ArrayLike, what: str) -> FloatArray:
 
 
 def _perp(a: FloatArray) -> FloatArray:
-    t = np.cross(a, [1.0, 0.0, 0.0])
+    t = cross3(a, [1.0, 0.0, 0.0])
     if np.linalg.norm(t) < 0.1:
-        t = np.cross(a, [0.0, 1.0, 0.0])
+        t = cross3(a, [0.0, 1.0, 0.0])
     return t / np.linalg.norm(t)
 
 
@@ -149,7 +150,7 @@ class AxisCone:
         c = float(e @ self.direction)
         s = -1.0 if (self.symmetric and c < 0) else 1.0
         # d/dt (e·u) = (w × e)·u = w · (e × u)
-        return s * c, np.concatenate([np.zeros(3), s * np.cross(e, self.direction)])
+        return s * c, np.concatenate([np.zeros(3), s * cross3(e, self.direction)])
 
 
 @dataclass(frozen=True)
@@ -185,7 +186,7 @@ class RadialCone:
         # n_in = -r/|r| with dr = P_a do:  d n_in = -(I - r̂r̂ᵀ) P_a do / rho
         P_a = np.eye(3) - np.outer(self.axis, self.axis)
         Gv = -(e - (e @ rhat) * rhat) @ P_a / rho
-        return float(e @ n_in), np.concatenate([Gv, np.cross(e, n_in)])
+        return float(e @ n_in), np.concatenate([Gv, cross3(e, n_in)])
 
 
 Term = PlaneBand | RadialBand | AxisCone | RadialCone
@@ -472,7 +473,7 @@ def cluster_envelope(
     if np.linalg.norm(v) < 1e-6:
         raise GraspingError("the cluster approach direction must have a horizontal component")
     v = v / np.linalg.norm(v)
-    lat = np.cross(UP, v)
+    lat = cross3(UP, v)
     w = float(lateral_half_width_m)
     terms: tuple[Term, ...] = (
         PlaneBand(v, float(v @ c) + depth_m[0], float(v @ c) + depth_m[1], name="depth"),

@@ -101,7 +101,14 @@ def solve_hierarchy(
     if status != "ok" or not np.all(np.isfinite(qd)):
         qd = np.zeros(n)
         status = status if status != "ok" else "failed: non-finite solution"
-    return HQPResult(qd, tuple(level_violation(r, qd) for r in levels), status, backend)
+    # One product for every level's slack, split afterwards.
+    A = np.vstack([r.A for r in levels])
+    Ax = A @ qd
+    lo = np.concatenate([r.lower for r in levels])
+    hi = np.concatenate([r.upper for r in levels])
+    v = np.maximum(np.maximum(Ax - hi, lo - Ax), 0.0)
+    cuts = np.cumsum([r.m for r in levels])[:-1]
+    return HQPResult(qd, tuple(np.split(v, cuts)), status, backend)
 
 
 def _solve_daqp(

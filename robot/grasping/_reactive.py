@@ -1,8 +1,8 @@
 """The reactive grasp-approach controller: one hierarchical QP per control step (APPLE III-B).
 
-Levels, highest first: (1) joint position/speed/acceleration limits and collision distances
-(hard: only infeasible if the arm is already in trouble, and then with least slack),
-(2) the grasp envelope's inequalities, (3) posture regularisation. The solution is a joint
+Levels, highest first: (1) the hard group: joint position/speed/acceleration limits, then
+collision distances (infeasible only if the arm is already too close, and then with least
+slack), (2) the grasp envelope's inequalities, (3) posture regularisation. The solution is a joint
 velocity reference, tracked by the arm's joint impedance (computed-torque VELOCITY mode).
 Anything suspect (NaN state, solver failure, non-finite or oversized output) yields a zero
 velocity, i.e. hold position: never an unbounded command.
@@ -22,18 +22,25 @@ from ._errors import GraspingError
 from ._hqp import Backend, HQPResult, solve_hierarchy
 from ._tasks import N_ARM, JointLimitTask, KinematicState, PostureTask, Rows
 
+LEVEL_NAMES = ("joint_limits", "collision", "smoothing", "envelope", "posture")
+ENVELOPE_LEVEL = LEVEL_NAMES.index("envelope")
+
 
 @dataclass(frozen=True)
 class ReactiveConfig:
     """Gains [1/s], margins [m] and limits of the controller."""
 
     dt_s: float = 0.02  # control period the acceleration bound is taken over
-    envelope_gain_1_s: float = 5.0
+    envelope_gain_1_s: float = 10.0  # x dt = 0.2 at 50 Hz: fast and still well damped
     collision_gain_1_s: float = 5.0
     posture_gain_1_s: float = 0.3
     limit_gain_1_s: float = 10.0
-    v_scale: float = 0.8  # fraction of each joint's speed limit the reference may use
+    v_scale: float = 1.0  # fraction of each joint's speed limit the reference may use
     accel_limits: bool = True
+    # Acceleration bound on the reference, as a multiple of the World's trajectory a_max. 2x
+    # kept peak arm torque at 56-97 % of the actuator limits over the bench reaches (3x
+    # saturated them; 1x used ~55 % and took up to 2.7 s on the radio).
+    accel_scale: float = 2.0
     d_safe_m: float = 0.02
     influence_m: float = 0.10
     backend: Backend = "daqp"
@@ -43,6 +50,8 @@ class ReactiveConfig:
     def __post_init__(self) -> None:
         if not (np.isfinite(self.dt_s) and self.dt_s > 0):
             raise GraspingError(f"dt_s must be > 0, got {self.dt_s}")
+        if not (np.isfinite(self.accel_scale) and self.accel_scale > 0):
+            raise GraspingError(f"accel_scale must be > 0, got {self.accel_scale}")
         if not 0 < self.v_scale <= 1:
             raise GraspingError(f"v_scale must be in (0, 1], got {self.v_scale}")
         if self.pull_compliance is not None and not 0 < self.pull_compliance <= 1:
@@ -62,6 +71,20 @@ class ReactiveCommand:
     @property
     def ok(self) -> bool:
         return self.status == "ok"
+
+    @property
+    def envelope_slack(self) -> float:
+        """Largest slack the envelope level was left with (0 when it could be met)."""
+        if len(self.slacks) <= ENVELOPE_LEVEL:
+            return np.inf
+        return float(np.max(self.slacks[ENVELOPE_LEVEL], initial=0.0))
+
+    @property
+    def hard_slack(self) -> float:
+        """Largest slack of the hard group (joint limits, collisions)."""
+        return float(
+            max((np.max(s, initial=0.0) for s in self.slacks[:ENVELOPE_LEVEL]), default=0.0)
+        )
 
 
 @dataclass(frozen=True)
@@ -95,7 +118,7 @@ class ReactiveController:
             limits.q_lower,
             limits.q_upper,
             limits.v_max,
-            limits.a_max if cfg.accel_limits else None,
+            np.asarray(limits.a_max, float) * cfg.accel_scale if cfg.accel_limits else None,
             gain_1_s=cfg.limit_gain_1_s,
             v_scale=cfg.v_scale,
         )
@@ -154,15 +177,26 @@ class ReactiveController:
             self.posture_task = PostureTask(q_ref_arm, self.config.posture_gain_1_s)
 
     def levels(self, kin: KinematicState) -> list[Rows]:
-        """The three priority levels of eq. 4 at this configuration."""
+        """The priority levels of eq. 4 at this configuration.
+
+        The hard group is split in two: the joint-limit box first (feasible by construction,
+        so it is always met exactly and the output can never exceed a speed limit), then the
+        collision distances (met exactly unless the arm is already too close, when they keep
+        the least slack the box allows). Then the reference's acceleration bound (smoothness
+        yields to safety, never to the envelope), the envelope, and posture.
+        """
         self.limit_task.qd_prev = self.qd_prev
-        hard = [self.limit_task.rows(kin)]
-        if self.distance_task is not None:
-            hard.append(self.distance_task.rows(kin))
+        collision = (
+            self.distance_task.rows(kin)
+            if self.distance_task is not None
+            else Rows(np.zeros((0, N_ARM)), np.zeros(0), np.zeros(0), "collision")
+        )
         if self.posture_task is None:
             self.posture_task = PostureTask(kin.q_arm.copy(), self.config.posture_gain_1_s)
         return [
-            Rows.stack(hard, name="limits+collision"),
+            self.limit_task.rows(kin),
+            collision,
+            self.limit_task.accel_rows(),
             self.envelope_task.rows(kin),
             self.posture_task.rows(kin),
         ]

@@ -181,14 +181,13 @@ def _check_gain(gain_1_s: float, what: str) -> float:
 
 
 class JointLimitTask:
-    """Joint position, speed and acceleration limits as one box on qd per joint (hard level).
+    """Joint position and speed limits as one box on qd per joint (the top, hard level).
 
     Position: qd moves q toward [q_lo + margin, q_hi - margin] no faster than the decay rate
-    (mink's ConfigurationLimit gain / dt form) and never faster than the arm can brake from,
-    v dt + v^2 / (2 a_max) <= d; speed: |qd| <= v_scale v_max; acceleration:
-    |qd - qd_prev| <= a_max dt.
-    When they conflict the acceleration box wins, as physics would, and the position bound is
-    taken as near as it allows (the braking bound makes that rare; the margin absorbs it).
+    (mink's ConfigurationLimit gain / dt form) and never faster than the arm can brake from
+    with a_max, v dt + v^2 / (2 a_max) <= d; speed: |qd| <= v_scale v_max. The box always
+    contains qd = 0 or lies on the side moving back inside, so it is always feasible.
+    `accel_rows` gives |qd - qd_prev| <= a_max dt separately, for a lower level.
     """
 
     name = "joint_limits"
@@ -233,10 +232,16 @@ class JointLimitTask:
             v_lo = a * (np.sqrt(dt * dt + 2.0 * np.maximum(q - self.q_lower, 0.0) / a) - dt)
             v_hi = a * (np.sqrt(dt * dt + 2.0 * np.maximum(self.q_upper - q, 0.0) / a) - dt)
             lo, hi = np.maximum(lo, -v_lo), np.minimum(hi, v_hi)
-            da = self.a_max * self.dt_s
-            alo, ahi = self.qd_prev - da, self.qd_prev + da
-            lo, hi = np.clip(lo, alo, ahi), np.clip(hi, alo, ahi)
+        lo = np.minimum(lo, hi)  # a box, never inverted: this level is always feasible
         return Rows(np.eye(N_ARM), lo, hi, self.name)
+
+    def accel_rows(self) -> Rows:
+        """|qd - qd_prev| <= a_max dt: smoothness of the reference (a level of its own, below
+        the collision distances: safety before smoothness)."""
+        if self.a_max is None:
+            return Rows(np.zeros((0, N_ARM)), np.zeros(0), np.zeros(0), "smoothing")
+        da = self.a_max * self.dt_s
+        return Rows(np.eye(N_ARM), self.qd_prev - da, self.qd_prev + da, "smoothing")
 
 
 class PostureTask:

@@ -110,10 +110,10 @@ def test_unreachable_envelope_is_bounded_and_reports_slack(world: World) -> None
     assert r.reached_s is None
     v_max = world.limits.v_max[:7]
     for c in r.commands:
-        assert c.ok and np.all(np.abs(c.qd_arm) <= v_max + 1e-9)
+        assert c.ok and np.all(np.abs(c.qd_arm) <= v_max * (1 + 1e-6))
     last = r.commands[-1]
-    assert last.slacks[1].max() > 0  # the envelope level is left with slack
-    assert last.slacks[0].max() < 1e-6  # limits and collisions are not given up for it
+    assert last.envelope_slack > 0  # the envelope level is left with slack
+    assert last.hard_slack < 1e-6  # limits and collisions are not given up for it
 
 
 def test_hold_on_nan_state_and_solver_failure(
