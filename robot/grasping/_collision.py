@@ -10,8 +10,7 @@ shift it). Scene primitives are built the same way from the objects' geoms.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-from functools import lru_cache
+from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
@@ -69,79 +68,72 @@ def geom_capsule(
 
 @dataclass(frozen=True)
 class RobotCapsules:
-    """Robot capsules fixed in pinocchio frames: endpoints in frame coordinates."""
+    """Robot capsules: endpoints fixed in their geoms' frames, placed by MuJoCo's kinematics
+    (one `mj_kinematics` gives every geom pose as arrays, ~10x cheaper than fetching pinocchio
+    frames one by one); `fids` are the pinocchio body frames the Jacobians are taken on."""
 
-    fids: np.ndarray  # (k,) pinocchio frame per capsule
-    a_local: FloatArray
-    b_local: FloatArray
+    fids: np.ndarray  # (k,) pinocchio body frame per capsule
+    a_geom: FloatArray  # (k, 3) endpoints in the geom frame
+    b_geom: FloatArray
     radius: FloatArray
     names: tuple[str, ...]
     hand: np.ndarray  # (k,) bool: palm and finger capsules (allowed to touch the target)
+    geom_ids: np.ndarray
+    mj_model: mujoco.MjModel = field(repr=False)
+    mj_data: mujoco.MjData = field(repr=False)
+    qadr: np.ndarray = field(repr=False)  # qpos address of each ROBOT_JOINTS entry
 
     def world(self, kin: KinematicState) -> tuple[FloatArray, FloatArray]:
-        """World endpoints a, b (k×3) at this configuration."""
-        R = np.empty((len(self.fids), 3, 3))
-        p = np.empty((len(self.fids), 3))
-        for i, fid in enumerate(self.fids.tolist()):
-            R[i], p[i] = kin.pose(fid)
-        a = np.einsum("kij,kj->ki", R, self.a_local) + p
-        b = np.einsum("kij,kj->ki", R, self.b_local) + p
+        """World endpoints a, b (k×3) at the state's configuration."""
+        d = self.mj_data
+        d.qpos[self.qadr] = kin.q
+        mujoco.mj_kinematics(self.mj_model, d)
+        R = d.geom_xmat[self.geom_ids].reshape(-1, 3, 3)
+        p = d.geom_xpos[self.geom_ids]
+        a = np.einsum("kij,kj->ki", R, self.a_geom) + p
+        b = np.einsum("kij,kj->ki", R, self.b_geom) + p
         return a, b
 
 
-@lru_cache(maxsize=4)
-def _robot_capsules_cached(
-    xml: str,
-) -> tuple[tuple[str, str, tuple[float, ...], tuple[float, ...], float], ...]:
-    m = mujoco.MjModel.from_xml_path(xml)
+def robot_capsules(robot: RobotModel) -> RobotCapsules:
+    """The robot's contact geoms below the shoulder, as capsules (their own MuJoCo model)."""
+    m = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
     d = mujoco.MjData(m)
-    mujoco.mj_forward(m, d)
-    out = []
+    qadr = np.array(
+        [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in ROBOT_JOINTS]
+    )
+    fids, al, bl, rr, names, hand, gids = [], [], [], [], [], [], []
     for g in range(m.ngeom):
         if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
             continue
         body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g])
-        gname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g)
-        if body in _SKIP_BODIES or body is None or gname in _SKIP_GEOMS:
+        gname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
+        if body is None or body in _SKIP_BODIES or gname in _SKIP_GEOMS:
             continue
-        # Geom in world at qpos0, then in the body frame (robot MJCF has only robot bodies).
-        Rw = d.geom_xmat[g].reshape(3, 3)
-        cap = geom_capsule(int(m.geom_type[g]), m.geom_size[g], d.geom_xpos[g].copy(), Rw)
+        cap = geom_capsule(int(m.geom_type[g]), m.geom_size[g], np.zeros(3), np.eye(3))
         if cap is None:
             continue
-        a, b, r = cap
-        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
-        out.append((name, body, tuple(a), tuple(b), r))
-    return tuple(out)
-
-
-def robot_capsules(robot: RobotModel) -> RobotCapsules:
-    """The robot's contact geoms below the shoulder, as capsules on pinocchio body frames."""
-    caps = _robot_capsules_cached(str(ROBOT_XML))
-    # Express each world-at-qpos0 capsule in its body's pinocchio frame at the same q.
-    m = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
-    d = mujoco.MjData(m)
-    q0 = np.array(
-        [
-            d.qpos[m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)]]
-            for j in ROBOT_JOINTS
-        ]
-    )
-    kin = KinematicState(robot, q0)
-    fids, al, bl, rr, names, hand = [], [], [], [], [], []
-    for name, body, a, b, r in caps:
         fid = int(robot.model.getFrameId(body, pin.FrameType.BODY))
         if fid >= robot.model.nframes:
             raise GraspingError(f"robot body {body!r} has no pinocchio frame")
-        R, p = kin.pose(fid)
         fids.append(fid)
-        al.append(R.T @ (np.array(a) - p))
-        bl.append(R.T @ (np.array(b) - p))
-        rr.append(r)
-        names.append(name)
+        al.append(cap[0])
+        bl.append(cap[1])
+        rr.append(cap[2])
+        names.append(gname)
         hand.append(body.startswith("hand_"))
+        gids.append(g)
     return RobotCapsules(
-        np.array(fids), np.array(al), np.array(bl), np.array(rr), tuple(names), np.array(hand)
+        np.array(fids),
+        np.array(al),
+        np.array(bl),
+        np.array(rr),
+        tuple(names),
+        np.array(hand),
+        np.array(gids),
+        m,
+        d,
+        qadr,
     )
 
 

@@ -53,6 +53,7 @@ def level_violation(rows: Rows, qd: FloatArray) -> FloatArray:
 
 
 def _validate(levels: Sequence[Rows], n: int) -> None:
+    """Shapes per level (cheap); values are checked once on the stacked rows."""
     if not isinstance(n, int | np.integer) or n < 1:
         raise GraspingError(f"number of variables must be a positive integer, got {n!r}")
     if len(levels) == 0:
@@ -64,21 +65,11 @@ def _validate(levels: Sequence[Rows], n: int) -> None:
                 f"level {p} ({r.name or 'unnamed'}): expected A (m×{n}) with lower/upper (m,), got "
                 f"A {r.A.shape}, lower {r.lower.shape}, upper {r.upper.shape}"
             )
-        if not np.isfinite(r.A.sum()) or np.isnan(r.lower).any() or np.isnan(r.upper).any():
-            raise GraspingError(f"level {p} ({r.name or 'unnamed'}): rows contain NaN or inf in A")
-        if (r.lower > r.upper).any():
-            bad = np.nonzero(r.lower > r.upper)[0].tolist()
-            raise GraspingError(
-                f"level {p} ({r.name or 'unnamed'}): rows {bad} have lower > upper "
-                "(inverted bounds)"
-            )
 
 
-def _normalise(r: Rows) -> tuple[FloatArray, FloatArray, FloatArray]:
-    norm = np.linalg.norm(r.A, axis=1)
-    keep = norm > _ZERO_ROW
-    s = 1.0 / norm[keep]
-    return r.A[keep] * s[:, None], r.lower[keep] * s, r.upper[keep] * s
+def _level_of(row: int, sizes: list[int], levels: Sequence[Rows]) -> str:
+    p = int(np.searchsorted(np.cumsum(sizes), row, side="right"))
+    return f"level {p + 1} ({levels[p].name or 'unnamed'})"
 
 
 def solve_hierarchy(
@@ -93,40 +84,55 @@ def solve_hierarchy(
     if backend not in BACKENDS:
         raise GraspingError(f"unknown HQP backend {backend!r}; known: {', '.join(BACKENDS)}")
     _validate(levels, n)
-    normed = [_normalise(r) for r in levels]
+    # Everything on the stacked rows at once: a handful of numpy calls instead of a handful
+    # per level (per-call overhead, not arithmetic, is the cost at these sizes).
+    sizes = [r.m for r in levels]
+    A = np.vstack([r.A for r in levels])
+    lo = np.concatenate([r.lower for r in levels])
+    hi = np.concatenate([r.upper for r in levels])
+    if not np.isfinite(A.sum()) or np.isnan(lo).any() or np.isnan(hi).any():
+        bad = np.nonzero(~np.isfinite(A).all(axis=1) | np.isnan(lo) | np.isnan(hi))[0]
+        raise GraspingError(
+            f"{_level_of(int(bad[0]), sizes, levels)}: rows contain NaN or inf in A"
+        )
+    inverted = lo > hi
+    if inverted.any():
+        i = int(np.argmax(inverted))
+        raise GraspingError(
+            f"{_level_of(i, sizes, levels)}: a row has lower > upper (inverted bounds: "
+            f"{lo[i]} > {hi[i]})"
+        )
+    norm = np.sqrt(np.einsum("ij,ij->i", A, A))
+    keep = norm > _ZERO_ROW
+    inv = 1.0 / np.where(keep, norm, 1.0)
+    level_id = np.repeat(np.arange(len(levels)), sizes)[keep]
+    An, lon, hin = A[keep] * inv[keep, None], lo[keep] * inv[keep], hi[keep] * inv[keep]
+    kept_sizes = np.bincount(level_id, minlength=len(levels))
     if backend == "daqp":
-        qd, status = _solve_daqp(normed, n)
+        qd, status = _solve_daqp(An, lon, hin, kept_sizes, n)
     else:
-        qd, status = _solve_quadprog(normed, n, tol)
+        qd, status = _solve_quadprog(An, lon, hin, kept_sizes, n, tol)
     if status != "ok" or not np.all(np.isfinite(qd)):
         qd = np.zeros(n)
         status = status if status != "ok" else "failed: non-finite solution"
-    # One product for every level's slack, split afterwards.
-    A = np.vstack([r.A for r in levels])
     Ax = A @ qd
-    lo = np.concatenate([r.lower for r in levels])
-    hi = np.concatenate([r.upper for r in levels])
     v = np.maximum(np.maximum(Ax - hi, lo - Ax), 0.0)
-    cuts = np.cumsum([r.m for r in levels])[:-1]
-    return HQPResult(qd, tuple(np.split(v, cuts)), status, backend)
+    return HQPResult(qd, tuple(np.split(v, np.cumsum(sizes)[:-1])), status, backend)
 
 
 def _solve_daqp(
-    normed: list[tuple[FloatArray, FloatArray, FloatArray]], n: int
+    A: FloatArray, lo: FloatArray, hi: FloatArray, sizes: np.ndarray, n: int
 ) -> tuple[FloatArray, str]:
     import daqp
 
-    parts = [x for x in normed if x[0].shape[0]]
-    if not parts:
+    if A.shape[0] == 0:
         return np.zeros(n), "ok"
-    A = np.ascontiguousarray(np.vstack([x[0] for x in parts]))
-    lo = np.concatenate([x[1] for x in parts])
-    hi = np.concatenate([x[2] for x in parts])
-    lo = np.where(np.isfinite(lo), lo, -_BIG)
-    hi = np.where(np.isfinite(hi), hi, _BIG)
+    lo = np.where(lo > -_BIG, lo, -_BIG)
+    hi = np.where(hi < _BIG, hi, _BIG)
     # A leading empty level makes the first real level soft as well: without it DAQP treats the
     # first level as hard and returns exitflag 3 (and qd = 0) when that level is infeasible.
-    bp = np.concatenate([[0], np.cumsum([x[0].shape[0] for x in parts])]).astype(np.int32)
+    # Empty levels are dropped (repeated break points).
+    bp = np.concatenate([[0], np.cumsum(sizes[sizes > 0])]).astype(np.int32)
     sense = np.zeros(A.shape[0], dtype=np.int32)
     x, _, flag, _ = daqp.solve(np.eye(n), np.zeros(n), A, hi, lo, sense, break_points=bp)
     if flag not in (1, 2):  # 1: optimal, 2: optimal with soft (slack) constraints
@@ -141,10 +147,12 @@ def _one_sided(A: FloatArray, lo: FloatArray, hi: FloatArray) -> tuple[FloatArra
 
 
 def _solve_quadprog(
-    normed: list[tuple[FloatArray, FloatArray, FloatArray]], n: int, tol: float
+    A_all: FloatArray, lo_all: FloatArray, hi_all: FloatArray, sizes: np.ndarray, n: int, tol: float
 ) -> tuple[FloatArray, str]:
     import quadprog
 
+    cuts = np.cumsum(sizes)[:-1]
+    normed = zip(np.split(A_all, cuts), np.split(lo_all, cuts), np.split(hi_all, cuts), strict=True)
     frozen_G: list[FloatArray] = []
     frozen_h: list[FloatArray] = []
     x = np.zeros(n)

@@ -90,12 +90,13 @@ class KinematicState:
 
     def point_jacobians(self, fids: np.ndarray, points_w: FloatArray) -> FloatArray:
         """k×3×7 Jacobians of world points rigidly attached to frames `fids` (one per point)."""
-        k = len(fids)
-        J = np.empty((k, 6, N_ARM))
-        o = np.empty((k, 3))
-        for i, fid in enumerate(fids.tolist()):
+        ufids, inv = np.unique(fids, return_inverse=True)
+        J = np.empty((len(ufids), 6, N_ARM))
+        o = np.empty((len(ufids), 3))
+        for i, fid in enumerate(ufids.tolist()):
             J[i] = self.jacobian(fid)
             o[i] = self.pose(fid)[1]
+        J, o = J[inv], o[inv]
         # v_p = v_o + w × (p - o), column by column.
         r = points_w - o
         return J[:, :3] + cross(J[:, 3:].transpose(0, 2, 1), r[:, None, :]).transpose(0, 2, 1)

@@ -1,0 +1,229 @@
+"""Reactive stack-of-tasks controller: step cost, and time to reach a grasp envelope against the
+three-layer planner.
+
+Prints one JSON object per measurement and a summary line with keys step_ms_median (assembly +
+solve of the 3-level hierarchy, 7 joints), reach_s_reactive and reach_s_planned (simulated
+seconds from start to palm-in-envelope; the planner's wall time counts, since the robot waits
+for it), speedup (planned / reactive) and pink_ratio (mink's differential-IK step time / ours,
+null if mink is not installed). All medians.
+
+Run: `python bench/hqp.py [--trials 3] [--repeats 200]`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+from typing import Any
+
+import numpy as np
+
+from behaviors import Executor, Status
+from behaviors.tasks import TaskContext
+from behaviors.tasks._reactive_skills import reach_envelope
+from robot import EE_SITE, ROBOT_XML, JointTrajectory, World, solve_ik
+from robot.grasping import (
+    Envelope,
+    EnvelopeTask,
+    KinematicState,
+    ReactiveController,
+    object_envelope,
+    rollout,
+    solve_hierarchy,
+)
+
+OBJECTS = ("maglite", "ball", "radio", "floodlight", "hammer")
+TICK_S = 0.02
+ENTER_TOL = 2e-3  # palm-in-envelope on the true pose, for both pipelines alike
+
+
+def emit(obj: dict[str, Any]) -> None:
+    print(json.dumps(obj), flush=True)
+
+
+def _q(world: World) -> np.ndarray:
+    s = world.state()
+    return np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+
+
+def time_steps(repeats: int) -> tuple[float, list[np.ndarray], dict[str, float]]:
+    """Median step time over the states of kinematic reaches to each object's envelope."""
+    world = World(use_gl=False)
+    step_ms: list[float] = []
+    daqp_ms: list[float] = []
+    qp_ms: list[float] = []
+    rows: list[int] = []
+    goals = []
+    for obj in OBJECTS:
+        ctl = ReactiveController.for_world(world, object_envelope(world, obj), target=obj)
+        r = rollout(ctl, _q(world), 6.0)
+        goals.append(r.q[-1])
+        states = r.q[:: max(len(r.q) // 10, 1)]
+        for q in states:
+            ctl.reset()
+            levels = ctl.levels(KinematicState(world.robot, q))
+            rows.append(sum(lv.m for lv in levels))
+            for backend, out in (("daqp", daqp_ms), ("quadprog", qp_ms)):
+                t0 = time.perf_counter()
+                for _ in range(repeats // 4):
+                    solve_hierarchy(levels, 7, backend)  # type: ignore[arg-type]
+                out.append((time.perf_counter() - t0) / (repeats // 4) * 1e3)
+            t0 = time.perf_counter()
+            for _ in range(repeats):
+                ctl.step(q)
+            step_ms.append((time.perf_counter() - t0) / repeats * 1e3)
+        emit(
+            {
+                "kind": "step",
+                "object": obj,
+                "states": len(states),
+                "step_ms_median": statistics.median(step_ms[-len(states) :]),
+            }
+        )
+    solver = {
+        "rows_median": float(statistics.median(rows)),
+        "daqp_solve_ms": statistics.median(daqp_ms),
+        "quadprog_solve_ms": statistics.median(qp_ms),
+    }
+    emit({"kind": "solvers", **solver})
+    return statistics.median(step_ms), goals, solver
+
+
+def _entered(world: World, env: Envelope) -> bool:
+    return env.contains(world.true_ee_pose(), tol=ENTER_TOL)
+
+
+def reach_reactive(obj: str, seed: int) -> dict[str, Any]:
+    """The reach_envelope leaf in full physics; first entry of the true palm pose."""
+    world = World(seed=seed, realism="realistic", use_gl=False)
+    ctx = TaskContext(world)
+    env = object_envelope(world, obj)
+    tree = reach_envelope(ctx, env, target=obj)
+    entered = None
+    with Executor(tree, clock=world, blackboard=ctx.blackboard) as ex:
+        t0 = world.now()
+        while not ex.done and world.now() - t0 < 10.0:
+            world.run_for(TICK_S)
+            ex.step(world.now())
+            if entered is None and _entered(world, env):
+                entered = world.now() - t0
+        ok = ex.result is Status.SUCCESS
+    return {"entered_s": entered, "ok": ok, "settled_s": ctx.result.get("reach_s")}
+
+
+def deep_goal(obj: str, seed: int) -> np.ndarray:
+    """The goal a sense-plan-act pipeline plans to: a tool pose well inside the envelope (the
+    reactive controller run to rest kinematically with 2 cm / 0.05 margins)."""
+    world = World(seed=seed, realism="realistic", use_gl=False)
+    env = object_envelope(world, obj)
+    ctl = ReactiveController.for_world(world, env, target=obj)
+    ctl.envelope_task = EnvelopeTask(env, gain_1_s=5.0, margin_m=0.02, margin_cos=0.05)
+    r = rollout(ctl, _q(world), 4.0, dwell_steps=10**6)
+    return world.robot.frame_pose(r.q[-1], EE_SITE)
+
+
+def _planner_path(world: World, obj: str, T_goal: np.ndarray, seed: int) -> tuple[np.ndarray, str]:
+    """The three-layer planner (robot.planning) if it is there, else IK + a straight joint move."""
+    q0 = world.state().q_arm_rad
+    try:
+        from robot.planning import Planner
+
+        planner = Planner.from_world(world, ignore=(obj,), rng=seed)
+        res = planner.plan(np.clip(q0, planner.scene.q_lower, planner.scene.q_upper), T_goal)
+        if res.success:
+            return np.vstack([q0, res.path[1:]]) if len(res.path) > 1 else res.path, str(res.layer)
+    except ImportError:
+        pass
+    ik = solve_ik(world.robot, T_goal, _q(world), EE_SITE, rng=np.random.default_rng(seed))
+    return np.vstack([q0, ik.q_arm_rad]), "solve_ik"
+
+
+def reach_planned(obj: str, seed: int, T_goal: np.ndarray) -> dict[str, Any]:
+    """Plan (wall time counts: the robot waits for it), execute, first entry of the palm."""
+    world = World(seed=seed, realism="realistic", use_gl=False)
+    env = object_envelope(world, obj)
+    t0 = time.perf_counter()
+    path, layer = _planner_path(world, obj, T_goal, seed)
+    plan_s = time.perf_counter() - t0
+    traj = JointTrajectory(path, world.limits.v_max[:7], world.limits.a_max[:7])
+    world.execute_trajectory(traj)
+    t_start = world.now()
+    deadline = t_start + traj.duration_s + 3.0
+    reached = False
+    while world.now() < deadline:
+        world.run_for(TICK_S)
+        if _entered(world, env):
+            reached = True
+            break
+    motion_s = world.now() - t_start
+    return {"plan_s": plan_s, "motion_s": motion_s, "layer": layer, "reached": reached}
+
+
+def mink_step_ms(goals: list[np.ndarray], repeats: int) -> float | None:
+    try:
+        import mink
+        import mujoco
+    except ImportError:
+        return None
+    model = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
+    cfg = mink.Configuration(model)
+    task = mink.FrameTask(EE_SITE, "site", position_cost=1.0, orientation_cost=1.0)
+    posture = mink.PostureTask(model, cost=1e-2)
+    limits = [mink.ConfigurationLimit(model)]
+    world = World(use_gl=False)
+    T_goal = world.robot.frame_pose(goals[0], EE_SITE)
+    task.set_target(mink.SE3.from_matrix(T_goal))
+    q0 = model.qpos0.copy()
+    adr = [
+        model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]
+        for j in world.robot.joint_names
+    ]
+    q0[adr] = _q(world)
+    cfg.update(q0)
+    posture.set_target_from_configuration(cfg)
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        v = mink.solve_ik(cfg, [task, posture], TICK_S, "daqp", damping=1e-3, limits=limits)
+        cfg.integrate_inplace(v, TICK_S)
+        times.append((time.perf_counter() - t0) * 1e3)
+    return statistics.median(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--trials", type=int, default=2, help="seeds per object for the reach")
+    ap.add_argument("--repeats", type=int, default=200, help="timed steps per state")
+    args = ap.parse_args()
+
+    step_ms, goals, solver = time_steps(args.repeats)
+    reactive, planned = [], []
+    for obj in OBJECTS:
+        for seed in range(args.trials):
+            r = reach_reactive(obj, seed)
+            p = reach_planned(obj, seed, deep_goal(obj, seed))
+            emit({"kind": "reach", "object": obj, "seed": seed, "reactive": r, "planned": p})
+            if r["entered_s"] is not None and p["reached"]:
+                reactive.append(r["entered_s"])
+                planned.append(p["plan_s"] + p["motion_s"])
+    mink_ms = mink_step_ms(goals, args.repeats)
+    r_med = statistics.median(reactive) if reactive else None
+    p_med = statistics.median(planned) if planned else None
+    emit(
+        {
+            "step_ms_median": step_ms,
+            "reach_s_reactive": r_med,
+            "reach_s_planned": p_med,
+            "speedup": None if not (r_med and p_med) else p_med / r_med,
+            "pink_ratio": None if mink_ms is None else mink_ms / step_ms,
+            "mink_step_ms": mink_ms,
+            "pairs": len(reactive),
+            **solver,
+        }
+    )
+
+
+if __name__ == "__main__":
+    main()
