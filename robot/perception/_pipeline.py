@@ -39,6 +39,9 @@ COLOUR_WEIGHT = 0.25  # exponent of the colour term when an RGB frame is availab
 HYPOTHESES_PER_MODEL = 2
 RMSE_SCALE_M = 0.02
 MODEL_PRUNE = 0.6  # models whose best template score is below this × the best are skipped
+# Stitched survey clusters grow a little (two views' residual misalignment, points by the arm):
+# detection's size bound is looser; verification re-checks one view with the strict bound.
+DETECT_SLACK_M = 0.07
 SHRINK_M = 0.03  # a re-sampled cluster this much shorter than its candidate saw less of it
 
 
@@ -149,11 +152,11 @@ def make_candidate(points: FloatArray, truncated: bool, table_height_m: float) -
     )
 
 
-def _plausible(c: Candidate, models: dict[str, ObjectModel]) -> bool:
+def _plausible(c: Candidate, models: dict[str, ObjectModel], slack_m: float = 0.045) -> bool:
     # A truncated cluster shows only part of its object: only the upper size bound applies.
     min_frac = 0.0 if c.truncated else 0.25
     return any(
-        extent_compatible(c.extent_m, m.extent_m, min_frac=min_frac) for m in models.values()
+        extent_compatible(c.extent_m, m.extent_m, slack_m, min_frac) for m in models.values()
     )
 
 
@@ -194,7 +197,7 @@ def detect(
             bool(border[g].all() or _only_border_view(g, seg)),
             table.height_m,
         )
-        (kept if _plausible(c, models) else rejected).append(c)
+        (kept if _plausible(c, models, DETECT_SLACK_M) else rejected).append(c)
     t3 = time.process_time()
     ms = {
         "calibrate": (tc - t0) * 1e3,
