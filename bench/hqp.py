@@ -2,7 +2,8 @@
 three-layer planner.
 
 Prints one JSON object per measurement and a summary line with keys step_ms_median (assembly +
-solve of the 3-level hierarchy, 7 joints), reach_s_reactive and reach_s_planned (simulated
+solve of the hierarchy, 7 joints, in process CPU time so that other users of the shared 2-core
+machine don't count; step_wall_ms_median beside it), reach_s_reactive and reach_s_planned (simulated
 seconds from start to palm-in-envelope; the planner's wall time counts, since the robot waits
 for it), speedup (planned / reactive) and pink_ratio (mink's differential-IK step time / ours,
 null if mink is not installed). All medians.
@@ -51,7 +52,8 @@ def _q(world: World) -> np.ndarray:
 def time_steps(repeats: int) -> tuple[float, list[np.ndarray], dict[str, float]]:
     """Median step time over the states of kinematic reaches to each object's envelope."""
     world = World(use_gl=False)
-    step_ms: list[float] = []
+    step_ms: list[float] = []  # process CPU time: the shared 2-core machine's load aside
+    wall_ms: list[float] = []
     daqp_ms: list[float] = []
     qp_ms: list[float] = []
     rows: list[int] = []
@@ -66,14 +68,15 @@ def time_steps(repeats: int) -> tuple[float, list[np.ndarray], dict[str, float]]
             levels = ctl.levels(KinematicState(world.robot, q))
             rows.append(sum(lv.m for lv in levels))
             for backend, out in (("daqp", daqp_ms), ("quadprog", qp_ms)):
-                t0 = time.perf_counter()
+                c0 = time.process_time()
                 for _ in range(repeats // 4):
                     solve_hierarchy(levels, 7, backend)  # type: ignore[arg-type]
-                out.append((time.perf_counter() - t0) / (repeats // 4) * 1e3)
-            t0 = time.perf_counter()
+                out.append((time.process_time() - c0) / (repeats // 4) * 1e3)
+            t0, c0 = time.perf_counter(), time.process_time()
             for _ in range(repeats):
                 ctl.step(q)
-            step_ms.append((time.perf_counter() - t0) / repeats * 1e3)
+            step_ms.append((time.process_time() - c0) / repeats * 1e3)
+            wall_ms.append((time.perf_counter() - t0) / repeats * 1e3)
         emit(
             {
                 "kind": "step",
@@ -86,6 +89,7 @@ def time_steps(repeats: int) -> tuple[float, list[np.ndarray], dict[str, float]]
         "rows_median": float(statistics.median(rows)),
         "daqp_solve_ms": statistics.median(daqp_ms),
         "quadprog_solve_ms": statistics.median(qp_ms),
+        "step_wall_ms_median": statistics.median(wall_ms),
     }
     emit({"kind": "solvers", **solver})
     return statistics.median(step_ms), goals, solver
@@ -161,35 +165,51 @@ def reach_planned(obj: str, seed: int, T_goal: np.ndarray) -> dict[str, Any]:
     return {"plan_s": plan_s, "motion_s": motion_s, "layer": layer, "reached": reached}
 
 
-def mink_step_ms(goals: list[np.ndarray], repeats: int) -> float | None:
+def mink_step_ms(goals: list[np.ndarray], repeats: int) -> dict[str, float] | None:
+    """mink's differential-IK step (tool pose task + posture, joint limits; and the same with
+    its collision-avoidance limit over the scene's robot-vs-table/object geom pairs), CPU ms."""
     try:
         import mink
         import mujoco
     except ImportError:
         return None
-    model = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
-    cfg = mink.Configuration(model)
-    task = mink.FrameTask(EE_SITE, "site", position_cost=1.0, orientation_cost=1.0)
-    posture = mink.PostureTask(model, cost=1e-2)
-    limits = [mink.ConfigurationLimit(model)]
     world = World(use_gl=False)
-    T_goal = world.robot.frame_pose(goals[0], EE_SITE)
-    task.set_target(mink.SE3.from_matrix(T_goal))
-    q0 = model.qpos0.copy()
-    adr = [
-        model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]
-        for j in world.robot.joint_names
-    ]
-    q0[adr] = _q(world)
-    cfg.update(q0)
-    posture.set_target_from_configuration(cfg)
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        v = mink.solve_ik(cfg, [task, posture], TICK_S, "daqp", damping=1e-3, limits=limits)
-        cfg.integrate_inplace(v, TICK_S)
-        times.append((time.perf_counter() - t0) * 1e3)
-    return statistics.median(times)
+    out: dict[str, float] = {}
+    for label, with_collisions in (("mink_step_ms", False), ("mink_collision_step_ms", True)):
+        model = world.mj_model if with_collisions else mujoco.MjModel.from_xml_path(str(ROBOT_XML))
+        cfg = mink.Configuration(model)
+        task = mink.FrameTask(EE_SITE, "site", position_cost=1.0, orientation_cost=1.0)
+        posture = mink.PostureTask(model, cost=1e-2)
+        limits: list[Any] = [mink.ConfigurationLimit(model)]
+        if with_collisions:
+            robot_geoms = [
+                g
+                for g in range(model.ngeom)
+                if model.geom_contype[g] == 1 and model.geom_bodyid[g] > 0
+            ]
+            scene_geoms = [g for g in range(model.ngeom) if model.geom_contype[g] == 2]
+            limits.append(
+                mink.CollisionAvoidanceLimit(
+                    model, [(robot_geoms, scene_geoms)], collision_detection_distance=0.10
+                )
+            )
+        adr = [
+            model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]
+            for j in world.robot.joint_names
+        ]
+        q0 = world.clone_data().qpos.copy() if with_collisions else model.qpos0.copy()
+        q0[adr] = _q(world)
+        cfg.update(q0)
+        task.set_target(mink.SE3.from_matrix(world.robot.frame_pose(goals[0], EE_SITE)))
+        posture.set_target_from_configuration(cfg)
+        times = []
+        for _ in range(repeats):
+            t0 = time.process_time()
+            v = mink.solve_ik(cfg, [task, posture], TICK_S, "daqp", damping=1e-3, limits=limits)
+            cfg.integrate_inplace(v, TICK_S)
+            times.append((time.process_time() - t0) * 1e3)
+        out[label] = statistics.median(times)
+    return out
 
 
 def main() -> None:
@@ -208,7 +228,7 @@ def main() -> None:
             if r["entered_s"] is not None and p["reached"]:
                 reactive.append(r["entered_s"])
                 planned.append(p["plan_s"] + p["motion_s"])
-    mink_ms = mink_step_ms(goals, args.repeats)
+    mink = mink_step_ms(goals, args.repeats)
     r_med = statistics.median(reactive) if reactive else None
     p_med = statistics.median(planned) if planned else None
     emit(
@@ -217,8 +237,11 @@ def main() -> None:
             "reach_s_reactive": r_med,
             "reach_s_planned": p_med,
             "speedup": None if not (r_med and p_med) else p_med / r_med,
-            "pink_ratio": None if mink_ms is None else mink_ms / step_ms,
-            "mink_step_ms": mink_ms,
+            "pink_ratio": None if mink is None else mink["mink_step_ms"] / step_ms,
+            "pink_collision_ratio": None
+            if mink is None
+            else mink["mink_collision_step_ms"] / step_ms,
+            **(mink or {}),
             "pairs": len(reactive),
             **solver,
         }

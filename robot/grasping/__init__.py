@@ -29,9 +29,11 @@ from ._envelopes import (
 )
 from ._errors import GraspingError
 from ._hqp import BACKENDS, HQPResult, level_violation, solve_hierarchy
-from ._objects import ENVELOPE_KINDS, object_box, object_envelope
+from ._objects import ENVELOPE_KINDS, finger_reach_m, object_box, object_envelope
 from ._primitives import capsule_capsule, capsule_plane, closest_segment_params
 from ._reactive import (
+    ENVELOPE_LEVEL,
+    LEVEL_NAMES,
     ArmLimits,
     ReactiveCommand,
     ReactiveConfig,
@@ -53,7 +55,9 @@ from ._tasks import (
 __all__ = [
     "BACKENDS",
     "ENVELOPE_KINDS",
+    "ENVELOPE_LEVEL",
     "FACES",
+    "LEVEL_NAMES",
     "ArmLimits",
     "AxisCone",
     "Capsules",
@@ -85,6 +89,7 @@ __all__ = [
     "cluster_envelope",
     "cylinder_side_envelope",
     "decay_rows",
+    "finger_reach_m",
     "level_violation",
     "object_box",
     "object_envelope",

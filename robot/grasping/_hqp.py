@@ -6,11 +6,12 @@ keeps the slack it settled for (A_i qd <= b_i + w_i*, eq. 4). Rows arrive double
 slack is the distance in qd-space to the row's hyperplane and one badly scaled task can't
 dominate a level; reported slacks are converted back to the rows' own units.
 
-Backends, chosen by measurement (bench/hqp.py, 2-core dev machine, 3 levels x ~20 rows,
-7 joints, median over 200 random feasible/infeasible problems): DAQP 0.11's native hierarchical
-mode ~0.03-0.08 ms per full hierarchy; the quadprog cascade (one QP per level, earlier levels
-frozen at max(w*, 0) + tol) ~0.3 ms. DAQP is the default; quadprog is the exact reference the
-tests check DAQP against.
+Backends, chosen by measurement (bench/hqp.py on the shared 2-core dev machine, process CPU
+time, median over 56 controller states of reaches to five bench objects: 5 levels, median 29
+rows, 7 joints): DAQP 0.11's native hierarchical mode 0.085 ms per full hierarchy (wrapper
+included); the quadprog cascade (one QP per level, earlier levels frozen at max(w*, 0) + tol)
+0.32 ms. Both agree level by level on random problems (tests/grasping). DAQP is the default;
+quadprog is the exact reference.
 """
 
 from __future__ import annotations

@@ -3,6 +3,8 @@ and planes, with the closest points the distance gradients are taken at."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from .._spatial import FloatArray
@@ -17,7 +19,7 @@ def cross(a: FloatArray, b: FloatArray) -> FloatArray:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
-def cross3(a: FloatArray, b: FloatArray) -> FloatArray:
+def cross3(a: FloatArray | Sequence[float], b: FloatArray | Sequence[float]) -> FloatArray:
     """a × b of two 3-vectors (np.cross costs ~40 us a call here; this ~1 us)."""
     a0, a1, a2 = float(a[0]), float(a[1]), float(a[2])
     b0, b1, b2 = float(b[0]), float(b[1]), float(b[2])
