@@ -24,7 +24,7 @@ import numpy as np
 from behaviors import Executor, Status
 from behaviors.tasks import TaskContext
 from behaviors.tasks._reactive_skills import reach_envelope
-from robot import EE_SITE, ROBOT_XML, JointTrajectory, World, solve_ik
+from robot import EE_SITE, JointTrajectory, World, solve_ik
 from robot.grasping import (
     Envelope,
     EnvelopeTask,
@@ -166,17 +166,17 @@ def reach_planned(obj: str, seed: int, T_goal: np.ndarray) -> dict[str, Any]:
 
 
 def mink_step_ms(goals: list[np.ndarray], repeats: int) -> dict[str, float] | None:
-    """mink's differential-IK step (tool pose task + posture, joint limits; and the same with
-    its collision-avoidance limit over the scene's robot-vs-table/object geom pairs), CPU ms."""
+    """mink's differential-IK step on the scene model (tool pose task + posture, joint limits;
+    and the same with its collision-avoidance limit over robot-vs-table/object geom pairs),
+    in process CPU ms. Uses the World's model read-only (no simulation state is touched)."""
     try:
         import mink
-        import mujoco
     except ImportError:
         return None
     world = World(use_gl=False)
+    model = world.mj_model
     out: dict[str, float] = {}
     for label, with_collisions in (("mink_step_ms", False), ("mink_collision_step_ms", True)):
-        model = world.mj_model if with_collisions else mujoco.MjModel.from_xml_path(str(ROBOT_XML))
         cfg = mink.Configuration(model)
         task = mink.FrameTask(EE_SITE, "site", position_cost=1.0, orientation_cost=1.0)
         posture = mink.PostureTask(model, cost=1e-2)
@@ -193,12 +193,8 @@ def mink_step_ms(goals: list[np.ndarray], repeats: int) -> dict[str, float] | No
                     model, [(robot_geoms, scene_geoms)], collision_detection_distance=0.10
                 )
             )
-        adr = [
-            model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]
-            for j in world.robot.joint_names
-        ]
-        q0 = world.clone_data().qpos.copy() if with_collisions else model.qpos0.copy()
-        q0[adr] = _q(world)
+        q0 = world.clone_data().qpos.copy()
+        q0[world.robot_qpos_addresses] = _q(world)
         cfg.update(q0)
         task.set_target(mink.SE3.from_matrix(world.robot.frame_pose(goals[0], EE_SITE)))
         posture.set_target_from_configuration(cfg)
