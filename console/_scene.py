@@ -39,6 +39,9 @@ class ConsoleScene:
             show_share_button=False, show_logo=False, dark_mode=True
         )
         self.server.scene.set_up_direction("+z")
+        # Start where an operator stands: in front of the table, looking at the workspace.
+        self.server.initial_camera.position = (1.9, -1.2, 1.6)
+        self.server.initial_camera.look_at = (0.5, 0.0, 0.8)
         self.server.scene.add_grid(
             "/grid", width=4.0, height=4.0, cell_size=0.25, position=(0.0, 0.0, 0.0005)
         )

@@ -335,6 +335,7 @@ def job_public(row: JobRow) -> dict[str, Any]:
         "state": row.state,
         "attempt": row.attempt,
         "created_at": row.created_at,
+        "updated_at": row.updated_at,
         "started_at": row.started_at,
         "finished_at": row.finished_at,
         "result": row.result,

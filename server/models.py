@@ -67,6 +67,7 @@ class JobPublic(BaseModel):
     state: JobState
     attempt: int
     created_at: float
+    updated_at: float
     started_at: float | None
     finished_at: float | None
     result: dict[str, Any] | None

@@ -22,6 +22,7 @@ CREATE TABLE IF NOT EXISTS jobs (
     attempt INTEGER NOT NULL DEFAULT 1,
     queue_seq INTEGER NOT NULL,
     created_at REAL NOT NULL,
+    updated_at REAL NOT NULL,
     started_at REAL,
     finished_at REAL,
     result TEXT,
@@ -77,6 +78,7 @@ class JobRow:
     attempt: int
     queue_seq: int
     created_at: float
+    updated_at: float
     started_at: float | None
     finished_at: float | None
     result: dict[str, Any] | None
@@ -175,13 +177,14 @@ class Store:
     ) -> JobRow:
         """Insert a queued job, its idempotency key and its audit record in one durable
         transaction: one fsync per enqueue, not two."""
+        now = time.time()
         with self._lock:
             self._conn.execute("BEGIN IMMEDIATE")
             try:
                 cur = self._conn.execute(
                     "INSERT INTO jobs(task, params, on_failure, state, attempt, queue_seq, "
-                    "created_at) VALUES(?, ?, ?, 'queued', 1, ?, ?)",
-                    (task, json.dumps(params), on_failure, self._next_seq(), time.time()),
+                    "created_at, updated_at) VALUES(?, ?, ?, 'queued', 1, ?, ?, ?)",
+                    (task, json.dumps(params), on_failure, self._next_seq(), now, now),
                 )
                 job_id = int(cur.lastrowid or 0)
                 if idempotency is not None:
@@ -241,6 +244,9 @@ class Store:
         """Update columns of a job; JSON columns are serialised here."""
         if not fields:
             raise ValueError("nothing to update")
+        # updated_at orders the job's versions for clients that see it from two paths
+        # (a response and an event) in either order.
+        fields.setdefault("updated_at", time.time())
         cols, vals = [], []
         for k, v in fields.items():
             cols.append(f"{k}=?")
@@ -253,9 +259,10 @@ class Store:
         """Put a finished job at the back of the queue as its next attempt."""
         with self._lock:
             self._conn.execute(
-                "UPDATE jobs SET state='queued', attempt=attempt+1, queue_seq=?, started_at=NULL, "
-                "finished_at=NULL, result=NULL, error=NULL, timings=NULL, tree=NULL WHERE id=?",
-                (self._next_seq(), job_id),
+                "UPDATE jobs SET state='queued', attempt=attempt+1, queue_seq=?, updated_at=?, "
+                "started_at=NULL, finished_at=NULL, result=NULL, error=NULL, timings=NULL, "
+                "tree=NULL WHERE id=?",
+                (self._next_seq(), time.time(), job_id),
             )
             return self.get_job(job_id)  # type: ignore[return-value]
 
@@ -267,9 +274,9 @@ class Store:
             ).fetchall()
             ids = [int(r["id"]) for r in rows]
             self._conn.execute(
-                "UPDATE jobs SET state='interrupted', finished_at=?, "
+                "UPDATE jobs SET state='interrupted', finished_at=?, updated_at=?, "
                 "error=COALESCE(error, 'the server stopped while this job ran') "
                 "WHERE state IN ('running', 'paused')",
-                (time.time(),),
+                (time.time(), time.time()),
             )
         return ids

@@ -144,6 +144,8 @@ $("#job-form").addEventListener("submit", async (e) => {
 
 // ---------------------------------------------------------------- job queue
 function upsertJob(job) {
+  const known = ui.jobs.get(job.id);
+  if (known && known.updated_at > job.updated_at) return; // a late, older copy
   ui.jobs.set(job.id, job);
   renderJobs();
   if (job.state === "running" || job.state === "paused") {
@@ -185,6 +187,8 @@ async function loadJobs() {
 
 // ---------------------------------------------------------------- behavior tree
 async function fetchTree(jobId) {
+  const job = ui.jobs.get(jobId);
+  if (job && job.state === "queued") return; // no tree until it starts (the server says 404)
   const snap = await fetch(API.tree(jobId), { credentials: "same-origin" }).then((r) => (r.ok ? r.json() : null)).catch(() => null);
   if (snap) { ui.treeJob = jobId; ui.tree = snap; renderTree(); }
 }

@@ -1,0 +1,155 @@
+"""The console in a real browser: Debian's chromium, headless, driven by Playwright.
+
+Logs in with a token, sees the 3-D view render the robot, submits a move_to_pose job from the
+generated form, watches the tree go RUNNING then SUCCESS, pauses and resumes a job, presses the
+e-stop and releases it. Screenshots land in artifacts/console/; the browser console must stay
+free of errors from our page.
+"""
+
+from __future__ import annotations
+
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import httpx
+import numpy as np
+import pytest
+from PIL import Image
+from playwright.sync_api import ConsoleMessage, Page, sync_playwright
+
+TOKEN = "browser-test-token"
+CHROMIUM = "/usr/bin/chromium"
+ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts" / "console"
+FLAGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync",
+         "--no-first-run", "--disable-quic"]
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture(scope="module")
+def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    port, viser_port = _free_port(), _free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "server.cli", "serve", "--port", str(port), "--viser-port",
+         str(viser_port), "--data-dir", str(tmp_path_factory.mktemp("browser")), "--realism",
+         "ideal", "--rtf", "0.25"],
+        env={**os.environ, "BARTOP_TOKEN": TOKEN},
+        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+    )
+    url = f"http://127.0.0.1:{port}"
+    deadline = time.monotonic() + 60
+    while True:
+        assert proc.poll() is None, "bartop serve exited"
+        try:
+            if httpx.get(f"{url}/api/health", timeout=1).status_code == 200:
+                break
+        except httpx.HTTPError:
+            pass
+        assert time.monotonic() < deadline, "bartop serve did not start"
+        time.sleep(0.2)
+    yield url
+    proc.terminate()
+    proc.wait(20)
+
+
+@pytest.fixture(scope="module")
+def page(server: str) -> Iterator[Page]:
+    assert Path(CHROMIUM).exists(), "Debian's chromium is missing: run scripts/setup-system.sh"
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    with sync_playwright() as pw:
+        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
+        pg = browser.new_page(viewport={"width": 1500, "height": 1000})
+        pg.errors = []  # type: ignore[attr-defined]
+
+        def on_console(msg: ConsoleMessage) -> None:
+            # Our page's errors only: viser's own client (in the iframe) logs WebGL chatter.
+            if msg.type == "error" and "/viser/" not in (msg.location.get("url") or ""):
+                pg.errors.append(msg.text)  # type: ignore[attr-defined]
+
+        pg.on("console", on_console)
+        pg.on("pageerror", lambda exc: pg.errors.append(str(exc)))  # type: ignore[attr-defined]
+        yield pg
+        browser.close()
+
+
+def _shot(page: Page, name: str) -> None:
+    page.screenshot(path=str(ARTIFACTS / f"{name}.png"))
+
+
+def _state_of(page: Page, job_id: str) -> str:
+    return page.locator(f'#jobs tr[data-job="{job_id}"] td.state').inner_text()
+
+
+def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
+    page.goto(f"{server}/?token={TOKEN}")
+    assert page.url.rstrip("/") == server, "the token should be dropped from the address"
+    page.wait_for_selector('#conn[data-state="open"]', timeout=30_000)
+    page.wait_for_selector("#task-select option[value=move_to_pose]", state="attached")
+    _shot(page, "01-logged-in")
+
+    # The 3-D view renders the robot: the iframe's WebGL canvas shows more than background.
+    frame = page.frame_locator("#viser")
+    canvas = frame.locator("canvas").first
+    canvas.wait_for(timeout=60_000)
+    deadline = time.monotonic() + 90
+    while True:
+        canvas.screenshot(path=str(ARTIFACTS / "02-3d-view.png"))
+        pixels = np.asarray(Image.open(ARTIFACTS / "02-3d-view.png").convert("L"), dtype=float)
+        if pixels.std() > 8.0 and len(np.unique(pixels.round(-1))) > 5:
+            break
+        assert time.monotonic() < deadline, "the 3-D view never rendered the scene"
+        page.wait_for_timeout(1000)
+
+    # Submit move_to_pose from the form generated from its JSON schema.
+    page.select_option("#task-select", "move_to_pose")
+    for i, v in enumerate(("0.55", "0.05", "0.95")):
+        page.fill(f'#params input[name="position.{i}"]', v)
+    page.click("#submit-job")
+    page.wait_for_selector("#tree .status.running", timeout=30_000)
+    _shot(page, "03-tree-running")
+    page.wait_for_function(
+        "() => { const r = document.querySelector('#tree > .node > .row > .status');"
+        " return r && r.textContent === 'success'; }", timeout=60_000)
+    _shot(page, "04-tree-success")
+
+    # Pause and resume a long move.
+    page.select_option("#task-select", "move_joints")
+    for i, v in enumerate(("2.4", "1.2", "2.5", "2.8", "1.0", "1.4", "2.8")):
+        page.fill(f'#params input[name="q.{i}"]', v)
+    page.click("#submit-job")
+    job_id = "2"
+    page.wait_for_selector(f'#jobs tr[data-job="{job_id}"]', timeout=10_000)
+    page.wait_for_selector(f'#jobs tr[data-job="{job_id}"] button[data-action=pause]',
+                           timeout=30_000)
+    try:
+        page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=pause]', timeout=10_000)
+    finally:
+        _shot(page, "05a-pause-clicked")
+    page.wait_for_function(f"() => document.querySelector('#jobs tr[data-job=\"{job_id}\"]"
+                           " td.state').textContent === 'paused'", timeout=15_000)
+    _shot(page, "05-paused")
+    page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=resume]')
+    page.wait_for_function(f"() => ['running', 'succeeded'].includes(document.querySelector("
+                           f"'#jobs tr[data-job=\"{job_id}\"] td.state').textContent)",
+                           timeout=15_000)
+
+    # E-stop: latched state visible, then released.
+    page.click("#estop")
+    page.wait_for_selector("#estop-banner:not([hidden])", timeout=10_000)
+    _shot(page, "06-estop")
+    assert httpx.get(f"{server}/api/health").json()["estop"] is True
+    page.click("#release")
+    page.wait_for_selector("#estop-banner", state="hidden", timeout=10_000)
+    assert httpx.get(f"{server}/api/health").json()["estop"] is False
+    _shot(page, "07-released")
+    assert not page.errors, page.errors  # type: ignore[attr-defined]
