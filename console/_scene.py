@@ -35,9 +35,7 @@ class ConsoleScene:
                 "pass --viser-port with a free port"
             )
         self.port = port
-        self.server.gui.configure_theme(
-            show_share_button=False, show_logo=False, dark_mode=True
-        )
+        self.server.gui.configure_theme(show_share_button=False, show_logo=False, dark_mode=True)
         self.server.scene.set_up_direction("+z")
         # Start where an operator stands: in front of the table, looking at the workspace.
         self.server.initial_camera.position = (1.9, -1.2, 1.6)

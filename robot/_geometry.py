@@ -55,7 +55,17 @@ def scene_geoms(model: mujoco.MjModel) -> list[GeomSpec]:
             f0, nf = model.mesh_faceadr[mid], model.mesh_facenum[mid]
             verts = model.mesh_vert[v0 : v0 + nv].copy()
             faces = model.mesh_face[f0 : f0 + nf].copy()
-        out.append(GeomSpec(name, body or "world", kind, model.geom_size[g].copy(),
-                            model.geom_pos[g].copy(), model.geom_quat[g].copy(),
-                            model.geom_rgba[g].copy(), verts, faces))
+        out.append(
+            GeomSpec(
+                name,
+                body or "world",
+                kind,
+                model.geom_size[g].copy(),
+                model.geom_pos[g].copy(),
+                model.geom_quat[g].copy(),
+                model.geom_rgba[g].copy(),
+                verts,
+                faces,
+            )
+        )
     return out

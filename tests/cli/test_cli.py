@@ -12,24 +12,35 @@ from server.store import Store
 
 
 def _bartop(*args: str) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "server.cli", *args], capture_output=True,
-                          text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "server.cli", *args], capture_output=True, text=True, timeout=120
+    )
 
 
-def test_run_json_prints_the_documented_object(capsys) -> None:  # noqa: ANN001
-    code = main(["run", "move_to_pose", "--param", "position=[0.5, 0.1, 0.95]", "--realism",
-                 "ideal", "--seed", "3", "--json"])
+def test_run_json_prints_the_documented_object(capsys) -> None:
+    code = main(
+        [
+            "run",
+            "move_to_pose",
+            "--param",
+            "position=[0.5, 0.1, 0.95]",
+            "--realism",
+            "ideal",
+            "--seed",
+            "3",
+            "--json",
+        ]
+    )
     out = json.loads(capsys.readouterr().out)
     assert code == 0
-    assert set(out) == {"task", "params", "seed", "success", "failure_reason", "result",
-                        "timings"}
+    assert set(out) == {"task", "params", "seed", "success", "failure_reason", "result", "timings"}
     assert out["success"] is True and out["seed"] == 3 and out["failure_reason"] is None
     assert set(out["timings"]) == {"perception", "planning", "motion", "grasp", "total"}
     assert all(set(v) == {"sim_s", "wall_s"} for v in out["timings"].values())
     assert out["result"]["pos_err_mm"] < 5.0
 
 
-def test_run_exit_codes(capsys) -> None:  # noqa: ANN001
+def test_run_exit_codes(capsys) -> None:
     # 1: the task ran and failed (an unreachable pose).
     assert main(["run", "move_to_pose", "--param", "position=[1.9, 0, 0.9]", "--json"]) == 1
     out = json.loads(capsys.readouterr().out)

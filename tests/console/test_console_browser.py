@@ -25,9 +25,17 @@ from playwright.sync_api import ConsoleMessage, Page, sync_playwright
 TOKEN = "browser-test-token"
 CHROMIUM = "/usr/bin/chromium"
 ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts" / "console"
-FLAGS = ["--no-sandbox", "--disable-gpu", "--use-angle=swiftshader", "--enable-unsafe-swiftshader",
-         "--disable-background-networking", "--disable-component-update", "--disable-sync",
-         "--no-first-run", "--disable-quic"]
+FLAGS = [
+    "--no-sandbox",
+    "--disable-gpu",
+    "--use-angle=swiftshader",
+    "--enable-unsafe-swiftshader",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+    "--no-first-run",
+    "--disable-quic",
+]
 
 
 def _free_port() -> int:
@@ -40,11 +48,25 @@ def _free_port() -> int:
 def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     port, viser_port = _free_port(), _free_port()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "server.cli", "serve", "--port", str(port), "--viser-port",
-         str(viser_port), "--data-dir", str(tmp_path_factory.mktemp("browser")), "--realism",
-         "ideal", "--rtf", "0.25"],
+        [
+            sys.executable,
+            "-m",
+            "server.cli",
+            "serve",
+            "--port",
+            str(port),
+            "--viser-port",
+            str(viser_port),
+            "--data-dir",
+            str(tmp_path_factory.mktemp("browser")),
+            "--realism",
+            "ideal",
+            "--rtf",
+            "0.25",
+        ],
         env={**os.environ, "BARTOP_TOKEN": TOKEN},
-        stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
     )
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 60
@@ -119,7 +141,9 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
     _shot(page, "03-tree-running")
     page.wait_for_function(
         "() => { const r = document.querySelector('#tree > .node > .row > .status');"
-        " return r && r.textContent === 'success'; }", timeout=60_000)
+        " return r && r.textContent === 'success'; }",
+        timeout=60_000,
+    )
     _shot(page, "04-tree-success")
 
     # Pause and resume a long move.
@@ -129,19 +153,25 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
     page.click("#submit-job")
     job_id = "2"
     page.wait_for_selector(f'#jobs tr[data-job="{job_id}"]', timeout=10_000)
-    page.wait_for_selector(f'#jobs tr[data-job="{job_id}"] button[data-action=pause]',
-                           timeout=30_000)
+    page.wait_for_selector(
+        f'#jobs tr[data-job="{job_id}"] button[data-action=pause]', timeout=30_000
+    )
     try:
         page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=pause]', timeout=10_000)
     finally:
         _shot(page, "05a-pause-clicked")
-    page.wait_for_function(f"() => document.querySelector('#jobs tr[data-job=\"{job_id}\"]"
-                           " td.state').textContent === 'paused'", timeout=15_000)
+    page.wait_for_function(
+        f'() => document.querySelector(\'#jobs tr[data-job="{job_id}"]'
+        " td.state').textContent === 'paused'",
+        timeout=15_000,
+    )
     _shot(page, "05-paused")
     page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=resume]')
-    page.wait_for_function(f"() => ['running', 'succeeded'].includes(document.querySelector("
-                           f"'#jobs tr[data-job=\"{job_id}\"] td.state').textContent)",
-                           timeout=15_000)
+    page.wait_for_function(
+        f"() => ['running', 'succeeded'].includes(document.querySelector("
+        f"'#jobs tr[data-job=\"{job_id}\"] td.state').textContent)",
+        timeout=15_000,
+    )
 
     # E-stop: latched state visible, then released.
     page.click("#estop")
