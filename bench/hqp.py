@@ -210,7 +210,7 @@ def mink_step_ms(goals: list[np.ndarray], repeats: int) -> dict[str, float] | No
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--trials", type=int, default=2, help="seeds per object for the reach")
+    ap.add_argument("--trials", type=int, default=4, help="seeds per object for the reach")
     ap.add_argument("--repeats", type=int, default=200, help="timed steps per state")
     args = ap.parse_args()
 
