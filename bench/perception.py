@@ -65,7 +65,7 @@ def scene(seed: int, n_objects: int) -> dict:
         if vc is None:
             continue
         w0, t0 = time.perf_counter(), time.process_time()
-        loc = localize(vc, seg.camera_centre_world_m, table, models)
+        loc = localize(vc, seg.camera_centre_world_m, table, models, view=seg)
         t["localize"] += (time.process_time() - t0) * 1e3
         wall += time.perf_counter() - w0
         if loc is not None:
@@ -81,6 +81,8 @@ def scene(seed: int, n_objects: int) -> dict:
         mine = [loc for loc in locs if np.linalg.norm(loc.T_world_object[:2, 3] - p[:2]) < 0.05]
         best = max(mine, key=lambda loc: loc.score) if mine else None
         entry = {"name": n, "detected": bool(detected), "identified": bool(best and best.name == n)}
+        if best is not None and best.name != n:
+            entry.update(as_name=best.name, as_score=best.score)
         if best is not None and best.name == n:
             pe, re = pose_errors(n, best.T_world_object, T)
             entry.update(pos_err_mm=pe * 1e3, rot_err_deg=float(np.rad2deg(re)), score=best.score)

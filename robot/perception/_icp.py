@@ -9,12 +9,13 @@ cannot see (paper II-B, Fig. 4).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
 from scipy.spatial import cKDTree
 
+from .._sensors import Intrinsics
 from .._spatial import FloatArray
 from ._models import ObjectModel
 from ._templates import MIN_HEIGHT_M
@@ -23,6 +24,10 @@ STAGES_M = (0.02, 0.006)  # FACTS.md: point-to-plane at 2.0 then 0.6 cm correspo
 ITERATIONS = 12
 ZBUF_CELL_M = 0.005  # visibility z-buffer cell at the object's distance (model spacing × 1.7)
 ZBUF_DEPTH_TOL_M = 0.006
+# The depth image check of the final pose: a model point whose pixel reads this much nearer is
+# hidden (by the arm, another object) and leaves the coverage; this much farther, the camera
+# saw through where the model puts surface (free space).
+DEPTH_TOL_M = 0.008
 ICP_MAX_POINTS = 8000  # bigger models (pelican case, floodlight) are thinned to about this
 _THIN: dict[tuple[str, str], NDArray[np.int_]] = {}
 
@@ -46,12 +51,40 @@ def icp_subset(model: ObjectModel) -> NDArray[np.int_]:
 
 
 @dataclass(frozen=True)
+class DepthImage:
+    """A view's z-depth image (NaN: no return) and its camera, in the cloud's (world) frame."""
+
+    depth_m: NDArray[np.floating] = field(repr=False)
+    K: Intrinsics
+    T_camera_world: FloatArray
+
+    def check(
+        self, points_world: FloatArray, tol_m: float = DEPTH_TOL_M
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """(hidden, seen_through) masks: the pixel reads nearer / farther than the point."""
+        T = self.T_camera_world
+        pc = points_world @ T[:3, :3].T + T[:3, 3]
+        z = -pc[:, 2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = np.rint(self.K.cx + self.K.f_px * pc[:, 0] / z)
+            v = np.rint(self.K.cy - self.K.f_px * pc[:, 1] / z)
+        ok = (z > 0) & (u >= 0) & (u < self.K.width) & (v >= 0) & (v < self.K.height)
+        d = np.full(len(z), np.nan)
+        d[ok] = self.depth_m[v[ok].astype(np.int64), u[ok].astype(np.int64)]
+        with np.errstate(invalid="ignore"):
+            return d < z - tol_m, d > z + tol_m
+
+
+@dataclass(frozen=True)
 class IcpResult:
     T_world_object: FloatArray
     fitness: float  # fraction of observed points within the final distance of the model
     rmse_m: float  # over those inliers
-    coverage: float  # fraction of visible model points with an observed point within 1.5 cm
+    # Fraction of visible model points with an observed point within 1.5 cm; with a depth
+    # image, points hidden behind something nearer (the arm, another object) do not count.
+    coverage: float
     n_visible: int
+    free_space: float = 0.0  # fraction of those model points the depth image sees through
 
 
 def visible_mask(
@@ -108,8 +141,13 @@ def refine_pose(
     table_height_m: float,
     stages_m: tuple[float, ...] = STAGES_M,
     iterations: int = ITERATIONS,
+    depth: DepthImage | None = None,
 ) -> IcpResult:
-    """Refine an object pose against observed cluster points (world frame, table-corrected)."""
+    """Refine an object pose against observed cluster points (world frame, table-corrected).
+
+    With the view's `depth` image the final coverage leaves out model points hidden behind
+    something nearer and `free_space` counts those the camera saw through.
+    """
     T = np.array(T_init, dtype=float)
     q = np.asarray(observed_world_m, dtype=float)
     cam = np.asarray(camera_centre_world_m, dtype=float)
@@ -158,4 +196,12 @@ def refine_pose(
     d_mod, _ = cKDTree(q).query(Pw, distance_upper_bound=0.015)
     fitness = float(inl.mean()) if len(q) else 0.0
     rmse = float(np.sqrt(np.mean(d_obs[inl] ** 2))) if inl.any() else float("inf")
-    return IcpResult(T, fitness, rmse, float(np.isfinite(d_mod).mean()), int(vis.sum()))
+    matched = np.isfinite(d_mod)
+    free = 0.0
+    if depth is not None:
+        hidden, through = depth.check(Pw)
+        shown = ~hidden
+        if shown.any():
+            matched, free = matched[shown], float(through[shown].mean())
+    coverage = float(matched.mean()) if len(matched) else 0.0
+    return IcpResult(T, fitness, rmse, coverage, int(vis.sum()), free)

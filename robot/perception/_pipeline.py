@@ -25,10 +25,18 @@ from ._cloud import Observation, TableModel, crop_table_region, voxel_downsample
 from ._clusters import CELL_M, extent_compatible, footprint_extent, grid_components
 from ._colour import colour_score
 from ._errors import PerceptionError
-from ._icp import IcpResult, refine_pose
+from ._icp import DepthImage, IcpResult, refine_pose
 from ._models import ObjectModel, check_names
 from ._plane import Plane, fit_table_plane, plane_correction, transform_points
-from ._templates import MIN_HEIGHT_M, best_yaws, load_library, match_templates, observed_height_map
+from ._templates import CELL_M as TEMPLATE_CELL_M
+from ._templates import (
+    MIN_HEIGHT_M,
+    best_yaws,
+    load_library,
+    match_templates,
+    observed_height_map,
+    shift_search,
+)
 
 VOXEL_M = 0.005
 MIN_CLUSTER_POINTS = 12
@@ -38,6 +46,9 @@ SCORE_MIN = 0.48
 COLOUR_WEIGHT = 0.25  # exponent of the colour term when an RGB frame is available
 HYPOTHESES_PER_MODEL = 2
 RMSE_SCALE_M = 0.02
+# A pose whose model surface the depth image sees through (the table behind a screwdriver's
+# shaft that the flipped pose puts there) loses this much score per unit of that fraction.
+FREE_SPACE_WEIGHT = 2.0
 MODEL_PRUNE = 0.6  # models whose best template score is below this × the best are skipped
 # Stitched survey clusters grow a little (two views' residual misalignment, points by the arm):
 # detection's size bound is looser; verification re-checks one view with the strict bound.
@@ -56,6 +67,15 @@ class SegmentedView:
     plane: Plane = field(repr=False)
     n_table_points: int
     observation: Observation = field(repr=False)
+
+
+def depth_image(view: SegmentedView) -> DepthImage | None:
+    """The view's depth image with its camera in the view's table-corrected frame."""
+    obs = view.observation
+    if obs.depth_m is None or obs.K is None:
+        return None
+    T_world_camera = view.T_corrected_believed @ obs.T_world_camera
+    return DepthImage(obs.depth_m, obs.K, np.linalg.inv(T_world_camera))
 
 
 @dataclass(frozen=True)
@@ -256,9 +276,12 @@ def verify(
         return None, seg
     # The re-centred view can show less of the object than the survey did (the arm in front,
     # the image border): then the survey's stitched points describe it better.
-    if (c.truncated and not candidate.truncated) or (
+    # Not when the stitched cluster is itself too big for any model (the survey views'
+    # residual misalignment grows a big object's outline: the fresh view is then the better).
+    saw_less = (c.truncated and not candidate.truncated) or (
         c.extent_m[0] < candidate.extent_m[0] - SHRINK_M and len(candidate.points_world_m)
-    ):
+    )
+    if saw_less and _plausible(candidate, models):
         return replace(candidate, truncated=candidate.truncated), seg
     return c, seg
 
@@ -301,9 +324,10 @@ def _hypotheses(
         if flip not in picks:
             picks.append(flip)
         for i in picks:
-            xy = centre - lib.centre_offset_xy_m[i]
+            s_i, di, dj = shift_search(lib.heights_m[i], hm)
+            xy = centre + TEMPLATE_CELL_M * np.array([di, dj]) - lib.centre_offset_xy_m[i]
             T = m.pose(xy[0], xy[1], table.height_m + m.rest_height_m, float(lib.yaws_rad[i]))
-            out.append(_Hypothesis(n, T, float(scores[i])))
+            out.append(_Hypothesis(n, T, max(s_i, float(scores[i]))))
     return out
 
 
@@ -311,6 +335,7 @@ def score_of(icp: IcpResult, colour: float | None) -> float:
     # The rmse factor only breaks near-ties (a pose and its 180° flip often explain the same
     # points); alone it does not separate good poses from bad ones (FACTS.md).
     geometric = max(icp.fitness, 0.0) * max(icp.coverage, 0.0)
+    geometric *= max(1.0 - FREE_SPACE_WEIGHT * icp.free_space, 0.0)
     geometric *= float(np.exp(-icp.rmse_m / RMSE_SCALE_M)) if np.isfinite(icp.rmse_m) else 0.0
     if colour is None:
         return geometric
@@ -326,18 +351,25 @@ def localize(
     cache_dir: Path | str | None = None,
     observation: Observation | None = None,
     min_score: float = SCORE_MIN,
+    view: SegmentedView | None = None,
 ) -> Localization | None:
     """The best-scoring (object, pose) for a candidate's points; None if nothing explains them.
 
     `names` restricts the models tried (unknown names raise PerceptionError listing the known
-    ones). With an `observation` carrying RGB, the colour term joins the score.
+    ones). With an `observation` carrying RGB, the colour term joins the score. With the
+    `view` the camera centre came from (verify's SegmentedView), its depth image checks each
+    pose: model points hidden behind nearer things leave the coverage, and surface the camera
+    saw through costs score (`FREE_SPACE_WEIGHT`).
     """
     allowed = check_names(names, models)
     hyps = _hypotheses(candidate, models, allowed, table, cache_dir)
+    depth = depth_image(view) if view is not None else None
     best: Localization | None = None
     for h in hyps:
         m = models[h.name]
-        icp = refine_pose(m, h.T, candidate.points_world_m, camera_centre_world_m, table.height_m)
+        icp = refine_pose(
+            m, h.T, candidate.points_world_m, camera_centre_world_m, table.height_m, depth=depth
+        )
         col = None
         if observation is not None and observation.rgb is not None:
             assert observation.K_rgb is not None and observation.T_world_rgb is not None

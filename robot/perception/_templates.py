@@ -130,6 +130,41 @@ def match_templates(
     return agree.sum(axis=(1, 2)) / np.maximum(union, 1)
 
 
+def shift_search(
+    template_hm: NDArray[np.float32],
+    observed_hm: NDArray[np.float32],
+    radius: int = 6,
+    height_tol_m: float = 0.012,
+) -> tuple[float, int, int]:
+    """(score, di, dj): the whole-cell shift of one template over the observed map that
+    `match_templates` scores best (template cell (a, b) on observed cell (a + di, b + dj)).
+
+    The maps are centred on their footprints' centroids, which a partly seen object (a
+    shovel's flat blade, a hammer head behind the arm) drags along its handle: the shift
+    puts the parts that were seen on each other.
+    """
+    r = radius
+    occ_t = ~np.isnan(template_hm)
+    if not occ_t.any():
+        return 0.0, 0, 0
+    rows, cols = np.nonzero(occ_t.any(axis=1))[0], np.nonzero(occ_t.any(axis=0))[0]
+    a0, a1, b0, b1 = rows[0], rows[-1] + 1, cols[0], cols[-1] + 1
+    t = template_hm[a0:a1, b0:b1]
+    occ_t = occ_t[a0:a1, b0:b1]
+    pad = np.pad(observed_hm, r, constant_values=np.nan)[a0 : a1 + 2 * r, b0 : b1 + 2 * r]
+    win = np.lib.stride_tricks.sliding_window_view(pad, t.shape)  # [2r+1, 2r+1, h, w]
+    both = occ_t & ~np.isnan(win)
+    with np.errstate(invalid="ignore"):
+        agree = both & (np.abs(win - t) < height_tol_m)
+    # The union over the whole grid: every observed cell (the object sits well inside it)
+    # plus the template's, less the shared ones.
+    union = int((~np.isnan(observed_hm)).sum()) + int(occ_t.sum()) - both.sum(axis=(2, 3))
+    score = agree.sum(axis=(2, 3)) / np.maximum(union, 1)
+    k = int(np.argmax(score))
+    di, dj = divmod(k, 2 * r + 1)
+    return float(score.flat[k]), di - r, dj - r
+
+
 def best_yaws(
     scores: FloatArray, yaws_rad: FloatArray, k: int = 3, separation_deg: float = 20.0
 ) -> list[int]:
