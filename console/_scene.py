@@ -17,6 +17,9 @@ from robot import GeomSpec
 from ._geoms import add_geom
 from ._layers import LAYERS, Layers
 
+POSE_EPS_M = 1e-5  # smaller moves are not worth a message
+POSE_EPS_QUAT = 1e-5
+
 
 class ConsoleError(RuntimeError):
     """The 3-D console could not start as configured."""
@@ -60,6 +63,8 @@ class ConsoleScene:
             parent = "/world" if g.body == "world" else f"/world/{g.body}"
             self._geoms.append(add_geom(self.server, parent, g))
         self._index = np.array([i for i, _ in self._bodies], dtype=int)
+        self._last_p: np.ndarray | None = None
+        self._last_q: np.ndarray | None = None
 
     def rebuild(self, geoms: list[GeomSpec], bodies: list[str]) -> None:
         """Redraw the robot and objects after the scene changed (a reset with other objects)."""
@@ -73,12 +78,24 @@ class ConsoleScene:
         return len(self.server.get_clients())
 
     def update_poses(self, pos_m: np.ndarray, quat_wxyz: np.ndarray) -> None:
-        """Move every drawn body; one atomic batch."""
+        """Move the drawn bodies that moved since the last update; one atomic batch.
+
+        Resting objects and the fixed torso are most of the scene: skipping them halves the
+        messages viser has to serialise while the arm moves."""
         p, q = pos_m[self._index], quat_wxyz[self._index]
+        moved = (
+            np.ones(len(p), dtype=bool)
+            if self._last_p is None
+            else (
+                (np.abs(p - self._last_p).max(axis=1) > POSE_EPS_M)
+                | (np.abs(q - self._last_q).max(axis=1) > POSE_EPS_QUAT)
+            )
+        )
         with self.server.atomic():
-            for frame, pi, qi in zip(self._frames, p, q, strict=True):
-                frame.position = pi
-                frame.wxyz = qi
+            for i in np.nonzero(moved)[0]:
+                self._frames[i].position = p[i]
+                self._frames[i].wxyz = q[i]
+        self._last_p, self._last_q = p.copy(), q.copy()
         self.updates += 1
 
     def close(self) -> None:

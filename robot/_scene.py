@@ -41,8 +41,8 @@ def compile_scene(scene: str, objects: tuple[str, ...] | None) -> mujoco.MjModel
     for key in list(spec.keys):
         spec.delete(key)
     model = spec.compile()
-    # Shadows dominate software-GL rendering cost; a small map keeps them at a fraction of it.
-    model.vis.quality.shadowsize = 1024
+    # Shadows dominate software-GL rendering cost (FACTS.md): off, an RGB frame costs half.
+    model.vis.quality.shadowsize = 0
     return model
 
 
