@@ -43,6 +43,10 @@ def compile_scene(scene: str, objects: tuple[str, ...] | None) -> mujoco.MjModel
     model = spec.compile()
     # Shadows dominate software-GL rendering cost (FACTS.md): off, an RGB frame costs half.
     model.vis.quality.shadowsize = 0
+    # Islands at rest sleep (MuJoCo 4) and wake on contact: resting objects cost nothing, which
+    # took the bench scene from rtf ~17 to ~30 with the controller running. A pushed object
+    # still moves (measured: 90 mm push either way), so grasping is unaffected.
+    model.opt.enableflags |= int(mujoco.mjtEnableBit.mjENBL_SLEEP)
     return model
 
 
