@@ -199,6 +199,7 @@ def localize_skill(
                         models,
                         names,
                         observation=seg.observation,
+                        view=seg,
                     )
                 except PerceptionError as exc:
                     return ctx.fail(exc.reason, str(exc))

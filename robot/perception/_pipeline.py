@@ -50,9 +50,13 @@ RMSE_SCALE_M = 0.02
 # shaft that the flipped pose puts there) loses this much score per unit of that fraction.
 FREE_SPACE_WEIGHT = 2.0
 MODEL_PRUNE = 0.6  # models whose best template score is below this × the best are skipped
+FLAT_TEMPLATE = 0.03  # template scores this flat over yaw: one start (yaw does not matter)
 # Stitched survey clusters grow a little (two views' residual misalignment, points by the arm):
 # detection's size bound is looser; verification re-checks one view with the strict bound.
 DETECT_SLACK_M = 0.07
+# The strict bound (one view): a tall object's oblique side points widen its footprint's PCA
+# box (a floodlight measured 4.6 cm over its short side).
+SIZE_SLACK_M = 0.05
 SHRINK_M = 0.03  # a re-sampled cluster this much shorter than its candidate saw less of it
 
 
@@ -75,7 +79,7 @@ def depth_image(view: SegmentedView) -> DepthImage | None:
     if obs.depth_m is None or obs.K is None:
         return None
     T_world_camera = view.T_corrected_believed @ obs.T_world_camera
-    return DepthImage(obs.depth_m, obs.K, np.linalg.inv(T_world_camera))
+    return DepthImage(obs.depth_m, obs.K, np.asarray(np.linalg.inv(T_world_camera), dtype=float))
 
 
 @dataclass(frozen=True)
@@ -172,7 +176,7 @@ def make_candidate(points: FloatArray, truncated: bool, table_height_m: float) -
     )
 
 
-def _plausible(c: Candidate, models: dict[str, ObjectModel], slack_m: float = 0.045) -> bool:
+def _plausible(c: Candidate, models: dict[str, ObjectModel], slack_m: float = SIZE_SLACK_M) -> bool:
     # A truncated cluster shows only part of its object: only the upper size bound applies.
     min_frac = 0.0 if c.truncated else 0.25
     return any(
@@ -304,7 +308,7 @@ def _hypotheses(
     per_model = []
     for n in names:
         m = models[n]
-        if not extent_compatible(candidate.extent_m, m.extent_m, min_frac=0.0):
+        if not extent_compatible(candidate.extent_m, m.extent_m, SIZE_SLACK_M, min_frac=0.0):
             continue
         lib = load_library(m, cache_dir)
         scores = match_templates(lib, hm)
@@ -318,10 +322,12 @@ def _hypotheses(
             continue
         m = models[n]
         picks = best_yaws(scores, lib.yaws_rad, HYPOTHESES_PER_MODEL)
+        if float(scores.max() - scores.min()) < FLAT_TEMPLATE:
+            picks = picks[:1]  # round from above (a ball): every yaw is the same start
         # Many objects are nearly 180°-symmetric from above (a lens, a knob tells them
         # apart): always let ICP try the flip of the best template too.
         flip = (picks[0] + len(lib.yaws_rad) // 2) % len(lib.yaws_rad)
-        if flip not in picks:
+        if flip not in picks and len(picks) > 1:
             picks.append(flip)
         for i in picks:
             s_i, di, dj = shift_search(lib.heights_m[i], hm)

@@ -221,3 +221,32 @@ def test_colour_score_and_red_dot() -> None:
     assert np.allclose(dot.point_world_m, [(61 - 39.5) / 100, -(31 - 29.5) / 100, 0.75], atol=1e-9)
     with pytest.raises(PerceptionError, match="no red patch"):
         find_red_dot(grey, depth, K, T)
+
+
+def test_shift_search_puts_the_seen_part_on_the_template() -> None:
+    from robot.perception._templates import shift_search
+
+    template = np.full((48, 48), np.nan, dtype=np.float32)
+    template[14:34, 23:26] = 0.02  # a 20-cell bar
+    observed = np.full((48, 48), np.nan, dtype=np.float32)
+    observed[19:29, 23:26] = 0.02  # only its first half seen, re-centred on itself
+    half = np.full_like(template, np.nan)
+    half[14:24, 23:26] = 0.02
+    score, di, dj = shift_search(half, observed)
+    assert (di, dj) == (5, 0) and score == 1.0
+    _, di, _ = shift_search(template, observed)
+    assert di in (0, -5)  # the whole bar: centred on or ending at the seen half
+
+
+def test_depth_image_check_hidden_and_seen_through() -> None:
+    from robot._sensors import Intrinsics
+    from robot.perception._icp import DepthImage
+
+    K = Intrinsics(100.0, 49.5, 49.5, 100, 100)
+    depth = np.full((100, 100), 1.0)
+    depth[:, :50] = 0.5  # something near on the left half
+    T_cam_world = np.eye(4)  # camera at the origin looking down −z
+    pts = np.array([[-0.2, 0.0, -0.8], [0.2, 0.0, -0.8], [0.2, 0.0, -1.0]])
+    hidden, through = DepthImage(depth, K, T_cam_world).check(pts)
+    assert hidden.tolist() == [True, False, False]
+    assert through.tolist() == [False, True, False]
