@@ -5,6 +5,7 @@ A task is a named, parameterised tree builder (`Task`) with a strict pydantic pa
 `run_task` runs one headless in fast mode.
 """
 
+from . import _grasp_tasks  # noqa: F401  (register grasp, grasp_and_place)
 from . import (  # noqa: F401  (register the tasks)
     _motion_tasks,
     _perception_tasks,

@@ -1,0 +1,469 @@
+"""Tasks `grasp(object)` and `grasp_and_place(object, target)` (ARM-S III, Table I).
+
+Composed in the paper's style::
+
+    Announce(find, "Search for <object>") * move_to_ready
+    & plan_grasp & Announce(approach, "Caution, moving arm")
+    & land & close & lift                               (compliant primitives, phase "grasp")
+    & (carry * watch) & place & retreat & judge         (grasp_and_place only)
+
+`find` is the `detect_objects` tree restricted to the object (phase "perception"). The
+approach to the pre-grasp pose is `planned` (the three-layer planner, then tracking) or
+`reactive` (robot.grasping's reach_envelope leaf, then a pose servo); the compliant primitives
+of robot.manipulation run as generator leaves that step a controller every tick. Success is
+judged on simulated ground truth: lifted >= 5 cm (else ``slipped``), no object-table contact
+between lift and place (else ``dragged``), still in the hand until touch-down (else
+``dropped``), at rest on the target sheet after release (else ``off_target``). A grasp that
+fails while the localised pose was > 2 cm off is classified ``mislocalized``.
+
+Blackboard keys for the console: "planned_path_world" (N×3 tool positions of the approach)
+and "grasp_pose" (4×4 list), besides the perception keys.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Generator
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import Field
+
+from behaviors import Announce, Behavior, Node
+from robot import BENCH_OBJECTS, RobotError, make_transform, quat_wxyz_to_matrix, solve_ik
+from robot.manipulation import (
+    PROX_CLOSED_RAD,
+    Command,
+    CompliantGrasp,
+    CompliantPlacement,
+    CompliantRelease,
+    GraspStrategy,
+    HandCommand,
+    LinearMove,
+    grasp_frame,
+    strategy_for,
+)
+from robot.perception import Localization
+from robot.planning import PlanResult, ResolvedRate, arm_chain
+
+from ._catalog import CATALOG, Task
+from ._context import TaskContext
+from ._motion_tasks import Params
+from ._perception_tasks import DetectObjectsParams
+from ._perception_tasks import _build as build_detect
+from ._planning_skills import execute, plan_to, servo_to
+from ._skills import move_joints_skill
+
+ObjectName = Literal[
+    "rock",
+    "maglite",
+    "ball",
+    "radio",
+    "screwdriver",
+    "hammer",
+    "shovel",
+    "pelican_case",
+    "floodlight",
+]
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+LIFT_MIN_M = 0.05
+MISLOCALIZED_M = 0.02
+CARRY_HEIGHT_M = 0.12  # object bottom above the table while carried
+TICK_S = 0.02
+TABLE_MARGIN_M = 0.03
+
+
+class GraspParams(Params):
+    object: ObjectName = Field(..., description="which Table I object to grasp")
+    approach: Literal["planned", "reactive"] = Field(
+        "planned", description="planned: three-layer planner; reactive: envelope + SoT QP"
+    )
+    localize: Literal["perception", "ground_truth"] = Field(
+        "perception", description="where the object pose comes from (ground_truth: tests)"
+    )
+
+
+class GraspAndPlaceParams(GraspParams):
+    target: str = Field("target_paper", description="a body to place on (default the sheet)")
+    target_xy: list[Finite] | None = Field(
+        None, min_length=2, max_length=2, description="place at this table point instead [m]"
+    )
+
+
+def _fail(ctx: TaskContext, reason: str, detail: str) -> bool:
+    ctx.result["failure_detail"] = detail
+    return ctx.fail(reason, detail)
+
+
+def _leaf_loop(
+    ctx: TaskContext,
+    name: str,
+    make: Callable[[], Any],
+    timeout_s: float,
+    phase: str = "grasp",
+    on_done: Callable[[Any], bool] | None = None,
+    watch: Callable[[], str | None] | None = None,
+) -> Behavior:
+    """A generator leaf stepping a robot.manipulation primitive every tick."""
+
+    def run() -> Generator[None, None, bool]:
+        world = ctx.world
+        try:
+            prim = make()
+        except (RobotError, KeyError, ValueError) as exc:
+            return _fail(ctx, "invalid_target", f"{name}: {exc}")
+        deadline = world.now() + timeout_s
+        with ctx.phase(phase):
+            try:
+                while True:
+                    if world.estopped:
+                        return _fail(ctx, "estop", f"{name}: the e-stop is latched")
+                    s = world.state()
+                    cmd: Command = prim.step(s)
+                    if cmd.hand is not None:
+                        h = cmd.hand
+                        world.set_hand(list(h.prox_rad), h.spread_rad, h.torque_scale)
+                    if prim.failed:
+                        world.hold()
+                        return _fail(ctx, prim.failed, f"{name}: {prim.detail}")
+                    if prim.done:
+                        world.hold()
+                        return on_done(prim) if on_done else True
+                    if watch is not None and (why := watch()) is not None:
+                        world.hold()
+                        return _fail(ctx, why, f"{name}: {why}")
+                    if world.now() > deadline:
+                        world.hold()
+                        extra = f" ({prim.status()})" if hasattr(prim, "status") else ""
+                        return _fail(
+                            ctx, "timeout", f"{name}: did not finish in {timeout_s} s{extra}"
+                        )
+                    with world.lock:
+                        if cmd.qd_arm is None:
+                            world.controller.hold_arm(world.controller.q_hold)
+                        else:
+                            world.controller.set_arm_velocity(cmd.qd_arm, s.q_arm_rad)
+                    yield
+            finally:
+                if not world.estopped and world.controller.mode.value == "velocity":
+                    world.hold()
+
+    return Behavior(run, name=name, on_pause=lambda: ctx.world.hold())
+
+
+def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | None) -> Node:
+    world = ctx.world
+    obj = p.object
+    st: GraspStrategy = strategy_for(obj)
+    table_z = world.table_height_m()
+    bb = ctx.blackboard
+    rec: dict[str, Any] = {}
+
+    def rr() -> ResolvedRate:
+        return ResolvedRate(arm_chain(world))
+
+    # -- checks before anything moves ------------------------------------------------------
+    def precheck() -> bool:
+        if obj not in world.objects:
+            return _fail(ctx, "not_detected", f"{obj} is not in this scene")
+        pos, _ = world.object_pose(obj)
+        rec["z0"] = float(pos[2])
+        rec["t0"] = world.now()
+        if pos[2] - table_z > _object_height(world, obj) + 0.03:
+            return _fail(ctx, "already_grasped", f"{obj} is off the table (already grasped?)")
+        if place is not None:
+            xy = _target_xy(world, place)
+            if xy is None:
+                return _fail(ctx, "invalid_target", f"unknown target body {place.target!r}")
+            if not _on_table(world, xy):
+                return _fail(
+                    ctx, "invalid_target", f"target {np.round(xy, 3).tolist()} is off the table"
+                )
+            rec["target_xy"] = xy
+            if not _reachable_above(world, xy, st):
+                return _fail(
+                    ctx, "unreachable", f"no arm pose reaches above {np.round(xy, 3).tolist()}"
+                )
+        return True
+
+    # -- perception -------------------------------------------------------------------------
+    if p.localize == "perception":
+        find: Node = build_detect(DetectObjectsParams(objects=[obj], tolerance_m=0.2), ctx)
+    else:
+
+        def truth() -> bool:
+            with ctx.phase("perception"):
+                pos, quat = world.object_pose(obj)
+                bb["object_pose"] = make_transform(quat_wxyz_to_matrix(quat), pos)
+            return True
+
+        find = Behavior(truth, name=f"localize({obj})")
+    ready = move_joints_skill(ctx, world.home_configuration(), name="move_to_ready")
+
+    def plan_grasp() -> bool:
+        with ctx.phase("planning"):
+            if p.localize == "perception":
+                locs: dict[str, Localization] = bb.get("localizations", {})
+                if obj not in locs:
+                    return _fail(ctx, "not_detected", f"{obj} was not localised")
+                T_obj = np.asarray(locs[obj].T_world_object, dtype=float)
+                bb["object_pose"] = T_obj
+            T_obj = bb["object_pose"]
+            pos, _ = world.object_pose(obj)
+            rec["loc_err_m"] = float(np.linalg.norm(T_obj[:3, 3] - pos))
+            ctx.result["localization_error_mm"] = rec["loc_err_m"] * 1e3
+            T_pre, T_g = grasp_frame(st, T_obj, table_z, _object_height(world, obj), 0.0)
+            rec["T_pre"], rec["T_grasp"] = T_pre, T_g
+            bb["grasp_pose"] = T_g.tolist()
+        return True
+
+    # -- approach ----------------------------------------------------------------------------
+    def path_world() -> bool:
+        plan = bb.get("plan")
+        if isinstance(plan, PlanResult) and plan.path is not None:
+            P = np.atleast_2d(np.asarray(plan.path, dtype=float))
+            bb["planned_path_world"] = arm_chain(world).ee_pose(P)[:, :3, 3].tolist()
+        return True
+
+    def set_open() -> bool:
+        world.set_hand(list(st.pre_close_rad), st.spread_rad, st.torque_scale)
+        return True
+
+    open_hand = Behavior(set_open, name="open_hand")
+    if p.approach == "planned":
+        approach: Node = (
+            plan_to(ctx, lambda: rec["T_pre"], ignore=(obj,), name="plan_approach")
+            & Behavior(path_world, name="planned_path")
+            & execute(ctx, "plan", name="approach")
+        )
+    else:
+        approach = _reactive_approach(ctx, obj, rec)
+
+    # -- compliant grasp ---------------------------------------------------------------------
+    hand_open = HandCommand(np.array(st.pre_close_rad), st.spread_rad, st.torque_scale)
+    hand_closed = HandCommand(np.array(st.prox_max_rad), st.spread_rad, st.torque_scale)
+
+    def make_land() -> Any:
+        if st.side:
+            return LinearMove(rr(), rec["T_grasp"][:3, 3], speed_m_s=0.05, hand=hand_open)
+        return CompliantPlacement(rr(), hand_open)
+
+    def make_close() -> CompliantGrasp:
+        return CompliantGrasp(
+            rr(),
+            st.spread_rad,
+            torque_scale=st.torque_scale,
+            prox_max_rad=np.array(st.prox_max_rad),
+            keep_contact=st.keep_contact and not st.side,
+        )
+
+    def closed(prim: CompliantGrasp) -> bool:
+        rec["z_grasp"] = float(world.state().T_world_ee[2, 3])
+        ctx.result["fingers_in_contact"] = prim.contact.tolist()
+        return True
+
+    def make_lift() -> LinearMove:
+        p0 = world.state().T_world_ee[:3, 3]
+        return LinearMove(rr(), p0 + np.array([0, 0, st.lift_m]), hand=hand_closed)
+
+    def lifted(_: Any) -> bool:
+        pos, _q = world.object_pose(obj)
+        rise = float(pos[2] - rec["z0"])
+        ctx.result["lift_m"] = rise
+        if rise < LIFT_MIN_M:
+            return _grasp_failure(ctx, rec, "slipped", f"{obj} rose {rise * 100:.1f} cm, not 5")
+        ctx.result["t_lifted_s"] = world.now() - rec["t0"]
+        bb["object_in_hand"] = True
+        return True
+
+    land = _leaf_loop(ctx, "compliant_landing", make_land, 8.0, on_done=None)
+    close = _leaf_loop(ctx, "compliant_grasp", make_close, 6.0, on_done=closed)
+    lift = _leaf_loop(ctx, "lift", make_lift, 6.0, phase="grasp", on_done=lifted)
+
+    def on_fail_reclassify(node: Node) -> Node:
+        return node
+
+    grasp = land & close & lift
+    tree: Node = (
+        Behavior(precheck, name="check_request")
+        & (Announce(find, f"Search for {obj.replace('_', ' ')}") * ready)
+        & Behavior(plan_grasp, name="plan_grasp")
+        & Announce(open_hand & approach, "Caution, moving arm")
+        & Announce(grasp, f"Grasping {obj.replace('_', ' ')}")
+    )
+    if place is None:
+
+        def judge_grasp() -> bool:
+            ctx.result["object_final_z_m"] = float(world.object_pose(obj)[0][2])
+            return True
+
+        return tree & Behavior(judge_grasp, name="judge")
+
+    # -- carry, place, retreat --------------------------------------------------------------
+    def watch() -> str | None:
+        if world.contact_force_between(obj, "table") > 0.0:
+            return "dragged"
+        d = np.linalg.norm(world.object_pose(obj)[0] - world.true_ee_pose()[:3, 3])
+        if d > rec.setdefault("hand_dist", d) + 0.05:
+            return "dropped"
+        return None
+
+    def carry_goal() -> np.ndarray:
+        T = world.state().T_world_ee.copy()
+        pos, _ = world.object_pose(obj)  # only for the hand-object offset estimate
+        off = T[:3, 3] - bb["object_pose"][:3, 3]
+        del pos
+        xy = rec["target_xy"]
+        T[:2, 3] = xy + off[:2]
+        T[2, 3] = max(T[2, 3], rec["z_grasp"] + CARRY_HEIGHT_M - 0.02)
+        rec["carry_from"] = world.state().T_world_ee[:3, 3].copy()
+        return T
+
+    def make_carry() -> LinearMove:
+        T = carry_goal()
+        rec["T_carry"] = T
+        return LinearMove(rr(), T[:3, 3], speed_m_s=0.25, hand=hand_closed)
+
+    def carried(_: Any) -> bool:
+        ctx.result["carry_m"] = float(
+            np.linalg.norm(world.state().T_world_ee[:2, 3] - rec["carry_from"][:2])
+        )
+        return True
+
+    carry = _leaf_loop(ctx, "carry", make_carry, 10.0, phase="motion", on_done=carried, watch=watch)
+
+    def make_release() -> CompliantRelease:
+        mass = _object_mass(world, obj)
+        surface_z = table_z  # the sheet lies flush on the table
+        return CompliantRelease(
+            rr(),
+            hand_open,
+            contact_N=max(0.4, 0.4 * 9.81 * mass),
+            expected_palm_z_m=surface_z + (rec["z_grasp"] - table_z),
+            max_below_m=0.12,
+        )
+
+    release = _leaf_loop(ctx, "compliant_release", make_release, 10.0, watch=None)
+
+    def make_retreat() -> LinearMove:
+        p0 = world.state().T_world_ee[:3, 3]
+        return LinearMove(rr(), p0 + np.array([0, 0, 0.10]), hand=hand_open)
+
+    retreat = _leaf_loop(ctx, "retreat", make_retreat, 5.0, phase="motion")
+
+    def judge() -> bool:
+        world.run_for(0.0)
+        pos, _ = world.object_pose(obj)
+        paper = world.body_pose("target_paper") if place.target == "target_paper" else None
+        xy = rec["target_xy"]
+        ctx.result["placed_xy"] = pos[:2].tolist()
+        ctx.result["place_error_m"] = float(np.linalg.norm(pos[:2] - xy))
+        if pos[2] - table_z > _object_height(world, obj) + 0.02:
+            return _fail(ctx, "dropped", f"{obj} is not resting on the table")
+        if paper is not None:
+            d = paper[:3, :3].T @ (pos - paper[:3, 3])
+            if abs(d[0]) > 0.1397 or abs(d[1]) > 0.10795:
+                return _fail(ctx, "off_target", f"{obj} landed off the sheet ({d[:2].round(3)})")
+        elif ctx.result["place_error_m"] > 0.1:
+            return _fail(ctx, "off_target", f"{obj} is {ctx.result['place_error_m']:.2f} m off")
+        return True
+
+    return (
+        tree
+        & Announce(carry, "Caution, moving arm")
+        & Announce(release, "Placing")
+        & retreat
+        & Behavior(judge, name="judge")
+    )
+
+
+def _grasp_failure(ctx: TaskContext, rec: dict[str, Any], reason: str, detail: str) -> bool:
+    if rec.get("loc_err_m", 0.0) > MISLOCALIZED_M:
+        return _fail(
+            ctx, "mislocalized", f"{detail} (localised {rec['loc_err_m'] * 1e3:.0f} mm off)"
+        )
+    return _fail(ctx, reason, detail)
+
+
+def _reactive_approach(ctx: TaskContext, obj: str, rec: dict[str, Any]) -> Node:
+    try:
+        from robot.grasping import object_envelope
+
+        from ._reactive_skills import reach_envelope
+    except ImportError as exc:  # pragma: no cover - the module exists in this tree
+        detail = f"reactive approach unavailable: {exc}"
+        return Behavior(lambda: ctx.fail("unavailable", detail), name="reach_envelope")
+    return reach_envelope(
+        ctx, lambda: object_envelope(ctx.world, obj, "top"), target=obj, name="reach_envelope"
+    ) & servo_to(ctx, lambda: rec["T_pre"], name="servo_pregrasp")
+
+
+def _object_height(world: Any, name: str) -> float:
+    for o in world.objects_info():
+        if o.name == name:
+            return float(o.size_m[2])
+    return 0.0
+
+
+def _object_mass(world: Any, name: str) -> float:
+    m = world.mj_model
+    import mujoco  # noqa: PLC0415  (read-only model query; mass is a model constant)
+
+    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+    return float(m.body_mass[bid]) if bid >= 0 else 0.5
+
+
+def _target_xy(world: Any, p: GraspAndPlaceParams) -> np.ndarray | None:
+    if p.target_xy is not None:
+        return np.asarray(p.target_xy, dtype=float)
+    try:
+        return np.asarray(world.body_pose(p.target), dtype=float)[:2, 3]
+    except (RobotError, KeyError, ValueError):
+        return None
+
+
+def _on_table(world: Any, xy: np.ndarray) -> bool:
+    return bool(
+        0.2 + TABLE_MARGIN_M <= xy[0] <= 1.0 - TABLE_MARGIN_M and abs(xy[1]) <= 0.6 - TABLE_MARGIN_M
+    )
+
+
+def _reachable_above(world: Any, xy: np.ndarray, st: GraspStrategy) -> bool:
+    T = np.eye(4)
+    T[:3, :3] = np.diag([1.0, -1.0, -1.0])
+    T[:3, 3] = [xy[0], xy[1], world.table_height_m() + 0.30]
+    s = world.state()
+    q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+    res = solve_ik(world.robot, T, q, rng=np.random.default_rng(0))
+    return bool(res.success or res.pos_err_m < 0.01)
+
+
+def _grasp(p: GraspParams, ctx: TaskContext) -> Node:
+    return _build_grasp(p, ctx, None)
+
+
+def _grasp_and_place(p: GraspAndPlaceParams, ctx: TaskContext) -> Node:
+    return _build_grasp(p, ctx, p)
+
+
+CATALOG.register(
+    Task(
+        "grasp",
+        "Grasp object",
+        "Find the object, approach it (planned or reactive), land the fingertips on the table "
+        "compliantly, close while keeping the table contact, and lift it >= 5 cm.",
+        GraspParams,
+        _grasp,
+    )
+)
+CATALOG.register(
+    Task(
+        "grasp_and_place",
+        "Grasp and place",
+        "ARM-S Table I: grasp the object, carry it without dragging, set it down on the target "
+        "sheet with a compliant release, open and retreat; judged on ground truth.",
+        GraspAndPlaceParams,
+        _grasp_and_place,
+    )
+)
+
+assert set(ObjectName.__args__) == set(BENCH_OBJECTS), "keep the object list in step"  # type: ignore[attr-defined]

@@ -1,0 +1,50 @@
+"""Compliant manipulation (ARM-S II-F.2): grasp primitives, per-object strategies, outcomes.
+
+Primitives are controller objects stepped every tick by leaf skills (behaviors/tasks/
+_grasp_tasks.py): `CompliantPlacement` (fingertips brought onto the support, the hand
+compliant to their force), `CompliantGrasp` (fingers close while the tips keep touching the
+support; per-finger stop on contact, then a torque-limited squeeze), `CompliantRelease`
+(guarded lowering until the support takes the object, then a gentle opening), `LinearMove`.
+`STRATEGIES` holds one `GraspStrategy` per bench object; `grasp_frame` turns a localised pose
+into pre-grasp and grasp tool poses. `TrialMonitor` classifies a trial on ground truth.
+"""
+
+from ._compliant import (
+    PROX_CLOSED_RAD,
+    PROX_OPEN_RAD,
+    Command,
+    CompliantGrasp,
+    CompliantPlacement,
+    CompliantRelease,
+    HandCommand,
+    LinearMove,
+    finger_pressure,
+    tool_force_world,
+)
+from ._strategies import (
+    FINGER_REACH_M,
+    STRATEGIES,
+    GraspStrategy,
+    grasp_frame,
+    strategy_for,
+    top_hand_rotation,
+)
+
+__all__ = [
+    "FINGER_REACH_M",
+    "PROX_CLOSED_RAD",
+    "PROX_OPEN_RAD",
+    "STRATEGIES",
+    "Command",
+    "CompliantGrasp",
+    "CompliantPlacement",
+    "CompliantRelease",
+    "GraspStrategy",
+    "HandCommand",
+    "LinearMove",
+    "finger_pressure",
+    "grasp_frame",
+    "strategy_for",
+    "tool_force_world",
+    "top_hand_rotation",
+]

@@ -1,0 +1,390 @@
+"""Force-compliant grasp primitives (ARM-S II-F.2): landing, grasping, release.
+
+Each primitive is a small controller object: a leaf skill calls `step(state)` every tick
+(50 Hz of simulated time) and applies the returned `Command` (arm joint velocities for the
+resolved-rate servo, and finger targets). The arm is made compliant to fingertip forces by an
+admittance law on the vertical contact force measured by the wrist F/T sensor: the hand moves
+down while the fingertips press less than the set force, and backs off when they press more.
+
+Force convention: the F/T sensor reports what the hand exerts on the wrist in the sensor frame
+(= the tool frame's axes); rotated to the world and referenced to the first reading, a support
+pushing up on the fingertips shows as a positive vertical change `f_up`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .._ik import pose_error
+from .._spatial import FloatArray
+from .._state import RobotState
+from ..planning import ResolvedRate
+
+PROX_OPEN_RAD = 0.0
+PROX_CLOSED_RAD = 2.44
+HAND_KP_NM_RAD = 6.0  # the hand servo's stiffness (robot/_control.py Gains.hand_kp_Nm_rad)
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
+@dataclass
+class HandCommand:
+    """Finger targets: proximal angles of fingers 1-3, the spread angle, a grip-torque scale."""
+
+    prox_rad: FloatArray
+    spread_rad: float
+    torque_scale: float = 1.0
+
+
+@dataclass
+class Command:
+    """What a primitive wants this tick: arm joint velocities (None: hold) and finger targets
+    (None: leave the hand as it is)."""
+
+    qd_arm: FloatArray | None
+    hand: HandCommand | None = None
+
+
+def tool_force_world(state: RobotState) -> FloatArray:
+    """The F/T force (hand on wrist) in world axes [N]."""
+    R = np.asarray(state.T_world_ee)[:3, :3]
+    return R @ np.asarray(state.ft_force_N, dtype=float)
+
+
+def finger_pressure(state: RobotState) -> FloatArray:
+    """Total tactile force per finger pad [N] (f1, f2, f3)."""
+    t = state.tactile_N
+    return np.array([float(np.sum(t[k])) for k in ("f1", "f2", "f3")])
+
+
+class _Primitive:
+    """Shared state: a resolved-rate servo, the force baseline, and the outcome flags."""
+
+    def __init__(self, rr: ResolvedRate, k_rot_1_s: float = 2.0) -> None:
+        self.rr = rr
+        self.k_rot_1_s = k_rot_1_s
+        self.done = False
+        self.failed: str | None = None
+        self.detail = ""
+        self._f0: FloatArray | None = None
+        self._T0: FloatArray | None = None
+        self._f_filt = 0.0
+        self.ticks = 0
+
+    def _begin(self, state: RobotState) -> FloatArray:
+        T = self.rr.chain.ee_pose(np.asarray(state.q_arm_rad, dtype=float))[0]
+        f = tool_force_world(state)
+        if self._f0 is None:
+            self._f0, self._T0 = f.copy(), T.copy()
+        assert self._f0 is not None
+        # First-order low-pass on the vertical force change (F/T noise in the realistic preset).
+        self._f_filt += 0.5 * ((f[2] - self._f0[2]) - self._f_filt)
+        self.ticks += 1
+        return T
+
+    @property
+    def f_up_N(self) -> float:
+        return float(self._f_filt)
+
+    def _twist(self, T: FloatArray, v_world: FloatArray) -> FloatArray:
+        assert self._T0 is not None
+        w = self.k_rot_1_s * pose_error(T, self._T0)[3:]
+        return np.concatenate([v_world, w])
+
+    def _qd(self, state: RobotState, T: FloatArray, v_world: FloatArray) -> FloatArray:
+        return self.rr.joint_velocity(np.asarray(state.q_arm_rad), self._twist(T, v_world))
+
+    def _fail(self, reason: str, detail: str) -> Command:
+        self.failed, self.detail = reason, detail
+        return Command(None)
+
+
+class CompliantPlacement(_Primitive):
+    """Compliant finger placement: lower the open hand until the fingertips touch the support,
+    then settle on a small contact force (admittance on the vertical F/T force).
+
+    Contact is the filtered vertical force rising above `contact_N`, or tactile pressure on at
+    least two fingertips; `max_distance_m` without contact fails with ``no_contact``.
+    """
+
+    def __init__(
+        self,
+        rr: ResolvedRate,
+        hand: HandCommand,
+        *,
+        speed_m_s: float = 0.04,
+        contact_N: float = 1.5,
+        hold_N: float = 2.0,
+        max_distance_m: float = 0.15,
+        settle_ticks: int = 10,
+        admittance_m_s_N: float = 0.006,
+    ) -> None:
+        super().__init__(rr)
+        self.hand = hand
+        self.speed_m_s = speed_m_s
+        self.contact_N = contact_N
+        self.hold_N = hold_N
+        self.max_distance_m = max_distance_m
+        self.settle_ticks = settle_ticks
+        self.admittance = admittance_m_s_N
+        self.contact = False
+        self.travelled_m = 0.0
+        self.contact_z_m: float | None = None
+        self._settled = 0
+
+    def step(self, state: RobotState) -> Command:
+        T = self._begin(state)
+        assert self._T0 is not None
+        self.travelled_m = float(self._T0[2, 3] - T[2, 3])
+        touching = self.f_up_N > self.contact_N or int(np.sum(finger_pressure(state) > 0.3)) >= 2
+        if not self.contact and touching:
+            self.contact, self.contact_z_m = True, float(T[2, 3])
+        if not self.contact:
+            if self.travelled_m > self.max_distance_m:
+                return self._fail(
+                    "no_contact", f"lowered {self.travelled_m:.3f} m without touching the support"
+                )
+            return Command(self._qd(state, T, self.speed_m_s * DOWN), self.hand)
+        # Compliant: regulate the fingertip force to hold_N.
+        vz = np.clip(self.admittance * (self.hold_N - self.f_up_N), -0.02, 0.02)
+        self._settled += 1
+        if self._settled >= self.settle_ticks:
+            self.done = True
+            return Command(np.zeros(7), self.hand)
+        return Command(self._qd(state, T, vz * DOWN), self.hand)
+
+
+class CompliantGrasp(_Primitive):
+    """Compliant object grasping: close the fingers while the hand keeps its fingertips on the
+    support (admittance on the vertical force: the hand sinks as the closing tips rise), each
+    finger stopping on contact and then squeezing with its torque limit.
+
+    Fingers close at `close_rate_rad_s` (targets ramp, so a finger meets the object slowly); a
+    finger whose angle stops advancing with its target ahead is in contact. Done when every
+    finger has stopped (contact or its `prox_max_rad`) and the grip has had `squeeze_s`.
+    Fails ``empty`` when all fingers reach `prox_max_rad` (closed on nothing).
+    """
+
+    def __init__(
+        self,
+        rr: ResolvedRate,
+        spread_rad: float,
+        *,
+        torque_scale: float = 1.0,
+        close_rate_rad_s: float = 1.5,
+        hold_N: float = 2.0,
+        admittance_m_s_N: float = 0.006,
+        keep_contact: bool = True,
+        prox_max_rad: FloatArray | None = None,
+        squeeze_s: float = 0.4,
+        dt_s: float = 0.02,
+        prox_start_rad: FloatArray | None = None,
+    ) -> None:
+        super().__init__(rr)
+        self.spread_rad = spread_rad
+        self.torque_scale = torque_scale
+        self.close_rate = close_rate_rad_s
+        self.hold_N = hold_N
+        self.admittance = admittance_m_s_N
+        self.keep_contact = keep_contact
+        self.prox_max = (
+            np.full(3, PROX_CLOSED_RAD) if prox_max_rad is None else np.asarray(prox_max_rad)
+        )
+        self.squeeze_ticks = max(1, round(squeeze_s / dt_s))
+        self.dt_s = dt_s
+        self._target = None if prox_start_rad is None else np.asarray(prox_start_rad, float)
+        self._prev_q: FloatArray | None = None
+        self.stopped = np.zeros(3, dtype=bool)
+        self.contact = np.zeros(3, dtype=bool)
+        self._stall = np.zeros(3, dtype=int)
+        self._squeezed = 0
+        self.prox_at_contact = np.zeros(3)
+
+    def _prox(self, state: RobotState) -> FloatArray:
+        q = np.asarray(state.q_hand_rad, dtype=float)
+        return q[_PROX_IDX]
+
+    def step(self, state: RobotState) -> Command:
+        T = self._begin(state)
+        q = self._prox(state)
+        if self._target is None:
+            self._target = q.copy()
+        if self._prev_q is None:
+            self._prev_q = q.copy()
+        advancing = q - self._prev_q > 0.2 * self.close_rate * self.dt_s
+        self._prev_q = q.copy()
+        press = finger_pressure(state)
+        for i in range(3):
+            if self.stopped[i]:
+                continue
+            if q[i] >= self.prox_max[i] - 0.03:
+                self.stopped[i] = True
+                continue
+            lag = self._target[i] - q[i]
+            self._stall[i] = self._stall[i] + 1 if (lag > 0.12 and not advancing[i]) else 0
+            if self._stall[i] >= 3 or press[i] > 1.0:
+                self.stopped[i] = self.contact[i] = True
+                self.prox_at_contact[i] = q[i]
+                continue
+            self._target[i] = min(self._target[i] + self.close_rate * self.dt_s, self.prox_max[i])
+        # Contacting fingers squeeze through their torque limit; the others keep closing.
+        cmd_prox = np.where(self.contact, self.prox_max, self._target)
+        hand = HandCommand(cmd_prox, self.spread_rad, self.torque_scale)
+        if self.stopped.all():
+            if not self.contact.any():
+                return self._fail("empty", "the fingers closed on nothing")
+            self._squeezed += 1
+            if self._squeezed >= self.squeeze_ticks:
+                self.done = True
+            return Command(np.zeros(7), hand)
+        if not self.keep_contact:
+            return Command(np.zeros(7), hand)
+        vz = float(np.clip(self.admittance * (self.hold_N - self.f_up_N), -0.02, 0.03))
+        return Command(self._qd(state, T, vz * DOWN), hand)
+
+
+class CompliantRelease(_Primitive):
+    """Compliant object release: lower the held object onto the target surface and open gently.
+
+    The hand first descends at `fast_m_s` to `margin_m` above where the object is expected to
+    touch (`expected_palm_z_m`: the palm height at which the object's bottom meets the surface,
+    known from the grasp), then continues as a guarded move at `speed_m_s` against a force
+    baseline taken there (FACTS: an open-loop lower squeezes a slipped tool out of the hand).
+    Touch-down is the vertical force rising by `contact_N` (the support taking the object's
+    weight); then the fingers open at `open_rate_rad_s` with the arm holding still. Going
+    `max_below_m` below the expected height without touch-down fails with ``no_contact``.
+    """
+
+    def __init__(
+        self,
+        rr: ResolvedRate,
+        hand_open: HandCommand,
+        *,
+        contact_N: float,
+        expected_palm_z_m: float,
+        margin_m: float = 0.03,
+        fast_m_s: float = 0.10,
+        speed_m_s: float = 0.025,
+        max_below_m: float = 0.05,
+        open_rate_rad_s: float = 1.0,
+        dt_s: float = 0.02,
+        baseline_ticks: int = 5,
+    ) -> None:
+        super().__init__(rr)
+        self.hand_open = hand_open
+        self.contact_N = contact_N
+        self.expected_z = expected_palm_z_m
+        self.margin_m = margin_m
+        self.fast_m_s = fast_m_s
+        self.speed_m_s = speed_m_s
+        self.max_below_m = max_below_m
+        self.open_rate = open_rate_rad_s
+        self.dt_s = dt_s
+        self.baseline_ticks = baseline_ticks
+        self.contact = False
+        self.contact_z_m: float | None = None
+        self._guard_ticks = 0
+        self._base: list[float] = []
+        self._base0: list[float] = []
+        self._f_touch: float | None = None
+        self._open_ticks = 0
+        self._prox: FloatArray | None = None
+
+    def step(self, state: RobotState) -> Command:
+        T = self._begin(state)
+        z = float(T[2, 3])
+        if self._prox is None:
+            self._prox = np.asarray(state.q_hand_rad, dtype=float)[_PROX_IDX].copy()
+        if self.ticks in (3, 4, 5):  # skip the mode-switch transient of the first ticks
+            self._base0.append(self.f_up_N)
+        if not self.contact:
+            fast_hit = (
+                self.ticks > 5 and self.f_up_N - float(np.mean(self._base0)) > 2.0 * self.contact_N
+            )
+            if fast_hit:
+                self.contact, self.contact_z_m = True, z
+            elif z > self.expected_z + self.margin_m:
+                v = min(self.fast_m_s, 3.0 * (z - self.expected_z - self.margin_m) + 0.02)
+                return Command(self._qd(state, T, v * DOWN))
+        if not self.contact:
+            self._guard_ticks += 1
+            if self._guard_ticks <= self.baseline_ticks:
+                self._base.append(self.f_up_N)
+            elif self.f_up_N - float(np.mean(self._base)) > self.contact_N:
+                self.contact, self.contact_z_m = True, z
+            if not self.contact:
+                if z < self.expected_z - self.max_below_m:
+                    return self._fail(
+                        "no_contact",
+                        f"{self.expected_z - z:.3f} m below the expected touch-down, no contact",
+                    )
+                return Command(self._qd(state, T, self.speed_m_s * DOWN))
+        # Touched down: open gently; the hand yields upward to the fingertip force (the tips
+        # push on the surface as they open), so the object is set down, not squeezed.
+        if self._f_touch is None:
+            self._f_touch = self.f_up_N
+        target = np.asarray(self.hand_open.prox_rad, dtype=float)
+        self._prox = np.maximum(self._prox - self.open_rate * self.dt_s, target)
+        hand = HandCommand(self._prox.copy(), self.hand_open.spread_rad, 0.5)
+        q = np.asarray(state.q_hand_rad, dtype=float)[_PROX_IDX]
+        self._open_ticks += 1
+        opened = np.all(self._prox <= target + 1e-9)
+        if opened and (np.all(q - target < 0.15) or self._open_ticks > 100):
+            self.done = True
+            return Command(np.zeros(7), hand)
+        v_up = float(np.clip(0.01 * (self.f_up_N - self._f_touch - 1.0), 0.0, 0.03))
+        return Command(self._qd(state, T, -v_up * DOWN), hand)
+
+
+class LinearMove(_Primitive):
+    """Move the tool in a straight line to a world position, orientation held (a capped
+    proportional law). Used for lifting, carrying at height and retreating."""
+
+    def __init__(
+        self,
+        rr: ResolvedRate,
+        goal_m: FloatArray,
+        *,
+        speed_m_s: float = 0.12,
+        gain_1_s: float = 3.0,
+        tol_m: float = 3e-3,
+        accept_m: float = 0.02,
+        hand: HandCommand | None = None,
+    ) -> None:
+        super().__init__(rr)
+        self.accept_m = accept_m  # a stalled move this close (a joint limit, say) counts as done
+        self._best = float("inf")
+        self._stalled = 0
+        self.goal_m = np.asarray(goal_m, dtype=float)
+        self.speed_m_s = speed_m_s
+        self.gain_1_s = gain_1_s
+        self.tol_m = tol_m
+        self.hand = hand
+        self.error_m = float("nan")
+
+    def status(self) -> str:
+        return f"{self.error_m * 1e3:.1f} mm from the goal"
+
+    def step(self, state: RobotState) -> Command:
+        T = self._begin(state)
+        e = self.goal_m - T[:3, 3]
+        self.error_m = float(np.linalg.norm(e))
+        self._stalled = self._stalled + 1 if self.error_m > self._best - 1e-4 else 0
+        self._best = min(self._best, self.error_m)
+        if self.error_m < self.tol_m or (self.error_m < self.accept_m and self._stalled > 15):
+            self.done = True
+            return Command(np.zeros(7), self.hand)
+        v = self.gain_1_s * e
+        v *= min(1.0, self.speed_m_s / max(float(np.linalg.norm(v)), 1e-12))
+        return Command(self._qd(state, T, v), self.hand)
+
+
+# Proximal joints inside RobotState.q_hand_rad (HAND_JOINTS order).
+def _prox_indices() -> np.ndarray:
+    from .._assets import HAND_JOINTS
+
+    return np.array([HAND_JOINTS.index(f"hand_f{i}_prox") for i in (1, 2, 3)])
+
+
+_PROX_IDX = _prox_indices()
