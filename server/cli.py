@@ -1,4 +1,4 @@
-"""The `bartop` command line: serve, run, tasks, token (DESIGN.md "Server")."""
+"""The `bartop` command line: serve, run, tasks, bench, token (DESIGN.md "Server")."""
 
 from __future__ import annotations
 
@@ -123,6 +123,30 @@ def _token(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _bench(args: argparse.Namespace) -> int:
+    from .campaign import CampaignError, parse_objects, run_campaign
+
+    try:
+        objects = parse_objects(args.objects)
+        summary = run_campaign(
+            objects,
+            args.trials,
+            args.seed,
+            args.workers,
+            args.approach,
+            Path(args.out),
+            backend=args.backend,
+            realism=args.realism,
+            address=args.address,
+            localize=args.localize,
+        )
+    except CampaignError as exc:
+        print(f"bartop bench: {exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    print(json.dumps(summary["total"]))
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="bartop", description="bartop operator console")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -158,6 +182,22 @@ def build_parser() -> argparse.ArgumentParser:
     tasks = sub.add_parser("tasks", help="list the task catalog")
     tasks.add_argument("--json", action="store_true")
     tasks.set_defaults(func=_tasks)
+
+    bench = sub.add_parser("bench", help="run a campaign (DESIGN.md Campaigns and scale)")
+    bench.add_argument("campaign", choices=["grasp"])
+    bench.add_argument("--objects", default="all", help="all, or a comma list of objects")
+    bench.add_argument("--trials", type=int, default=25)
+    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--workers", type=int, default=2)
+    bench.add_argument("--approach", choices=["planned", "reactive"], default="planned")
+    bench.add_argument("--backend", choices=["process", "ray"], default="process")
+    bench.add_argument("--address", default=None, help="Ray cluster address (backend ray)")
+    bench.add_argument("--realism", choices=["realistic", "ideal"], default="realistic")
+    bench.add_argument(
+        "--localize", choices=["perception", "ground_truth"], default="perception"
+    )
+    bench.add_argument("--out", default="bench_out")
+    bench.set_defaults(func=_bench)
 
     token = sub.add_parser("token", help="print a new API token for a data dir")
     token.add_argument("--role", choices=["operator", "viewer"], required=True)

@@ -1,0 +1,402 @@
+"""`bartop bench grasp`: the Table I campaign (DESIGN.md "Campaigns and scale").
+
+Independent seeded trials, each `grasp_and_place` in a fresh world holding the one object,
+run in a process pool (default) or on Ray (chunked). Every finished trial is committed to
+SQLite (`trials.db` in the output folder) at once, so an interrupted campaign resumes: a
+re-run skips the (object, trial, approach) rows already stored. Outputs: results.csv,
+summary.json, table.md (the paper's Table I beside ours), chart.png.
+
+Times per trial (seconds): perception and planning are simulated seconds plus their compute
+(fast mode stops simulated time while a worker leaf computes), motion and grasp simulated
+seconds; t_total_s the whole task in simulated seconds plus that compute; wall_s the trial's
+wall-clock time.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sqlite3
+import struct
+import sys
+import time
+import zlib
+from collections.abc import Callable, Iterable
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+OBJECTS = (
+    "rock",
+    "maglite",
+    "ball",
+    "radio",
+    "screwdriver",
+    "hammer",
+    "shovel",
+    "pelican_case",
+    "floodlight",
+)
+# ARM-S Table I (grasping row): number of trials and success rate on the real robot.
+PAPER_TABLE_I = {
+    "rock": (26, 1.00),
+    "maglite": (24, 0.92),
+    "ball": (32, 1.00),
+    "radio": (24, 0.88),
+    "screwdriver": (30, 0.92),
+    "hammer": (35, 0.97),
+    "shovel": (33, 0.82),
+    "pelican_case": (37, 0.97),
+    "floodlight": (25, 0.84),
+}
+PAPER_LABELS = {"screwdriver": "Driver", "pelican_case": "Pelican"}
+APPLE_ACQUISITION_S = 23.5  # APPLE Table I: mean full grasp acquisition time
+COLUMNS = (
+    "object",
+    "trial",
+    "seed",
+    "approach",
+    "success",
+    "failure_reason",
+    "t_perception_s",
+    "t_planning_s",
+    "t_motion_s",
+    "t_grasp_s",
+    "t_total_s",
+    "wall_s",
+)
+TIME_COLUMNS = COLUMNS[6:]
+
+
+class CampaignError(ValueError):
+    """Bad campaign input (unknown object, bad counts, missing backend)."""
+
+
+@dataclass(frozen=True)
+class TrialSpec:
+    object: str
+    trial: int
+    seed: int
+    approach: str
+    realism: str
+    localize: str = "perception"
+
+
+def parse_objects(text: str) -> list[str]:
+    if text.strip() == "all":
+        return list(OBJECTS)
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    bad = [n for n in names if n not in OBJECTS]
+    if bad or not names:
+        raise CampaignError(
+            f"unknown object {bad[0] if bad else text!r}; known: {', '.join(OBJECTS)} (or all)"
+        )
+    return names
+
+
+def trial_seed(base_seed: int, obj: str, trial: int) -> int:
+    """Independent per-trial seeds, stable across runs and object subsets."""
+    return base_seed * 100_003 + OBJECTS.index(obj) * 1_009 + trial
+
+
+def run_trial(spec: TrialSpec) -> dict[str, Any]:
+    """One trial in a fresh world (runs in a worker process)."""
+    from behaviors.tasks import execute_in_world
+    from robot import World
+
+    wall0 = time.perf_counter()
+    world = World(scene="bench", seed=spec.seed, realism=spec.realism, objects=[spec.object])
+    params = {"object": spec.object, "approach": spec.approach, "localize": spec.localize}
+    try:
+        out = execute_in_world(world, "grasp_and_place", params, max_sim_s=90.0)
+        tm = out.timings
+        success, reason = out.success, out.failure_reason
+    except Exception as exc:  # a crashed trial is a failed trial, recorded, not a dead campaign
+        tm = {k: {"sim_s": 0.0, "wall_s": 0.0} for k in ("perception", "planning", "motion")}
+        tm |= {"grasp": {"sim_s": 0.0, "wall_s": 0.0}, "total": {"sim_s": 0.0, "wall_s": 0.0}}
+        success, reason = False, f"error: {type(exc).__name__}: {exc}"[:200]
+
+    def compute(p: str) -> float:
+        return tm[p]["sim_s"] + tm[p]["wall_s"]
+
+    return {
+        "object": spec.object,
+        "trial": spec.trial,
+        "seed": spec.seed,
+        "approach": spec.approach,
+        "success": bool(success),
+        "failure_reason": reason or "",
+        "t_perception_s": compute("perception"),
+        "t_planning_s": compute("planning"),
+        "t_motion_s": tm["motion"]["sim_s"],
+        "t_grasp_s": tm["grasp"]["sim_s"],
+        "t_total_s": tm["total"]["sim_s"] + tm["perception"]["wall_s"] + tm["planning"]["wall_s"],
+        "wall_s": time.perf_counter() - wall0,
+    }
+
+
+def run_chunk(specs: list[TrialSpec]) -> list[dict[str, Any]]:
+    return [run_trial(s) for s in specs]
+
+
+class TrialStore:
+    """Campaign trials in SQLite (WAL, synchronous=FULL), keyed by object/trial/approach."""
+
+    def __init__(self, path: Path) -> None:
+        self.db = sqlite3.connect(str(path))
+        self.db.execute("PRAGMA journal_mode=WAL")
+        self.db.execute("PRAGMA synchronous=FULL")
+        cols = ", ".join(f"{c} {'TEXT' if c in ('object', 'approach', 'failure_reason') else 'REAL'}" for c in COLUMNS)
+        self.db.execute(
+            f"CREATE TABLE IF NOT EXISTS campaign_trials ({cols}, realism TEXT, "
+            "PRIMARY KEY (object, trial, approach, realism))"
+        )
+        self.db.commit()
+
+    def done_keys(self, approach: str, realism: str) -> set[tuple[str, int]]:
+        rows = self.db.execute(
+            "SELECT object, trial FROM campaign_trials WHERE approach=? AND realism=?",
+            (approach, realism),
+        )
+        return {(o, int(t)) for o, t in rows}
+
+    def add(self, row: dict[str, Any], realism: str) -> None:
+        vals = [row[c] for c in COLUMNS] + [realism]
+        marks = ", ".join("?" * len(vals))
+        self.db.execute(f"INSERT OR REPLACE INTO campaign_trials VALUES ({marks})", vals)
+        self.db.commit()
+
+    def rows(self, objects: Iterable[str], trials: int, approach: str, realism: str) -> list[dict[str, Any]]:
+        objs = list(objects)
+        cur = self.db.execute(
+            f"SELECT {', '.join(COLUMNS)} FROM campaign_trials WHERE approach=? AND realism=? "
+            f"AND trial < ? AND object IN ({', '.join('?' * len(objs))}) ORDER BY object, trial",
+            (approach, realism, trials, *objs),
+        )
+        out = []
+        for r in cur:
+            d = dict(zip(COLUMNS, r, strict=True))
+            d["trial"], d["seed"], d["success"] = int(d["trial"]), int(d["seed"]), bool(d["success"])
+            out.append(d)
+        order = {o: i for i, o in enumerate(objs)}
+        return sorted(out, key=lambda d: (order[d["object"]], d["trial"]))
+
+    def close(self) -> None:
+        self.db.close()
+
+
+def run_campaign(
+    objects: list[str],
+    trials: int,
+    seed: int,
+    workers: int,
+    approach: str,
+    out_dir: Path,
+    *,
+    backend: str = "process",
+    realism: str = "realistic",
+    address: str | None = None,
+    localize: str = "perception",
+    progress: Callable[[str], None] | None = None,
+) -> dict[str, Any]:
+    """Run (or resume) a campaign and write the four outputs; returns the summary."""
+    if trials < 1 or workers < 1:
+        raise CampaignError("--trials and --workers must be >= 1")
+    if approach not in ("planned", "reactive"):
+        raise CampaignError(f"unknown approach {approach!r}; known: planned, reactive")
+    if realism not in ("realistic", "ideal"):
+        raise CampaignError(f"unknown realism {realism!r}; known: realistic, ideal")
+    if backend not in ("process", "ray"):
+        raise CampaignError(f"unknown backend {backend!r}; known: process, ray")
+    out_dir.mkdir(parents=True, exist_ok=True)
+    store = TrialStore(out_dir / "trials.db")
+    done = store.done_keys(approach, realism)
+    todo = [
+        TrialSpec(o, t, trial_seed(seed, o, t), approach, realism, localize)
+        for o in objects
+        for t in range(trials)
+        if (o, t) not in done
+    ]
+    total, finished = len(objects) * trials, len(objects) * trials - len(todo)
+    say = progress or (lambda s: print(s, file=sys.stderr, flush=True))
+    t0 = time.perf_counter()
+
+    def record(row: dict[str, Any]) -> None:
+        nonlocal finished
+        store.add(row, realism)
+        finished += 1
+        ok = "ok" if row["success"] else row["failure_reason"]
+        say(f"[{finished}/{total}] {row['object']} #{row['trial']}: {ok} ({time.perf_counter() - t0:.0f} s)")
+
+    if finished:
+        say(f"resuming: {finished}/{total} trials already stored")
+    if todo:
+        if backend == "ray":
+            _run_ray(todo, workers, address, record)
+        elif workers == 1:
+            for spec in todo:
+                record(run_trial(spec))
+        else:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                futures = [pool.submit(run_trial, s) for s in todo]
+                for f in as_completed(futures):
+                    record(f.result())
+    rows = store.rows(objects, trials, approach, realism)
+    store.close()
+    summary = write_outputs(rows, objects, approach, realism, out_dir)
+    return summary
+
+
+def _run_ray(
+    todo: list[TrialSpec], workers: int, address: str | None, record: Callable[[dict[str, Any]], None]
+) -> None:
+    try:
+        import ray
+    except ImportError as exc:
+        raise CampaignError(
+            "the ray backend needs the 'ray' package (pip install ray); it is not installed"
+        ) from exc
+    if address:
+        ray.init(address=address, _node_ip_address="127.0.0.1", ignore_reinit_error=True)
+    else:
+        ray.init(num_cpus=workers, _node_ip_address="127.0.0.1", ignore_reinit_error=True)
+    remote = ray.remote(run_chunk)
+    size = max(1, len(todo) // (workers * 4))
+    pending = [remote.remote(todo[i : i + size]) for i in range(0, len(todo), size)]
+    while pending:
+        ready, pending = ray.wait(pending, num_returns=1)
+        for row in ray.get(ready[0]):
+            record(row)
+
+
+def _mean(xs: list[float]) -> float | None:
+    return sum(xs) / len(xs) if xs else None
+
+
+def write_outputs(
+    rows: list[dict[str, Any]], objects: list[str], approach: str, realism: str, out_dir: Path
+) -> dict[str, Any]:
+    with open(out_dir / "results.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(COLUMNS))
+        w.writeheader()
+        for r in rows:
+            w.writerow({**r, "success": int(r["success"])})
+    per: dict[str, Any] = {}
+    for o in objects:
+        rs = [r for r in rows if r["object"] == o]
+        n, k = len(rs), sum(r["success"] for r in rs)
+        reasons: dict[str, int] = {}
+        for r in rs:
+            if not r["success"]:
+                reasons[r["failure_reason"]] = reasons.get(r["failure_reason"], 0) + 1
+        per[o] = {
+            "trials": n,
+            "successes": k,
+            "rate": k / n if n else None,
+            "failures": reasons,
+            **{f"mean_{c}": _mean([r[c] for r in rs]) for c in TIME_COLUMNS},
+        }
+    n_all = len(rows)
+    k_all = sum(r["success"] for r in rows)
+    summary = {
+        "approach": approach,
+        "realism": realism,
+        "objects": per,
+        "total": {
+            "trials": n_all,
+            "successes": k_all,
+            "rate": k_all / n_all if n_all else None,
+            **{f"mean_{c}": _mean([r[c] for r in rows]) for c in TIME_COLUMNS},
+        },
+    }
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (out_dir / "table.md").write_text(_table_md(per, objects, approach, realism, summary))
+    _chart(per, objects, out_dir / "chart.png")
+    return summary
+
+
+def _pct(x: float | None) -> str:
+    return "–" if x is None else f"{100 * x:.0f}%"
+
+
+def _table_md(
+    per: dict[str, Any], objects: list[str], approach: str, realism: str, summary: dict[str, Any]
+) -> str:
+    head = ["Grasping"] + [PAPER_LABELS.get(o, o.replace("_", " ").title()) for o in objects]
+    lines = [
+        f"# Grasp-and-place, ARM-S Table I layout ({approach} approach, {realism} preset)",
+        "",
+        "| " + " | ".join(head) + " |",
+        "|" + "---|" * len(head),
+        "| Num. Trials (paper) | " + " | ".join(str(PAPER_TABLE_I[o][0]) for o in objects) + " |",
+        "| Success Rate (paper) | " + " | ".join(_pct(PAPER_TABLE_I[o][1]) for o in objects) + " |",
+        "| Num. Trials (bartop) | " + " | ".join(str(per[o]["trials"]) for o in objects) + " |",
+        "| Success Rate (bartop) | " + " | ".join(_pct(per[o]["rate"]) for o in objects) + " |",
+        "| Mean t_total_s (bartop) | "
+        + " | ".join("–" if per[o]["mean_t_total_s"] is None else f"{per[o]['mean_t_total_s']:.1f}" for o in objects)
+        + " |",
+        "",
+        f"Paper numbers: ARM-S Table I (real robot). APPLE Table I reports a mean grasp "
+        f"acquisition time of {APPLE_ACQUISITION_S} s. bartop overall: "
+        f"{summary['total']['successes']}/{summary['total']['trials']} "
+        f"({_pct(summary['total']['rate'])}).",
+        "",
+    ]
+    return "\n".join(lines)
+
+
+def _chart(per: dict[str, Any], objects: list[str], path: Path) -> None:
+    ours = [per[o]["rate"] or 0.0 for o in objects]
+    paper = [PAPER_TABLE_I[o][1] for o in objects]
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+
+        fig, ax = plt.subplots(figsize=(8, 3.5))
+        xs = range(len(objects))
+        ax.bar([x - 0.2 for x in xs], paper, 0.4, label="ARM-S paper")
+        ax.bar([x + 0.2 for x in xs], ours, 0.4, label="bartop")
+        ax.set_xticks(list(xs), objects, rotation=30)
+        ax.set_ylim(0, 1.05)
+        ax.set_ylabel("success rate")
+        ax.legend()
+        fig.tight_layout()
+        fig.savefig(path, dpi=100)
+        plt.close(fig)
+        return
+    except ImportError:
+        pass
+    try:
+        from PIL import Image, ImageDraw
+
+        img = Image.new("RGB", (60 * len(objects) + 20, 220), "white")
+        d = ImageDraw.Draw(img)
+        for i, (p, o) in enumerate(zip(paper, ours, strict=True)):
+            x = 20 + 60 * i
+            d.rectangle([x, 200 - 180 * p, x + 22, 200], fill=(120, 120, 200))
+            d.rectangle([x + 24, 200 - 180 * o, x + 46, 200], fill=(230, 130, 40))
+            d.text((x, 205), objects[i][:8], fill="black")
+        img.save(path)
+    except ImportError:
+        _tiny_png(path, [(p, o) for p, o in zip(paper, ours, strict=True)])
+
+
+def _tiny_png(path: Path, bars: list[tuple[float, float]]) -> None:
+    """A bar chart as a raw PNG (no imaging library at all)."""
+    w, h = 20 * len(bars) + 4, 104
+    px = [[(255, 255, 255)] * w for _ in range(h)]
+    for i, (p, o) in enumerate(bars):
+        for k, (v, col) in enumerate(((p, (120, 120, 200)), (o, (230, 130, 40)))):
+            for y in range(h - 2 - int(100 * v), h - 2):
+                for x in range(4 + 20 * i + 8 * k, 4 + 20 * i + 8 * k + 7):
+                    px[y][x] = col
+    raw = b"".join(b"\x00" + bytes(c for rgb in row for c in rgb) for row in px)
+
+    def chunk(t: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + t + data + struct.pack(">I", zlib.crc32(t + data))
+
+    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+    path.write_bytes(png + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
