@@ -446,6 +446,12 @@ class World:
         with self.lock:
             return make_transform(self._d.xmat[bid].reshape(3, 3).copy(), self._d.xpos[bid].copy())
 
+    def object_mass_kg(self, name: str) -> float:
+        """Mass of a scene object this episode (with the realism preset's mass spread)."""
+        if name not in self._obj_bodies:
+            raise UnknownNameError("object", name, self._obj_bodies)
+        return float(self._m.body_subtreemass[self._obj_bodies[name]])
+
     def objects_info(self) -> list[ObjectInfo]:
         out = []
         for name in self.objects:
