@@ -147,7 +147,10 @@ class TrialStore:
         self.db = sqlite3.connect(str(path))
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=FULL")
-        cols = ", ".join(f"{c} {'TEXT' if c in ('object', 'approach', 'failure_reason') else 'REAL'}" for c in COLUMNS)
+        cols = ", ".join(
+            f"{c} {'TEXT' if c in ('object', 'approach', 'failure_reason') else 'REAL'}"
+            for c in COLUMNS
+        )
         self.db.execute(
             f"CREATE TABLE IF NOT EXISTS campaign_trials ({cols}, realism TEXT, "
             "PRIMARY KEY (object, trial, approach, realism))"
@@ -167,7 +170,9 @@ class TrialStore:
         self.db.execute(f"INSERT OR REPLACE INTO campaign_trials VALUES ({marks})", vals)
         self.db.commit()
 
-    def rows(self, objects: Iterable[str], trials: int, approach: str, realism: str) -> list[dict[str, Any]]:
+    def rows(
+        self, objects: Iterable[str], trials: int, approach: str, realism: str
+    ) -> list[dict[str, Any]]:
         objs = list(objects)
         cur = self.db.execute(
             f"SELECT {', '.join(COLUMNS)} FROM campaign_trials WHERE approach=? AND realism=? "
@@ -177,7 +182,11 @@ class TrialStore:
         out = []
         for r in cur:
             d = dict(zip(COLUMNS, r, strict=True))
-            d["trial"], d["seed"], d["success"] = int(d["trial"]), int(d["seed"]), bool(d["success"])
+            d["trial"], d["seed"], d["success"] = (
+                int(d["trial"]),
+                int(d["seed"]),
+                bool(d["success"]),
+            )
             out.append(d)
         order = {o: i for i, o in enumerate(objs)}
         return sorted(out, key=lambda d: (order[d["object"]], d["trial"]))
@@ -227,7 +236,8 @@ def run_campaign(
         store.add(row, realism)
         finished += 1
         ok = "ok" if row["success"] else row["failure_reason"]
-        say(f"[{finished}/{total}] {row['object']} #{row['trial']}: {ok} ({time.perf_counter() - t0:.0f} s)")
+        el = time.perf_counter() - t0
+        say(f"[{finished}/{total}] {row['object']} #{row['trial']}: {ok} ({el:.0f} s)")
 
     if finished:
         say(f"resuming: {finished}/{total} trials already stored")
@@ -249,7 +259,10 @@ def run_campaign(
 
 
 def _run_ray(
-    todo: list[TrialSpec], workers: int, address: str | None, record: Callable[[dict[str, Any]], None]
+    todo: list[TrialSpec],
+    workers: int,
+    address: str | None,
+    record: Callable[[dict[str, Any]], None],
 ) -> None:
     try:
         import ray
@@ -334,7 +347,10 @@ def _table_md(
         "| Num. Trials (bartop) | " + " | ".join(str(per[o]["trials"]) for o in objects) + " |",
         "| Success Rate (bartop) | " + " | ".join(_pct(per[o]["rate"]) for o in objects) + " |",
         "| Mean t_total_s (bartop) | "
-        + " | ".join("–" if per[o]["mean_t_total_s"] is None else f"{per[o]['mean_t_total_s']:.1f}" for o in objects)
+        + " | ".join(
+            "–" if per[o]["mean_t_total_s"] is None else f"{per[o]['mean_t_total_s']:.1f}"
+            for o in objects
+        )
         + " |",
         "",
         f"Paper numbers: ARM-S Table I (real robot). APPLE Table I reports a mean grasp "

@@ -193,9 +193,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--backend", choices=["process", "ray"], default="process")
     bench.add_argument("--address", default=None, help="Ray cluster address (backend ray)")
     bench.add_argument("--realism", choices=["realistic", "ideal"], default="realistic")
-    bench.add_argument(
-        "--localize", choices=["perception", "ground_truth"], default="perception"
-    )
+    bench.add_argument("--localize", choices=["perception", "ground_truth"], default="perception")
     bench.add_argument("--out", default="bench_out")
     bench.set_defaults(func=_bench)
 

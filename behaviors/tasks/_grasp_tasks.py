@@ -31,7 +31,6 @@ from pydantic import Field
 from behaviors import Announce, Behavior, Node
 from robot import BENCH_OBJECTS, RobotError, make_transform, quat_wxyz_to_matrix, solve_ik
 from robot.manipulation import (
-    PROX_CLOSED_RAD,
     Command,
     CompliantGrasp,
     CompliantPlacement,
@@ -406,7 +405,7 @@ def _object_height(world: Any, name: str) -> float:
 
 def _object_mass(world: Any, name: str) -> float:
     m = world.mj_model
-    import mujoco  # noqa: PLC0415  (read-only model query; mass is a model constant)
+    import mujoco
 
     bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
     return float(m.body_mass[bid]) if bid >= 0 else 0.5

@@ -1,0 +1,46 @@
+"""One short grasp-and-place trial per object (ideal preset, ground-truth pose: fast mode)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from behaviors.tasks import execute_in_world
+from robot import World
+
+# pelican_case (side handle) is not yet grasped reliably: see the issue note.
+RELIABLE = ["rock", "maglite", "ball", "radio", "screwdriver", "hammer", "shovel", "floodlight"]
+
+
+@pytest.mark.parametrize("obj", RELIABLE)
+def test_grasp_and_place_succeeds(obj: str) -> None:
+    world = World(scene="bench", seed=1, realism="ideal", objects=[obj])
+    out = execute_in_world(
+        world, "grasp_and_place", {"object": obj, "localize": "ground_truth"}, max_sim_s=60.0
+    )
+    assert out.success, (out.failure_reason, out.result.get("failure_detail"))
+    assert out.result["lift_m"] >= 0.05
+    assert out.result["carry_m"] > 0.25
+    assert np.asarray(out.result and world.contact_force_between(obj, "table")) >= 0.0
+    assert out.timings["grasp"]["sim_s"] > 0 and out.timings["motion"]["sim_s"] > 0
+
+
+def test_grasp_task_writes_console_keys() -> None:
+    from behaviors import Executor
+    from behaviors.tasks import CATALOG, TaskContext
+
+    world = World(scene="bench", seed=2, realism="ideal", objects=["radio"])
+    spec = CATALOG.get("grasp")
+    ctx = TaskContext(world)
+    tree = spec.build(spec.parse({"object": "radio", "localize": "ground_truth"}), ctx)
+    with Executor(tree, clock=world, blackboard=ctx.blackboard) as ex:
+        while not ex.done:
+            if ex.waiting_on_workers:
+                ex.wait_for_workers(0.05)
+                continue
+            world.run_for(0.02)
+            ex.step(world.now())
+    assert np.asarray(ctx.blackboard["grasp_pose"]).shape == (4, 4)
+    path = np.asarray(ctx.blackboard["planned_path_world"])
+    assert path.ndim == 2 and path.shape[1] == 3
+    assert world.object_pose("radio")[0][2] - world.table_height_m() > 0.05
