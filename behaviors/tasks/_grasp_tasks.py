@@ -39,6 +39,7 @@ from robot.manipulation import (
     HandCommand,
     LinearMove,
     grasp_frame,
+    object_mass_kg,
     strategy_for,
 )
 from robot.perception import Localization
@@ -331,7 +332,7 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
     carry = _leaf_loop(ctx, "carry", make_carry, 10.0, phase="motion", on_done=carried, watch=watch)
 
     def make_release() -> CompliantRelease:
-        mass = _object_mass(world, obj)
+        mass = object_mass_kg(world, obj)
         surface_z = table_z  # the sheet lies flush on the table
         return CompliantRelease(
             rr(),
@@ -401,14 +402,6 @@ def _object_height(world: Any, name: str) -> float:
         if o.name == name:
             return float(o.size_m[2])
     return 0.0
-
-
-def _object_mass(world: Any, name: str) -> float:
-    m = world.mj_model
-    import mujoco
-
-    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
-    return float(m.body_mass[bid]) if bid >= 0 else 0.5
 
 
 def _target_xy(world: Any, p: GraspAndPlaceParams) -> np.ndarray | None:

@@ -26,6 +26,7 @@ from ._strategies import (
     STRATEGIES,
     GraspStrategy,
     grasp_frame,
+    object_mass_kg,
     strategy_for,
     top_hand_rotation,
 )
@@ -44,6 +45,7 @@ __all__ = [
     "LinearMove",
     "finger_pressure",
     "grasp_frame",
+    "object_mass_kg",
     "strategy_for",
     "tool_force_world",
     "top_hand_rotation",

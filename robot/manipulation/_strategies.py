@@ -150,3 +150,12 @@ def grasp_frame(
     T_grasp = make_transform(R, o)
     T_pre = make_transform(R, o + np.array([0.0, 0.0, strategy.hover_m]))
     return T_pre, T_grasp
+
+
+def object_mass_kg(world: object, name: str, default: float = 0.5) -> float:
+    """The nominal mass of a scene body [kg] (what the robot is told about its objects)."""
+    import mujoco
+
+    m = world.mj_model  # type: ignore[attr-defined]
+    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+    return float(m.body_mass[bid]) if bid >= 0 else default
