@@ -80,13 +80,23 @@ def rtf_over(client: httpx.Client, seconds: float) -> float:
     return float(statistics.median(samples))
 
 
-def bench_enqueue(client: httpx.Client, n: int) -> float:
+def bench_enqueue(client: httpx.Client, base: str, n: int, threads: int) -> float:
+    """`threads` clients POST n jobs in all; each 201 means committed with fsync."""
     client.post("/api/executor/pause")
+
+    def worker(count: int) -> None:
+        with httpx.Client(base_url=base, headers=H, timeout=10) as c:
+            for _ in range(count):
+                r = c.post("/api/jobs", json={"task": "home", "params": {}})
+                assert r.status_code == 201, r.text
+
+    pool = [threading.Thread(target=worker, args=(n // threads,)) for _ in range(threads)]
     t0 = time.perf_counter()
-    for _ in range(n):
-        r = client.post("/api/jobs", json={"task": "home", "params": {}})
-        assert r.status_code == 201, r.text
-    rate = n / (time.perf_counter() - t0)
+    for t in pool:
+        t.start()
+    for t in pool:
+        t.join()
+    rate = (n // threads) * threads / (time.perf_counter() - t0)
     for job in client.get("/api/jobs", params={"state": "queued", "limit": 1000}).json():
         client.post(f"/api/jobs/{job['id']}/cancel")
     return rate
@@ -147,6 +157,7 @@ def main() -> None:
     ap.add_argument("--jobs", type=int, default=500)
     ap.add_argument("--clients", type=int, default=20)
     ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--enqueue-clients", dest="enqueue_clients", type=int, default=4)
     args = ap.parse_args()
     port = free_port()
     base = f"http://127.0.0.1:{port}"
@@ -156,10 +167,17 @@ def main() -> None:
             with httpx.Client(base_url=base, headers=H, timeout=10) as client:
                 rtf_idle = rtf_over(client, 3.0)
                 print(json.dumps({"step": "idle", "rtf": round(rtf_idle, 3)}), flush=True)
-                enqueue = bench_enqueue(client, args.jobs)
+                enqueue_1 = bench_enqueue(client, base, args.jobs, 1)
+                enqueue = bench_enqueue(client, base, args.jobs, args.enqueue_clients)
                 print(
                     json.dumps(
-                        {"step": "enqueue", "jobs": args.jobs, "enqueue_per_s": round(enqueue, 1)}
+                        {
+                            "step": "enqueue",
+                            "jobs": args.jobs,
+                            "enqueue_per_s_1_client": round(enqueue_1, 1),
+                            "enqueue_per_s": round(enqueue, 1),
+                            "clients": args.enqueue_clients,
+                        }
                     ),
                     flush=True,
                 )
@@ -191,6 +209,8 @@ def main() -> None:
             {
                 "summary": True,
                 "enqueue_per_s": round(enqueue, 1),
+                "enqueue_per_s_1_client": round(enqueue_1, 1),
+                "enqueue_clients": args.enqueue_clients,
                 "get_p99_ms": round(get_p99, 2),
                 "ws_clients": args.clients,
                 "ws_hz": round(ws_hz, 2),
