@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import viser
 
-LAYERS = ("point_cloud", "objects", "trajectory", "envelopes", "frames", "cameras")
+LAYERS = ("point_cloud", "clusters", "objects", "trajectory", "envelopes", "frames", "cameras")
 MAX_CLOUD_POINTS = 8000  # a 50k cloud every frame starves viser's sender (FACTS.md)
 
 
@@ -64,6 +64,20 @@ class Layers:
                 "/layers/point_cloud/cloud", pts, colour, point_size=0.006, precision="float16"
             )
         )
+
+    def set_clusters(self, clusters: list[dict[str, Any]]) -> None:
+        """Perception candidates: {points: [[x, y, z], ...], verified: bool}, one colour each."""
+        self.clear("clusters")
+        for i, c in enumerate(clusters):
+            pts = np.asarray(c.get("points", []), dtype=np.float32)
+            if len(pts) == 0:
+                continue
+            colour = (90, 230, 120) if c.get("verified") else (170, 170, 170)
+            self._handles["clusters"].append(
+                self.server.scene.add_point_cloud(
+                    f"/layers/clusters/c{i}", pts, colour, point_size=0.008, precision="float16"
+                )
+            )
 
     def set_objects(self, objects: list[dict[str, Any]]) -> None:
         """Localised objects: {name, pose: {pos, quat_wxyz}, size: [x, y, z], score}."""

@@ -49,6 +49,16 @@ class ConsoleFeeder:
         if self._steps % OVERLAY_EVERY == 0:
             self._overlays()
 
+    def _tool_path(self, path_arm: np.ndarray) -> np.ndarray:
+        """Tool positions along a joint-space plan (the rest of the robot as it is now)."""
+        s = self.world.state()
+        q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+        out = []
+        for q_arm in path_arm:
+            q[:7] = q_arm
+            out.append(self.world.robot.frame_pose(q)[:3, 3])
+        return np.asarray(out)
+
     def _overlays(self) -> None:
         job = self._active_job()
         if job is None:
@@ -64,8 +74,12 @@ class ConsoleFeeder:
                     entry["size"] = sizes[name].tolist()
                 objs.append(entry)
             layers.set_objects(objs)
+        if "candidates" in bb:
+            layers.set_clusters(list(bb["candidates"]))
         if "planned_path_world" in bb:
             layers.set_trajectory(np.asarray(bb["planned_path_world"], dtype=float))
+        elif "plan" in bb and getattr(bb["plan"], "success", False):
+            layers.set_trajectory(self._tool_path(np.asarray(bb["plan"].path, dtype=float)))
         if "envelope_segments" in bb:
             layers.set_envelope(np.asarray(bb["envelope_segments"], dtype=float))
         frames = {}

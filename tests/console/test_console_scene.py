@@ -1,0 +1,78 @@
+"""The viser scene built from the MJCF, its pinned port, and the overlay layers the feeder draws."""
+
+from __future__ import annotations
+
+import socket
+from collections.abc import Iterator
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from behaviors import Blackboard
+from console import LAYERS, ConsoleError, ConsoleScene
+from robot import World
+from server.console_feed import ConsoleFeeder
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+@pytest.fixture(scope="module")
+def world() -> World:
+    return World("bench", seed=0, realism="ideal", use_gl=False)
+
+
+@pytest.fixture(scope="module")
+def scene(world: World) -> Iterator[ConsoleScene]:
+    s = ConsoleScene(world.geom_specs(), world.body_names(), port=_free_port())
+    yield s
+    s.close()
+
+
+def test_every_visible_geom_kind_is_drawn(world: World, scene: ConsoleScene) -> None:
+    kinds = {g.kind for g in world.geom_specs()}
+    assert {"box", "capsule", "cylinder", "sphere", "ellipsoid", "plane"} <= kinds
+    drawn = [h for h in scene._geoms if h is not None]
+    assert len(drawn) == len(world.geom_specs())
+    bodies = {b for _, b in scene._bodies}
+    assert {"wam_link1", "hand_palm", "hammer", "table"} <= bodies
+
+
+def test_pose_updates_send_only_moved_bodies(world: World, scene: ConsoleScene) -> None:
+    pos, quat = world.body_poses()
+    scene.update_poses(pos, quat)
+    moved = pos.copy()
+    moved[world.body_names().index("hammer")] += [0.0, 0.0, 0.1]
+    frame = scene._frames[[b for _, b in scene._bodies].index("hammer")]
+    scene.update_poses(moved, quat)
+    assert np.allclose(frame.position, moved[world.body_names().index("hammer")])
+
+
+def test_a_busy_port_is_an_error_not_a_silent_move(world: World, scene: ConsoleScene) -> None:
+    with pytest.raises(ConsoleError, match=f"viser port {scene.port} is busy"):
+        ConsoleScene(world.geom_specs(), world.body_names(), port=scene.port)
+
+
+def test_feeder_draws_the_running_jobs_overlays(world: World, scene: ConsoleScene) -> None:
+    p, q = world.object_pose("hammer")
+    bb = Blackboard(
+        {
+            "candidates": [{"points": [[0.5, 0.0, 0.76], [0.51, 0.0, 0.76]], "verified": True}],
+            "localized": {
+                "hammer": {"pose": {"pos": p.tolist(), "quat_wxyz": q.tolist()}, "score": 0.93}
+            },
+            "planned_path_world": [[0.4, 0.0, 1.0], [0.5, 0.0, 0.9], [0.55, 0.05, 0.85]],
+            "grasp_pose": np.eye(4).tolist(),
+        }
+    )
+    job = SimpleNamespace(ctx=SimpleNamespace(blackboard=bb))
+    feeder = ConsoleFeeder(scene, world, lambda: job)
+    feeder._overlays()
+    handles = scene.layers._handles
+    assert len(handles["clusters"]) == 1 and len(handles["objects"]) == 2  # box + label
+    assert len(handles["trajectory"]) == 1 and len(handles["frames"]) == 2
+    assert set(LAYERS) == set(handles)
