@@ -231,7 +231,12 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
     open_hand = Behavior(set_open, name="open_hand")
     if p.approach == "planned":
         approach: Node = (
-            plan_to(ctx, lambda: rec["T_pre"], ignore=(obj,), name="plan_approach")
+            plan_to(
+                ctx,
+                lambda: rec["T_pre"],
+                ignore=(obj,) if st.plan_ignores_object else (),
+                name="plan_approach",
+            )
             & Behavior(path_world, name="planned_path")
             & execute(ctx, "plan", name="approach")
         )
@@ -243,8 +248,8 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
     hand_closed = HandCommand(np.array(st.prox_max_rad), st.spread_rad, st.torque_scale)
 
     def make_land() -> Any:
-        if st.side:
-            return LinearMove(rr(), rec["T_grasp"][:3, 3], speed_m_s=0.05, hand=hand_open)
+        if st.side or st.landing == "none":
+            return LinearMove(rr(), rec["T_grasp"][:3, 3], speed_m_s=0.08, hand=hand_open)
         return CompliantPlacement(rr(), hand_open)
 
     def make_close() -> CompliantGrasp:
@@ -310,8 +315,8 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
     def carry_goal() -> np.ndarray:
         T = world.state().T_world_ee.copy()
         pos, _ = world.object_pose(obj)  # only for the hand-object offset estimate
-        off = T[:3, 3] - bb["object_pose"][:3, 3]
         del pos
+        off = T[:3, 3] - bb["object_pose"][:3, 3]
         xy = rec["target_xy"]
         T[:2, 3] = xy + off[:2]
         T[2, 3] = max(T[2, 3], rec["z_grasp"] + CARRY_HEIGHT_M - 0.02)

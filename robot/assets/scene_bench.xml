@@ -102,13 +102,14 @@
     </body>
 
     <!-- pelican_case, 1.4 kg: 0.27 x 0.22 x 0.11 m hard case lying flat, carry handle bar on its
-         long -y side at 0.025 m stand-off with two mounts. -->
+         long -y side with two mounts; 30 mm finger clearance between bar and shell (a real 1150's
+         handle takes a gloved finger). -->
     <body name="pelican_case" pos="0.62 0.40 0.806">
       <freejoint name="pelican_case_joint"/>
       <geom name="pelican_case_shell" type="box" size="0.135 0.11 0.055" mass="1.35" rgba="0.95 0.45 0.05 1"/>
-      <geom name="pelican_case_handle" type="capsule" fromto="-0.05 -0.135 0.015 0.05 -0.135 0.015" size="0.009" mass="0.03" rgba="0.15 0.15 0.15 1"/>
-      <geom name="pelican_case_mount_a" type="box" pos="-0.055 -0.1225 0.015" size="0.008 0.0125 0.009" mass="0.01" rgba="0.15 0.15 0.15 1"/>
-      <geom name="pelican_case_mount_b" type="box" pos="0.055 -0.1225 0.015" size="0.008 0.0125 0.009" mass="0.01" rgba="0.15 0.15 0.15 1"/>
+      <geom name="pelican_case_handle" type="capsule" fromto="-0.05 -0.149 0.015 0.05 -0.149 0.015" size="0.009" mass="0.03" rgba="0.15 0.15 0.15 1"/>
+      <geom name="pelican_case_mount_a" type="box" pos="-0.055 -0.1295 0.015" size="0.008 0.0195 0.009" mass="0.01" rgba="0.15 0.15 0.15 1"/>
+      <geom name="pelican_case_mount_b" type="box" pos="0.055 -0.1295 0.015" size="0.008 0.0195 0.009" mass="0.01" rgba="0.15 0.15 0.15 1"/>
     </body>
 
     <!-- floodlight (portable work light), 1.1 kg: 0.16 x 0.12 x 0.14 m housing, lens on +x, carry

@@ -6,8 +6,9 @@ fingers close in the palm's x-z plane; open fingers point straight out, their ti
 `FINGER_REACH_M` beyond the palm face, 0.093 m apart between the inner tip surfaces. A top
 grasp has the palm facing down, so the fingers land on the table (compliant finger placement)
 and sweep along it while closing (compliant grasping) — caging small objects. Objects with a
-handle are held by the handle; the pelican case's handle is on its side, so the hand comes in
-horizontally and hooks it from below with finger 3.
+handle are held by the handle; the pelican case's handle is on its side: the hand comes down
+over the bar with finger 3 in the 30 mm bar-shell gap and fingers 1-2 outside, closes around
+the bar; the distal links tuck under the bar against the shell, so the case stays level.
 """
 
 from __future__ import annotations
@@ -50,6 +51,8 @@ class GraspStrategy:
     keep_contact: bool = True  # compliant grasping: tips kept on the support while closing
     hover_m: float = 0.06  # pre-grasp: fingertips this far above what they land on
     lift_m: float = 0.10
+    flip_ok: bool = True  # the yaw may turn by pi (False: finger 3 must be on one side)
+    plan_ignores_object: bool = True  # the approach planner may touch the object (False: not)
     note: str = ""
 
 
@@ -67,13 +70,16 @@ STRATEGIES: dict[str, GraspStrategy] = {
         GraspStrategy("shovel", offset_obj_m=(-0.04, 0.0), note="the shaft at the CoM"),
         GraspStrategy(
             "pelican_case",
-            offset_obj_m=(0.0, -0.135),
-            hand_yaw_obj_rad=0.0,
-            side=True,
-            palm_height_m=0.0,
-            side_standoff_m=0.123,
-            prox_max_rad=(1.2, 1.2, 2.44),
-            note="side hook: finger 3 under the handle bar, fingers 1-2 over it",
+            offset_obj_m=(0.0, -0.180),
+            hand_yaw_obj_rad=np.pi / 2,
+            landing="none",
+            palm_height_m=0.150,
+            keep_contact=False,
+            flip_ok=False,
+            hover_m=0.12,
+            plan_ignores_object=False,
+            prox_max_rad=(2.0, 2.0, 1.6),
+            note="top hook: finger 3 down the bar-shell gap, fingers 1-2 outside",
         ),
         GraspStrategy(
             "floodlight",
@@ -135,7 +141,7 @@ def grasp_frame(
         T_pre = make_transform(R, o - zt * strategy.hover_m)
         return T_pre, T_grasp
     yaw = yaw_obj + strategy.hand_yaw_obj_rad
-    if reference_yaw_rad is not None and strategy.spread_rad == 0.0:
+    if reference_yaw_rad is not None and strategy.spread_rad == 0.0 and strategy.flip_ok:
         d = np.angle(np.exp(1j * (yaw - reference_yaw_rad)))
         if abs(d) > np.pi / 2:
             yaw += np.pi
