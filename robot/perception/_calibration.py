@@ -10,9 +10,13 @@ Per survey view: fit the plane and level the view with it; find table pixels who
 neighbour (across at most a few no-return pixels) lies well below the table; the edge lies
 between the two pixels' rays where they cross the table plane, so the midpoint of those two
 crossings is an unbiased edge sample whatever the pixel footprint (ray crossings, not depths:
-range noise does not enter). A weighted least-squares 2-D rigid fit (x, y, yaw) of those samples
-to the rectangle's sides, with reassignment and trimming, completes the view's correction;
-each view's correction becomes an estimate of E⁻¹ and the views' estimates are averaged.
+range noise does not enter). Only edges the camera looks out across count: one it sees from
+outside shows the top's side face just past it, whose pixels pass as table near the top and
+stop the walk lower down unless dropped, so the brackets that survive there run outward
+(about 6 mm under the realistic preset's noise and edge dropout). A weighted least-squares
+2-D rigid fit (x, y, yaw) of those samples to the rectangle's sides, with reassignment and
+trimming, completes the view's correction; each view's correction becomes an estimate of E⁻¹
+and the views' estimates are averaged.
 """
 
 from __future__ import annotations
@@ -119,10 +123,15 @@ def edge_samples(
 
     a, b = crossing(t), crossing(f)
     width = np.linalg.norm(b - a, axis=1)
-    ok = (width > 1e-6) & (width < MAX_BRACKET_M)
-    mid = 0.5 * (a + b)[ok]
-    direction = (b - a)[ok] / width[ok, None]
-    return mid, direction, width[ok], Tp
+    mid = 0.5 * (a + b)
+    direction = (b - a) / np.maximum(width, 1e-12)[:, None]
+    # An edge the camera sees from outside shows the top's side face just past it: those
+    # pixels sit within the plane threshold or between table and "below", so they either
+    # pass as table or stop the walk unless dropped, which biases such brackets outward.
+    # Keep edges the camera looks out across (its foot lies on the table side of them).
+    away = np.einsum("ij,ij->i", mid - cam[:2], direction) > 0
+    ok = (width > 1e-6) & (width < MAX_BRACKET_M) & away
+    return mid[ok], direction[ok], width[ok], Tp
 
 
 def _shift(img: np.ndarray, dv: int, du: int) -> np.ndarray:

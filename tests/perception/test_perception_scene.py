@@ -2,18 +2,28 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from behaviors.tasks import CATALOG, TaskContext, execute_in_world
 from behaviors.tasks._perception_tasks import localize_skill
-from robot import BENCH_OBJECTS, World, look_at, make_transform, quat_wxyz_to_matrix
+from robot import (
+    BENCH_OBJECTS,
+    REALISTIC,
+    World,
+    look_at,
+    make_transform,
+    quat_wxyz_to_matrix,
+)
 from robot.perception import (
     SCORE_MIN,
     Candidate,
     Observation,
     PerceptionError,
     detect,
+    edge_samples,
     estimate_camera_correction,
     localize,
     object_models,
@@ -189,6 +199,42 @@ def test_camera_self_calibration_from_the_table_edges() -> None:
         views[0].T_world_camera,
     )
     assert estimate_camera_correction([bare], table) is None
+
+
+def test_noisy_depth_does_not_bias_the_table_edges() -> None:
+    """Realistic depth noise and (edge) dropout but an exact camera: the edge samples sit on
+    the true sides and the correction stays near identity (a side the camera sees from
+    outside, whose side face shows past the edge, is left out: its brackets run outward)."""
+    realism = replace(
+        REALISTIC, name="noisy_depth", camera_calib_trans_m=0.0, camera_calib_rot_deg=0.0
+    )
+    w = World(seed=1, realism=realism, use_gl=False, objects=["rock"])
+    table = table_model(w)
+    sigma = w.realism.depth_noise_sigma_m
+    c, (hx, hy) = np.asarray(table.centre_xy_m), table.half_xy_m
+    normals = np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]])
+    offsets = np.array([c[0] + hx, -(c[0] - hx), c[1] + hy, -(c[1] - hy)])
+    views = []
+    for y in (-0.25, 0.25):
+        _aim(w, np.array([0.6, y, 0.75]))
+        views.append(observe(w))
+        got = edge_samples(views[-1], table, sigma)
+        assert got is not None
+        mid, direction, _, _ = got
+        dist = mid @ normals.T - offsets
+        near_side = (np.abs(dist[:, 1]) < 0.02) & (direction @ normals[1] > 0.5)
+        assert not near_side.any()  # the robot-side edge shows its side face
+        for k in (0, 2, 3):
+            on = (np.abs(dist[:, k]) < 0.02) & (direction @ normals[k] > 0.5)
+            if on.sum() > 30:
+                assert abs(float(np.mean(dist[on, k]))) < 0.0012
+    fix = estimate_camera_correction(views, table, sigma)
+    assert fix is not None
+    _aim(w, np.array([0.65, 0.0, 0.75]))
+    T_b = w.T_world_camera("tof", believed=True)
+    p = np.array([0.65, 0.0, 0.78, 1.0])
+    moved = (T_b @ fix.T_cam_fix @ np.linalg.inv(T_b) @ p - p)[:3]
+    assert np.linalg.norm(moved) < 0.0012
 
 
 def test_ideal_camera_needs_no_correction(full_scene: FullScene) -> None:
