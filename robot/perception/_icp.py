@@ -60,19 +60,36 @@ class DepthImage:
 
     def check(
         self, points_world: FloatArray, tol_m: float = DEPTH_TOL_M
-    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
-        """(hidden, seen_through) masks: the pixel reads nearer / farther than the point."""
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_], NDArray[np.bool_]]:
+        """(hidden, seen_through, agrees) masks over each point's 3×3 pixel window: every
+        pixel with a return reads nearer / every one farther than the point / neither (all
+        False where the window has no return).
+
+        The window absorbs the pose's and the pixel grid's sub-pixel slack: a thin part (a
+        screwdriver's 6 mm shaft) is often missed by the one pixel its model point rounds to.
+        """
         T = self.T_camera_world
         pc = points_world @ T[:3, :3].T + T[:3, 3]
         z = -pc[:, 2]
         with np.errstate(divide="ignore", invalid="ignore"):
             u = np.rint(self.K.cx + self.K.f_px * pc[:, 0] / z)
             v = np.rint(self.K.cy - self.K.f_px * pc[:, 1] / z)
-        ok = (z > 0) & (u >= 0) & (u < self.K.width) & (v >= 0) & (v < self.K.height)
-        d = np.full(len(z), np.nan)
-        d[ok] = self.depth_m[v[ok].astype(np.int64), u[ok].astype(np.int64)]
-        with np.errstate(invalid="ignore"):
-            return d < z - tol_m, d > z + tol_m
+        ok = (z > 0) & (u >= 1) & (u < self.K.width - 1) & (v >= 1) & (v < self.K.height - 1)
+        n = len(z)
+        lo = np.full(n, np.inf)
+        hi = np.full(n, -np.inf)
+        if ok.any():
+            ui, vi = u[ok].astype(np.int64), v[ok].astype(np.int64)
+            win = np.stack(
+                [self.depth_m[vi + dv, ui + du] for dv in (-1, 0, 1) for du in (-1, 0, 1)]
+            ).astype(float)
+            with np.errstate(invalid="ignore"):
+                lo[ok] = np.nanmin(np.where(np.isnan(win), np.inf, win), axis=0)
+                hi[ok] = np.nanmax(np.where(np.isnan(win), -np.inf, win), axis=0)
+        seen = np.isfinite(lo)
+        hidden = seen & (hi < z - tol_m)
+        through = seen & (lo > z + tol_m)
+        return hidden, through, seen & ~hidden & ~through
 
 
 @dataclass(frozen=True)
@@ -199,9 +216,13 @@ def refine_pose(
     matched = np.isfinite(d_mod)
     free = 0.0
     if depth is not None:
-        hidden, through = depth.check(Pw)
-        shown = ~hidden
+        # The depth image also explains model points the segmenter missed (a shaft too thin
+        # to rise clear of the noise band): a pixel that reads the point's depth matches it.
+        # A pixel with no return says nothing: it leaves the coverage like a hidden point.
+        hidden, through, agrees = depth.check(Pw)
+        shown = ~hidden & (through | agrees)
         if shown.any():
-            matched, free = matched[shown], float(through[shown].mean())
+            matched = (matched | agrees)[shown]
+            free = float(through[shown].mean())
     coverage = float(matched.mean()) if len(matched) else 0.0
     return IcpResult(T, fitness, rmse, coverage, int(vis.sum()), free)

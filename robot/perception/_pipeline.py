@@ -57,6 +57,9 @@ DETECT_SLACK_M = 0.07
 # The strict bound (one view): a tall object's oblique side points widen its footprint's PCA
 # box (a floodlight measured 4.6 cm over its short side).
 SIZE_SLACK_M = 0.05
+MIN_MODEL_FRAC = 0.25  # verify's lower size bound, per model: a ball never tries the shovel
+AXIAL_RATIO = 5.0  # models this elongated (long / short) also start shifted along the axis
+AXIAL_SHIFT_M = 0.02
 SHRINK_M = 0.03  # a re-sampled cluster this much shorter than its candidate saw less of it
 
 
@@ -308,7 +311,9 @@ def _hypotheses(
     per_model = []
     for n in names:
         m = models[n]
-        if not extent_compatible(candidate.extent_m, m.extent_m, SIZE_SLACK_M, min_frac=0.0):
+        # Not far smaller than the model either, unless the view cut the cluster off.
+        min_frac = 0.0 if candidate.truncated else MIN_MODEL_FRAC
+        if not extent_compatible(candidate.extent_m, m.extent_m, SIZE_SLACK_M, min_frac):
             continue
         lib = load_library(m, cache_dir)
         scores = match_templates(lib, hm)
@@ -334,6 +339,14 @@ def _hypotheses(
             xy = centre + TEMPLATE_CELL_M * np.array([di, dj]) - lib.centre_offset_xy_m[i]
             T = m.pose(xy[0], xy[1], table.height_m + m.rest_height_m, float(lib.yaws_rad[i]))
             out.append(_Hypothesis(n, T, max(s_i, float(scores[i]))))
+            if m.extent_m[0] >= AXIAL_RATIO * m.extent_m[1]:
+                # A thin rod's axial position is pinned only by its ends (a screwdriver's
+                # shaft is seldom segmented): ICP from one start can stop a few cm along it.
+                axis = np.array([np.cos(candidate.yaw_rad), np.sin(candidate.yaw_rad), 0.0])
+                for shift in (-AXIAL_SHIFT_M, AXIAL_SHIFT_M):
+                    Ts = T.copy()
+                    Ts[:3, 3] += shift * axis
+                    out.append(_Hypothesis(n, Ts, max(s_i, float(scores[i]))))
     return out
 
 

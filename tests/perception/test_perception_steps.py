@@ -246,7 +246,9 @@ def test_depth_image_check_hidden_and_seen_through() -> None:
     depth = np.full((100, 100), 1.0)
     depth[:, :50] = 0.5  # something near on the left half
     T_cam_world = np.eye(4)  # camera at the origin looking down −z
-    pts = np.array([[-0.2, 0.0, -0.8], [0.2, 0.0, -0.8], [0.2, 0.0, -1.0]])
-    hidden, through = DepthImage(depth, K, T_cam_world).check(pts)
-    assert hidden.tolist() == [True, False, False]
-    assert through.tolist() == [False, True, False]
+    depth[:10, :] = np.nan  # no return along the top rows
+    pts = np.array([[-0.2, 0.0, -0.8], [0.2, 0.0, -0.8], [0.2, 0.0, -1.0], [0.2, 0.45, -1.0]])
+    hidden, through, agrees = DepthImage(depth, K, T_cam_world).check(pts)
+    assert hidden.tolist() == [True, False, False, False]
+    assert through.tolist() == [False, True, False, False]
+    assert agrees.tolist() == [False, False, True, False]  # no return: says nothing
