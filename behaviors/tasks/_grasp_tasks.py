@@ -28,7 +28,7 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import Field
 
-from behaviors import Announce, Behavior, Node
+from behaviors import Announce, Behavior, Loop, Node
 from robot import BENCH_OBJECTS, RobotError, make_transform, quat_wxyz_to_matrix, solve_ik
 from robot.manipulation import (
     Command,
@@ -250,13 +250,14 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
     def make_land() -> Any:
         if st.side or st.landing == "none":
             return LinearMove(rr(), rec["T_grasp"][:3, 3], speed_m_s=0.08, hand=hand_open)
-        return CompliantPlacement(rr(), hand_open)
+        return CompliantPlacement(rr(), hand_open, expected_z_m=float(rec["T_grasp"][2, 3]))
 
     def make_close() -> CompliantGrasp:
         return CompliantGrasp(
             rr(),
             st.spread_rad,
             torque_scale=st.torque_scale,
+            close_rate_rad_s=st.close_rate_rad_s,
             prox_max_rad=np.array(st.prox_max_rad),
             keep_contact=st.keep_contact and not st.side,
         )
@@ -290,7 +291,7 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
     grasp = land & close & lift
     tree: Node = (
         Behavior(precheck, name="check_request")
-        & (Announce(find, f"Search for {obj.replace('_', ' ')}") * ready)
+        & (Announce(Loop(find, max_attempts=3), f"Search for {obj.replace('_', ' ')}") * ready)
         & Behavior(plan_grasp, name="plan_grasp")
         & Announce(open_hand & approach, "Caution, moving arm")
         & Announce(grasp, f"Grasping {obj.replace('_', ' ')}")

@@ -26,6 +26,7 @@ PROX_OPEN_RAD = 0.0
 PROX_CLOSED_RAD = 2.44
 HAND_KP_NM_RAD = 6.0  # the hand servo's stiffness (robot/_control.py Gains.hand_kp_Nm_rad)
 DOWN = np.array([0.0, 0.0, -1.0])
+BASELINE_TICKS = 6  # CompliantPlacement: ticks 3..6 give the force baseline
 
 
 @dataclass
@@ -105,7 +106,11 @@ class CompliantPlacement(_Primitive):
     then settle on a small contact force (admittance on the vertical F/T force).
 
     Contact is the filtered vertical force rising above `contact_N`, or tactile pressure on at
-    least two fingertips; `max_distance_m` without contact fails with ``no_contact``.
+    least two fingertips; `max_distance_m` without contact fails with ``no_contact``. Given
+    `expected_z_m` (the tool height at which the tips should meet the support, known from the
+    table or object model), the hand comes down at `fast_m_s` to `guard_m` above it and only a
+    force of `far_contact_N` counts as contact up there (F/T noise and the start transient
+    stopped the hand centimetres short).
     """
 
     def __init__(
@@ -119,9 +124,17 @@ class CompliantPlacement(_Primitive):
         max_distance_m: float = 0.15,
         settle_ticks: int = 10,
         admittance_m_s_N: float = 0.006,
+        expected_z_m: float | None = None,
+        guard_m: float = 0.025,
+        fast_m_s: float = 0.10,
+        far_contact_N: float = 5.0,
     ) -> None:
         super().__init__(rr)
         self.hand = hand
+        self.expected_z = expected_z_m
+        self.guard_m = guard_m
+        self.fast_m_s = fast_m_s
+        self.far_contact_N = far_contact_N
         self.speed_m_s = speed_m_s
         self.contact_N = contact_N
         self.hold_N = hold_N
@@ -132,22 +145,45 @@ class CompliantPlacement(_Primitive):
         self.travelled_m = 0.0
         self.contact_z_m: float | None = None
         self._settled = 0
+        self._bias: list[float] = []
+
+    @property
+    def f_rel_N(self) -> float:
+        """The vertical fingertip force above the baseline [N]."""
+        return self.f_up_N - (float(np.mean(self._bias)) if self._bias else 0.0)
 
     def step(self, state: RobotState) -> Command:
         T = self._begin(state)
         assert self._T0 is not None
         self.travelled_m = float(self._T0[2, 3] - T[2, 3])
-        touching = self.f_up_N > self.contact_N or int(np.sum(finger_pressure(state) > 0.3)) >= 2
+        z = float(T[2, 3])
+        far = self.expected_z is not None and z > self.expected_z + self.guard_m
+        if self.ticks <= BASELINE_TICKS:
+            # The force baseline: the mean over ticks 3..6, past the mode-switch transient (the
+            # first reading of a hand just stopped by the tracker is several newtons off).
+            if self.ticks >= 3:
+                self._bias.append(self.f_up_N)
+            touching = False
+        elif far:
+            touching = self.f_rel_N > self.far_contact_N
+        else:
+            press = finger_pressure(state)
+            touching = self.f_rel_N > self.contact_N or int(np.sum(press > 0.3)) >= 2
         if not self.contact and touching:
-            self.contact, self.contact_z_m = True, float(T[2, 3])
+            self.contact, self.contact_z_m = True, z
         if not self.contact:
             if self.travelled_m > self.max_distance_m:
                 return self._fail(
                     "no_contact", f"lowered {self.travelled_m:.3f} m without touching the support"
                 )
-            return Command(self._qd(state, T, self.speed_m_s * DOWN), self.hand)
+            v = self.speed_m_s
+            if far:
+                assert self.expected_z is not None
+                gap = z - self.expected_z - self.guard_m
+                v = min(self.fast_m_s, self.speed_m_s + 3.0 * gap)
+            return Command(self._qd(state, T, v * DOWN), self.hand)
         # Compliant: regulate the fingertip force to hold_N.
-        vz = np.clip(self.admittance * (self.hold_N - self.f_up_N), -0.02, 0.02)
+        vz = np.clip(self.admittance * (self.hold_N - self.f_rel_N), -0.02, 0.02)
         self._settled += 1
         if self._settled >= self.settle_ticks:
             self.done = True

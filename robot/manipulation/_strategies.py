@@ -52,6 +52,7 @@ class GraspStrategy:
     hover_m: float = 0.06  # pre-grasp: fingertips this far above what they land on
     lift_m: float = 0.10
     flip_ok: bool = True  # the yaw may turn by pi (False: finger 3 must be on one side)
+    close_rate_rad_s: float = 1.5  # how fast the fingers close (slower: a gentler first touch)
     plan_ignores_object: bool = True  # the approach planner may touch the object (False: not)
     note: str = ""
 
@@ -65,7 +66,13 @@ STRATEGIES: dict[str, GraspStrategy] = {
             "ball", spread_rad=np.pi / 3, torque_scale=0.6, note="tripod cage under the equator"
         ),
         GraspStrategy("radio", note="across its 6 cm width"),
-        GraspStrategy("screwdriver", offset_obj_m=(-0.035, 0.0), note="the handle at the CoM"),
+        GraspStrategy(
+            "screwdriver",
+            offset_obj_m=(-0.035, 0.0),
+            torque_scale=0.5,
+            close_rate_rad_s=0.8,
+            note="the handle at the CoM; a soft, slow close (a hard pinch squirts the round handle out)",
+        ),
         GraspStrategy("hammer", offset_obj_m=(0.07, 0.0), note="the handle next to the head (CoM)"),
         GraspStrategy("shovel", offset_obj_m=(-0.04, 0.0), note="the shaft at the CoM"),
         GraspStrategy(
