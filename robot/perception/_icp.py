@@ -189,8 +189,9 @@ def refine_pose(
             n_w = Nv[j[ok]] @ R.T
             qo = q[ok]
             pivot = p_w.mean(axis=0)
-            lever = np.cross([0.0, 0.0, 1.0], p_w - pivot)
-            A = np.column_stack([np.einsum("ij,ij->i", n_w, lever), n_w])
+            arm = p_w - pivot
+            # n · (ẑ × arm): the yaw column, written out (np.cross costs more than the solve).
+            A = np.column_stack([n_w[:, 1] * arm[:, 0] - n_w[:, 0] * arm[:, 1], n_w])
             b = -np.einsum("ij,ij->i", n_w, p_w - qo)
             # Damping keeps yaw of a ball or a cylinder's axis-slide from wandering.
             x = np.linalg.solve(A.T @ A + 1e-6 * len(b) * np.eye(4), A.T @ b)
