@@ -50,7 +50,7 @@ from ._context import TaskContext
 from ._motion_tasks import Params
 from ._perception_tasks import DetectObjectsParams
 from ._perception_tasks import _build as build_detect
-from ._planning_skills import execute, plan_to, servo_to
+from ._planning_skills import execute, plan_to
 from ._skills import move_joints_skill
 
 ObjectName = Literal[
@@ -70,6 +70,8 @@ MISLOCALIZED_M = 0.02
 CARRY_HEIGHT_M = 0.12  # object bottom above the table while carried
 TICK_S = 0.02
 TABLE_MARGIN_M = 0.03
+REACTIVE_COLUMN_M = (0.02, 0.08)  # reactive envelope: from this far below the pre-grasp to above
+REACTIVE_RADIUS_M = 0.03
 
 
 class GraspParams(Params):
@@ -241,7 +243,7 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
             & execute(ctx, "plan", name="approach")
         )
     else:
-        approach = _reactive_approach(ctx, obj, rec)
+        approach = _reactive_approach(ctx, obj, st, rec)
 
     # -- compliant grasp ---------------------------------------------------------------------
     hand_open = HandCommand(np.array(st.pre_close_rad), st.spread_rad, st.torque_scale)
@@ -390,17 +392,44 @@ def _grasp_failure(ctx: TaskContext, rec: dict[str, Any], reason: str, detail: s
     return _fail(ctx, reason, detail)
 
 
-def _reactive_approach(ctx: TaskContext, obj: str, rec: dict[str, Any]) -> Node:
+def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str, Any]) -> Node:
+    """Envelope + stack of tasks to a column above the localised pre-grasp pose, then a pose
+    servo onto it. The envelope is built from the localised pose (rec["T_pre"]), never from the
+    simulator's object pose."""
     try:
-        from robot.grasping import object_envelope
+        from robot.grasping import top_envelope
 
         from ._reactive_skills import reach_envelope
     except ImportError as exc:  # pragma: no cover - the module exists in this tree
         detail = f"reactive approach unavailable: {exc}"
         return Behavior(lambda: ctx.fail("unavailable", detail), name="reach_envelope")
-    return reach_envelope(
-        ctx, lambda: object_envelope(ctx.world, obj, "top"), target=obj, name="reach_envelope"
-    ) & servo_to(ctx, lambda: rec["T_pre"], name="servo_pregrasp")
+
+    def envelope() -> Any:
+        T_pre = np.asarray(rec["T_pre"], dtype=float)
+        below = T_pre[:3, 3] - np.array([0.0, 0.0, REACTIVE_COLUMN_M[0]])
+        return top_envelope(
+            below,
+            REACTIVE_RADIUS_M,
+            height_m=(REACTIVE_COLUMN_M[0] - 0.01, REACTIVE_COLUMN_M[1]),
+            closing_axis=T_pre[:3, 0],
+        )
+
+    def ik_pregrasp() -> Any:
+        # From inside the envelope the last few centimetres to the exact pre-grasp pose are a
+        # short joint move to its IK solution, seeded at the current configuration.
+        world = ctx.world
+        s = world.state()
+        q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+        res = solve_ik(world.robot, np.asarray(rec["T_pre"]), q, rng=np.random.default_rng(0))
+        return np.asarray(res.q_arm_rad, dtype=float)
+
+    servo = move_joints_skill(ctx, ik_pregrasp, name="to_pregrasp")
+    return (
+        reach_envelope(
+            ctx, envelope, target=obj if st.plan_ignores_object else None, name="reach_envelope"
+        )
+        & servo
+    )
 
 
 def _object_height(world: Any, name: str) -> float:

@@ -6,13 +6,10 @@ import numpy as np
 import pytest
 
 from behaviors.tasks import execute_in_world
-from robot import World
-
-# pelican_case (side handle) is not yet grasped reliably: see the issue note.
-RELIABLE = ["rock", "maglite", "ball", "radio", "screwdriver", "hammer", "shovel", "floodlight"]
+from robot import BENCH_OBJECTS, World
 
 
-@pytest.mark.parametrize("obj", RELIABLE)
+@pytest.mark.parametrize("obj", BENCH_OBJECTS)
 def test_grasp_and_place_succeeds(obj: str) -> None:
     world = World(scene="bench", seed=1, realism="ideal", objects=[obj])
     out = execute_in_world(
