@@ -71,7 +71,7 @@ STRATEGIES: dict[str, GraspStrategy] = {
             offset_obj_m=(-0.035, 0.0),
             torque_scale=0.5,
             close_rate_rad_s=0.8,
-            note="the handle at the CoM; a soft, slow close (a hard pinch squirts the round handle out)",
+            note="the handle at the CoM; soft slow close (a hard pinch squirts it out)",
         ),
         GraspStrategy("hammer", offset_obj_m=(0.07, 0.0), note="the handle next to the head (CoM)"),
         GraspStrategy("shovel", offset_obj_m=(-0.04, 0.0), note="the shaft at the CoM"),
