@@ -159,18 +159,25 @@ function upsertJob(job) {
 
 function renderJobs() {
   const body = $("#jobs tbody");
-  body.replaceChildren();
+  // Rows whose job didn't change are kept as they are, so a button under the pointer survives.
+  const old = new Map([...body.children].map((tr) => [tr.dataset.job + "|" + tr.dataset.sig, tr]));
+  const rows = [];
   const jobs = [...ui.jobs.values()].sort((a, b) => b.id - a.id).slice(0, 25);
   for (const j of jobs) {
+    const sig = `${j.state}|${j.attempt}|${j.error || ""}`;
+    const kept = old.get(`${j.id}|${sig}`);
+    if (kept) { rows.push(kept); continue; }
     const actions = el("td");
     for (const a of JOB_ACTIONS[j.state] || []) {
       actions.append(el("button", { class: "small", "data-action": a, "data-job": j.id,
         onclick: async () => { const r = await api("POST", API.jobAction(j.id, a)); if (r) { notice(null); upsertJob(r); } } }, a));
     }
     const title = j.error ? `${j.state}: ${j.error}` : j.state;
-    body.append(el("tr", { "data-job": j.id }, el("td", {}, j.id), el("td", {}, `${j.task}${j.attempt > 1 ? ` (#${j.attempt})` : ""}`),
+    rows.push(el("tr", { "data-job": j.id, "data-sig": sig }, el("td", {}, j.id), el("td", {}, `${j.task}${j.attempt > 1 ? ` (#${j.attempt})` : ""}`),
       el("td", { class: `state ${j.state}`, title }, j.state), actions));
   }
+  rows.forEach((tr, i) => { if (body.children[i] !== tr) body.insertBefore(tr, body.children[i] || null); });
+  while (body.children.length > rows.length) body.lastChild.remove();
 }
 
 async function loadJobs() {

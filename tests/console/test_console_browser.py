@@ -44,44 +44,62 @@ def _free_port() -> int:
         return int(s.getsockname()[1])
 
 
-@pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    port, viser_port = _free_port(), _free_port()
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "server.cli",
-            "serve",
+class Server:
+    """`bartop serve` in a subprocess, restartable on the same ports and data dir."""
+
+    def __init__(self, data_dir: Path) -> None:
+        self.port, self.viser_port = _free_port(), _free_port()
+        self.data_dir = data_dir
+        self.url = f"http://127.0.0.1:{self.port}"
+        self.proc: subprocess.Popen[bytes] | None = None
+
+    def start(self) -> None:
+        args = [
             "--port",
-            str(port),
+            str(self.port),
             "--viser-port",
-            str(viser_port),
+            str(self.viser_port),
             "--data-dir",
-            str(tmp_path_factory.mktemp("browser")),
+            str(self.data_dir),
             "--realism",
             "ideal",
             "--rtf",
             "0.25",
-        ],
-        env={**os.environ, "BARTOP_TOKEN": TOKEN},
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 60
-    while True:
-        assert proc.poll() is None, "bartop serve exited"
-        try:
-            if httpx.get(f"{url}/api/health", timeout=1).status_code == 200:
-                break
-        except httpx.HTTPError:
-            pass
-        assert time.monotonic() < deadline, "bartop serve did not start"
-        time.sleep(0.2)
-    yield url
-    proc.terminate()
-    proc.wait(20)
+        ]
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "server.cli", "serve", *args],
+            env={**os.environ, "BARTOP_TOKEN": TOKEN},
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+        deadline = time.monotonic() + 60
+        while True:
+            assert self.proc.poll() is None, "bartop serve exited"
+            try:
+                if httpx.get(f"{self.url}/api/health", timeout=1).status_code == 200:
+                    return
+            except httpx.HTTPError:
+                pass
+            assert time.monotonic() < deadline, "bartop serve did not start"
+            time.sleep(0.2)
+
+    def stop(self) -> None:
+        if self.proc is not None and self.proc.poll() is None:
+            self.proc.terminate()
+            self.proc.wait(20)
+
+
+@pytest.fixture(scope="module")
+def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
+    s = Server(tmp_path_factory.mktemp("browser"))
+    s.start()
+    yield s
+    s.stop()
+
+
+@pytest.fixture(scope="module")
+def server(served: Server) -> str:
+    return served.url
 
 
 @pytest.fixture(scope="module")
@@ -146,25 +164,26 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
     )
     _shot(page, "04-tree-success")
 
-    # Pause and resume a long move.
+    # Pause and resume a running move. Three long moves are queued so one is surely running
+    # when the (slow, software-rendering) browser gets to the button, whatever the load.
     page.select_option("#task-select", "move_joints")
-    for i, v in enumerate(("2.4", "1.2", "2.5", "2.8", "1.0", "1.4", "2.8")):
-        page.fill(f'#params input[name="q.{i}"]', v)
-    page.click("#submit-job")
-    job_id = "2"
-    page.wait_for_selector(f'#jobs tr[data-job="{job_id}"]', timeout=10_000)
-    page.wait_for_selector(
-        f'#jobs tr[data-job="{job_id}"] button[data-action=pause]', timeout=30_000
-    )
+    for q in (
+        ("2.4", "1.2", "2.5", "2.8", "1.0", "1.4", "2.8"),
+        ("-2.4", "-1.2", "-2.5", "1.0", "-1.0", "-1.4", "-2.8"),
+    ) * 2:
+        for i, v in enumerate(q[:7]):
+            page.fill(f'#params input[name="q.{i}"]', v)
+        page.click("#submit-job")
+    running = "#jobs tr:has(td.state.running)"
+    page.wait_for_selector(f"{running} button[data-action=pause]", timeout=60_000)
+    job_id = page.locator(running).first.get_attribute("data-job")
     try:
-        page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=pause]', timeout=10_000)
+        page.click(f"{running} button[data-action=pause]", timeout=30_000)
     finally:
         _shot(page, "05a-pause-clicked")
-    page.wait_for_function(
-        f'() => document.querySelector(\'#jobs tr[data-job="{job_id}"]'
-        " td.state').textContent === 'paused'",
-        timeout=15_000,
-    )
+    paused = "#jobs tr:has(td.state.paused)"
+    page.wait_for_selector(paused, timeout=15_000)
+    job_id = page.locator(paused).first.get_attribute("data-job")
     _shot(page, "05-paused")
     page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=resume]')
     page.wait_for_function(
@@ -172,6 +191,10 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
         f"'#jobs tr[data-job=\"{job_id}\"] td.state').textContent)",
         timeout=15_000,
     )
+    auth = {"Authorization": f"Bearer {TOKEN}"}
+    for job in httpx.get(f"{server}/api/jobs", headers=auth).json():
+        if job["state"] in ("queued", "running", "paused"):
+            httpx.post(f"{server}/api/jobs/{job['id']}/cancel", headers=auth)
 
     # E-stop: latched state visible, then released.
     page.click("#estop")
@@ -183,3 +206,37 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
     assert httpx.get(f"{server}/api/health").json()["estop"] is False
     _shot(page, "07-released")
     assert not page.errors, page.errors  # type: ignore[attr-defined]
+
+
+def test_page_recovers_from_a_server_restart(page: Page, served: Server) -> None:
+    """Runs after the session above, on the same logged-in page."""
+    page.wait_for_selector('#conn[data-state="open"]', timeout=30_000)
+    served.stop()
+    page.wait_for_selector('#conn[data-state="closed"]', timeout=30_000)
+    page.wait_for_function(
+        "() => document.querySelector('#notice').textContent.length > 0", timeout=30_000
+    )
+    _shot(page, "08-server-gone")
+    served.start()
+    page.wait_for_selector('#conn[data-state="open"]', timeout=60_000)
+    page.wait_for_selector("#notice", state="hidden", timeout=30_000)
+    _shot(page, "09-reconnected")
+    # A stopped server makes the browser log failed requests; our code must not throw.
+    network = ("Failed to load resource", "WebSocket connection to")
+    thrown = [e for e in page.errors if not e.startswith(network)]  # type: ignore[attr-defined]
+    assert not thrown, thrown
+
+
+def test_a_forged_cookie_is_told_to_log_in(page: Page, server: str) -> None:
+    browser = page.context.browser
+    assert browser is not None
+    context = browser.new_context()
+    context.add_cookies([{"name": "bartop_session", "value": "forged", "url": server}])
+    other = context.new_page()
+    other.goto(server)
+    other.wait_for_function(
+        "() => document.querySelector('#notice').textContent.includes('Not logged in')",
+        timeout=30_000,
+    )
+    other.screenshot(path=str(ARTIFACTS / "10-forged-cookie.png"))
+    context.close()
