@@ -20,6 +20,7 @@ import socket
 import statistics
 import threading
 import time
+from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -29,6 +30,7 @@ import viser
 import websockets
 import zstandard
 from PIL import Image
+from websockets.typing import Subprotocol
 
 from console import ConsoleScene
 from robot import World
@@ -42,15 +44,16 @@ def free_port() -> int:
         return int(s.getsockname()[1])
 
 
-def count_pose_frames(port: int, seconds: float, out: mp.Queue) -> None:  # type: ignore[type-arg]
+def count_pose_frames(port: int, seconds: float, out: Any) -> None:
     """Child process: connect like a browser and count frames carrying pose updates."""
 
     async def run() -> int:
         dctx = zstandard.ZstdDecompressor()
         frames = 0
+        protocol = Subprotocol(f"viser-v{viser.__version__}")
         async with websockets.connect(
-            f"ws://127.0.0.1:{port}/", max_size=None, subprotocols=[f"viser-v{viser.__version__}"]
-        ) as ws:  # type: ignore[list-item]
+            f"ws://127.0.0.1:{port}/", max_size=None, subprotocols=[protocol]
+        ) as ws:
             out.put("connected")
             t_end = time.monotonic() + seconds
             while time.monotonic() < t_end:
@@ -96,7 +99,7 @@ def one_run(seconds: float) -> dict[str, float]:
     port = free_port()
     console = ConsoleScene(world.geom_specs(), world.body_names(), port=port)
     try:
-        out: mp.Queue = mp.get_context("spawn").Queue()  # type: ignore[type-arg]
+        out: Any = mp.get_context("spawn").Queue()
         client = mp.get_context("spawn").Process(
             target=count_pose_frames, args=(port, seconds, out)
         )

@@ -5,12 +5,8 @@ A task is a named, parameterised tree builder (`Task`) with a strict pydantic pa
 `run_task` runs one headless in fast mode.
 """
 
-from . import _grasp_tasks  # noqa: F401  (register grasp, grasp_and_place)
-from . import (  # noqa: F401  (register the tasks)
-    _motion_tasks,
-    _perception_tasks,
-    _reactive_skills,
-)
+# Importing a task module registers its tasks in CATALOG.
+from . import _grasp_tasks, _motion_tasks, _perception_tasks, _reactive_skills  # noqa: F401
 from ._catalog import CATALOG, Task, TaskCatalog, TaskError
 from ._context import PHASES, TaskContext
 from ._runner import TaskOutcome, execute_in_world, run_task
