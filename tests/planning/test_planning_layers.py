@@ -32,7 +32,9 @@ def T_down(p: list[float]) -> np.ndarray:
 
 @pytest.fixture(scope="module")
 def world() -> World:
-    return World(seed=0, use_gl=False)
+    # Seed 3: FREE is reachable on a straight joint path, BLOCKED sweeps the hand through
+    # objects (the layouts depend on the seed and on the objects' footprints).
+    return World(seed=3, use_gl=False)
 
 
 @pytest.fixture
