@@ -69,7 +69,8 @@ def _queries(
         if q0 is None:
             continue
         goal = _down(np.array([*objs[b].pos_m[:2], zb]), rng.uniform(-1, 1))
-        out.append({"kind": "obstacles", "start": q0, "goal": goal})
+        if feasible(goal):  # the same rule as the free queries: a collision-free goal exists
+            out.append({"kind": "obstacles", "start": q0, "goal": goal})
     tries = 0
     while sum(q["kind"] == "carry" for q in out) < n_con and tries < 50:
         tries += 1
@@ -78,7 +79,8 @@ def _queries(
         q0 = config_at(pa, 0.0)
         if q0 is None:
             continue
-        out.append({"kind": "carry", "start": q0, "goal": _down(pb, 0.0), "constrained": True})
+        if feasible(_down(pb, 0.0)):
+            out.append({"kind": "carry", "start": q0, "goal": _down(pb, 0.0), "constrained": True})
     return out
 
 
