@@ -20,6 +20,7 @@ from ._assets import (
     ROBOT_XML,
     SCENES,
     TACTILE_PADS,
+    BenchObject,
     scene_path,
 )
 from ._control import ArmMode, Gains, JointLimits, RobotController, limit_torques
@@ -62,6 +63,7 @@ __all__ = [
     "SCENES",
     "TACTILE_PADS",
     "ArmMode",
+    "BenchObject",
     "CameraSpec",
     "ConfigurationError",
     "EpisodeErrors",

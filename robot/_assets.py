@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from importlib import resources
 from pathlib import Path
+from typing import Literal, get_args
 
 from ._errors import UnknownNameError
 
@@ -25,6 +26,20 @@ BENCH_OBJECTS: tuple[str, ...] = (
     "pelican_case",
     "floodlight",
 )
+
+# The same names as a type, for strict params models (pydantic lists them in its errors).
+BenchObject = Literal[
+    "rock",
+    "maglite",
+    "ball",
+    "radio",
+    "screwdriver",
+    "hammer",
+    "shovel",
+    "pelican_case",
+    "floodlight",
+]
+assert get_args(BenchObject) == BENCH_OBJECTS
 
 ARM_JOINTS: tuple[str, ...] = tuple(f"wam_j{i}" for i in range(1, 8))
 HAND_JOINTS: tuple[str, ...] = (

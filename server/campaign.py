@@ -27,17 +27,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-OBJECTS = (
-    "rock",
-    "maglite",
-    "ball",
-    "radio",
-    "screwdriver",
-    "hammer",
-    "shovel",
-    "pelican_case",
-    "floodlight",
-)
+from robot import BENCH_OBJECTS
+
+OBJECTS = BENCH_OBJECTS  # the nine ARM-S Table I objects
 # ARM-S Table I (grasping row): number of trials and success rate on the real robot.
 PAPER_TABLE_I = {
     "rock": (26, 1.00),

@@ -29,7 +29,14 @@ import numpy as np
 from pydantic import Field
 
 from behaviors import Announce, Behavior, Loop, Node
-from robot import BENCH_OBJECTS, RobotError, make_transform, quat_wxyz_to_matrix, solve_ik
+from robot import (
+    BENCH_OBJECTS,
+    BenchObject,
+    RobotError,
+    make_transform,
+    quat_wxyz_to_matrix,
+    solve_ik,
+)
 from robot.manipulation import (
     Command,
     CompliantGrasp,
@@ -53,17 +60,7 @@ from ._perception_tasks import _build as build_detect
 from ._planning_skills import execute, plan_to
 from ._skills import move_joints_skill
 
-ObjectName = Literal[
-    "rock",
-    "maglite",
-    "ball",
-    "radio",
-    "screwdriver",
-    "hammer",
-    "shovel",
-    "pelican_case",
-    "floodlight",
-]
+ObjectName = BenchObject
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 LIFT_MIN_M = 0.05
 MISLOCALIZED_M = 0.02

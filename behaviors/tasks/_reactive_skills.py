@@ -17,23 +17,13 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
 from behaviors import Announce, Behavior, Node
-from robot import BENCH_OBJECTS, RobotError
+from robot import BENCH_OBJECTS, BenchObject, RobotError
 from robot.grasping import Envelope, ReactiveConfig, ReactiveController, object_envelope
 
 from ._catalog import CATALOG, Task
 from ._context import TaskContext
 
-BENCH_OBJECTS_T = Literal[
-    "rock",
-    "maglite",
-    "ball",
-    "radio",
-    "screwdriver",
-    "hammer",
-    "shovel",
-    "pelican_case",
-    "floodlight",
-]
+BENCH_OBJECTS_T = BenchObject
 
 REACH_TIMEOUT_S = 8.0
 DWELL_TICKS = 3  # consecutive ticks inside the envelope
