@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import asyncio
 import json
+import multiprocessing as mp
 import os
 import socket
 import statistics
@@ -80,23 +81,25 @@ def rtf_over(client: httpx.Client, seconds: float) -> float:
     return float(statistics.median(samples))
 
 
-def bench_enqueue(client: httpx.Client, base: str, n: int, threads: int) -> float:
-    """`threads` clients POST n jobs in all; each 201 means committed with fsync."""
+def _post_jobs(base: str, count: int) -> None:
+    with httpx.Client(base_url=base, headers=H, timeout=10) as c:
+        for _ in range(count):
+            r = c.post("/api/jobs", json={"task": "home", "params": {}})
+            assert r.status_code == 201, r.text
+
+
+def bench_enqueue(client: httpx.Client, base: str, n: int, clients: int) -> float:
+    """`clients` client processes POST n jobs in all; each 201 means committed with fsync.
+
+    Processes, not threads: one Python httpx client spends ~2 ms per request itself, so a
+    client in one process measured the client, not the server."""
     client.post("/api/executor/pause")
-
-    def worker(count: int) -> None:
-        with httpx.Client(base_url=base, headers=H, timeout=10) as c:
-            for _ in range(count):
-                r = c.post("/api/jobs", json={"task": "home", "params": {}})
-                assert r.status_code == 201, r.text
-
-    pool = [threading.Thread(target=worker, args=(n // threads,)) for _ in range(threads)]
-    t0 = time.perf_counter()
-    for t in pool:
-        t.start()
-    for t in pool:
-        t.join()
-    rate = (n // threads) * threads / (time.perf_counter() - t0)
+    ctx = mp.get_context("spawn")
+    with ctx.Pool(clients) as pool:
+        pool.apply(time.sleep, (0,))  # the workers are up before the clock starts
+        t0 = time.perf_counter()
+        pool.starmap(_post_jobs, [(base, n // clients)] * clients)
+        rate = (n // clients) * clients / (time.perf_counter() - t0)
     for job in client.get("/api/jobs", params={"state": "queued", "limit": 1000}).json():
         client.post(f"/api/jobs/{job['id']}/cancel")
     return rate

@@ -62,7 +62,7 @@ def request_token(conn: Request | WebSocket) -> str | None:
     return conn.cookies.get(COOKIE)
 
 
-def _principal(request: Request) -> Principal:
+async def _principal(request: Request) -> Principal:
     auth: Authenticator = request.app.state.auth
     role = auth.role_of(request_token(request))
     if role is None:
@@ -74,7 +74,7 @@ def _principal(request: Request) -> Principal:
     return Principal(role)
 
 
-def _operator(principal: Annotated[Principal, Depends(_principal)]) -> Principal:
+async def _operator(principal: Annotated[Principal, Depends(_principal)]) -> Principal:
     if principal.role != "operator":
         raise HTTPException(status.HTTP_403_FORBIDDEN, "this action needs an operator token")
     return principal
