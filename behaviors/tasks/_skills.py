@@ -13,12 +13,10 @@ import numpy as np
 
 from behaviors import Behavior
 from robot import (
-    EE_SITE,
     LimitError,
     RobotError,
     look_at,
     pose_error,
-    solve_ik,
 )
 
 from ._context import TaskContext
@@ -73,40 +71,6 @@ def move_joints_skill(ctx: TaskContext, goal: Goal, name: str = "move_joints") -
 
 def _settled(q: np.ndarray, dq: np.ndarray, goal: np.ndarray) -> bool:
     return bool(np.abs(q - goal).max() < SETTLE_TOL_RAD and np.abs(dq).max() < SETTLE_SPEED_RAD_S)
-
-
-def ik_skill(
-    ctx: TaskContext, T_world_target: np.ndarray, key: str = "ik_goal", name: str = "solve_ik"
-) -> Behavior:
-    """Solve IK for a tool pose and put the arm configuration on the blackboard under `key`."""
-
-    def run() -> bool:
-        world = ctx.world
-        with ctx.phase("planning"):
-            q_seed = np.concatenate(
-                [world.state().q_arm_rad, world.state().q_hand_rad, world.state().q_neck]
-            )
-            try:
-                res = solve_ik(
-                    world.robot,
-                    T_world_target,
-                    q_seed,
-                    EE_SITE,
-                    rng=np.random.default_rng(world.seed),
-                )
-            except LimitError as exc:
-                return ctx.fail("invalid_target", str(exc))
-        if not res.success:
-            return ctx.fail(
-                "unreachable",
-                f"no IK solution: best is {res.pos_err_m * 1e3:.1f} mm "
-                f"and {np.rad2deg(res.rot_err_rad):.1f} deg from the target",
-            )
-        ctx.blackboard[key] = res.q_arm_rad
-        ctx.result["ik_iterations"] = res.iterations
-        return True
-
-    return Behavior(run, name=name)
 
 
 def check_pose_skill(
