@@ -25,6 +25,8 @@ SETTLE_TOL_RAD = np.deg2rad(0.5)
 SETTLE_SPEED_RAD_S = 0.05
 MOTION_MARGIN_S = 3.0  # time allowed beyond the trajectory's duration before it's a timeout
 NECK_TIMEOUT_S = 4.0
+NECK_TOL_RAD = np.deg2rad(1.0)
+NECK_STILL_RAD_PER_TICK = 2e-4  # 0.01 rad/s at the 50 Hz tick
 
 
 Goal = np.ndarray | Callable[[], np.ndarray]
@@ -119,12 +121,18 @@ def look_at_skill(
             )
         world.set_neck(res.q_neck)
         deadline = world.now() + NECK_TIMEOUT_S
+        last = world.state().q_neck
         with ctx.phase("motion"):
             while world.now() < deadline:
                 s = world.state()
-                if np.abs(s.q_neck - res.q_neck).max() < np.deg2rad(0.2):
+                # Settled: near the target and still. With encoder offsets (realistic preset)
+                # the model-based gravity term is slightly off and the neck rests ~0.2° short,
+                # so "exactly there" never comes; 1° is ~1.7 cm at a metre, centred enough.
+                still = np.abs(s.q_neck - last).max() < NECK_STILL_RAD_PER_TICK
+                if np.abs(s.q_neck - res.q_neck).max() < NECK_TOL_RAD and still:
                     ctx.result["q_neck"] = s.q_neck.tolist()
                     return True
+                last = s.q_neck
                 yield
         return ctx.fail("timeout", "the neck did not reach its target")
 
