@@ -126,60 +126,54 @@ class Parallel(Composite):
         return self._report(RUNNING)
 
 
-class AllOf(Composite):
+class _RunBoth(Composite):
+    """Non-short-circuit composites: run a, then b regardless, then combine both results."""
+
+    __slots__ = ("_first", "_idx")
+
+    def _clear(self) -> None:
+        self._idx = 0
+        self._first = IDLE
+
+    def _combine(self, first: Status, second: Status) -> bool:
+        raise TypeError(f"{type(self).__name__} must define _combine")
+
+    def _tick(self) -> Status:
+        if self._pending is not None:
+            return self._take_pending()
+        self.ticks += 1
+        if self._idx == 0:
+            s = self.left._tick()
+            if s is RUNNING:
+                return self._report(RUNNING)
+            self._first = s
+            self._idx = 1
+        s = self.right._tick()
+        if s is RUNNING:
+            return self._report(RUNNING)
+        ok = self._combine(self._first, s)
+        self._clear()
+        return self._report(SUCCESS if ok else FAILURE)
+
+
+class AllOf(_RunBoth):
     """``a >> b``: non-short-circuit and. Run a, then b regardless; succeed iff both did."""
 
-    __slots__ = ("_first", "_idx")
+    __slots__ = ()
     kind = "AllOf"
 
-    def _clear(self) -> None:
-        self._idx = 0
-        self._first = IDLE
-
-    def _tick(self) -> Status:
-        if self._pending is not None:
-            return self._take_pending()
-        self.ticks += 1
-        if self._idx == 0:
-            s = self.left._tick()
-            if s is RUNNING:
-                return self._report(RUNNING)
-            self._first = s
-            self._idx = 1
-        s = self.right._tick()
-        if s is RUNNING:
-            return self._report(RUNNING)
-        both = self._first is SUCCESS and s is SUCCESS
-        self._clear()
-        return self._report(SUCCESS if both else FAILURE)
+    def _combine(self, first: Status, second: Status) -> bool:
+        return first is SUCCESS and second is SUCCESS
 
 
-class AnyOf(Composite):
+class AnyOf(_RunBoth):
     """``a + b``: non-short-circuit or. Run a, then b regardless; succeed iff either did."""
 
-    __slots__ = ("_first", "_idx")
+    __slots__ = ()
     kind = "AnyOf"
 
-    def _clear(self) -> None:
-        self._idx = 0
-        self._first = IDLE
-
-    def _tick(self) -> Status:
-        if self._pending is not None:
-            return self._take_pending()
-        self.ticks += 1
-        if self._idx == 0:
-            s = self.left._tick()
-            if s is RUNNING:
-                return self._report(RUNNING)
-            self._first = s
-            self._idx = 1
-        s = self.right._tick()
-        if s is RUNNING:
-            return self._report(RUNNING)
-        either = self._first is SUCCESS or s is SUCCESS
-        self._clear()
-        return self._report(SUCCESS if either else FAILURE)
+    def _combine(self, first: Status, second: Status) -> bool:
+        return first is SUCCESS or second is SUCCESS
 
     def _child_failure_fatal(self, child: Node) -> bool:
         return child is self.right and self._first is FAILURE

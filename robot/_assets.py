@@ -14,20 +14,8 @@ ROBOT_XML = ASSETS_DIR / "arms_robot.xml"
 # Scene name → MJCF file. Each scene includes the robot file, then adds its fixtures and objects.
 SCENES: dict[str, str] = {"bench": "scene_bench.xml"}
 
-# The nine ARM-S Table I objects, in the paper's table order.
-BENCH_OBJECTS: tuple[str, ...] = (
-    "rock",
-    "maglite",
-    "ball",
-    "radio",
-    "screwdriver",
-    "hammer",
-    "shovel",
-    "pelican_case",
-    "floodlight",
-)
-
-# The same names as a type, for strict params models (pydantic lists them in its errors).
+# The nine ARM-S Table I objects, in the paper's table order: one list, as a type for strict
+# params models (pydantic lists the names in its errors) and as a tuple for everything else.
 BenchObject = Literal[
     "rock",
     "maglite",
@@ -39,7 +27,7 @@ BenchObject = Literal[
     "pelican_case",
     "floodlight",
 ]
-assert get_args(BenchObject) == BENCH_OBJECTS
+BENCH_OBJECTS: tuple[str, ...] = get_args(BenchObject)
 
 ARM_JOINTS: tuple[str, ...] = tuple(f"wam_j{i}" for i in range(1, 8))
 HAND_JOINTS: tuple[str, ...] = (
