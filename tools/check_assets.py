@@ -25,21 +25,13 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
+from robot import BENCH_OBJECTS
+
 OBJ = mujoco.mjtObj
 ASSETS = Path(__file__).resolve().parent.parent / "robot" / "assets"
 ROBOT_XML = ASSETS / "arms_robot.xml"
 SCENE_XML = ASSETS / "scene_bench.xml"
-OBJECTS = (
-    "rock",
-    "maglite",
-    "ball",
-    "radio",
-    "screwdriver",
-    "hammer",
-    "shovel",
-    "pelican_case",
-    "floodlight",
-)
+OBJECTS = BENCH_OBJECTS
 TOL = 1e-9
 failures: list[str] = []
 
