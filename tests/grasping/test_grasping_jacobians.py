@@ -25,7 +25,8 @@ from robot.grasping import (
     scene_from_world,
     top_envelope,
 )
-from robot.grasping._primitives import capsule_plane
+from robot.grasping._collision import capsule_frames
+from robot.grasping._primitives import _box_sd, capsule_box, capsule_plane
 
 
 @pytest.fixture(scope="module")
@@ -112,7 +113,9 @@ def test_frame_tasks_and_posture_jacobians_match_fd(world: World, robot: RobotMo
 
 def test_distance_task_jacobian_matches_fd(world: World, robot: RobotModel) -> None:
     task = DistanceTask(robot_capsules(robot), scene_from_world(world), target="maglite")
-    n_checked = 0
+    kinds = np.array([k for _, _, k in task.labels()])
+    assert {"plane", "capsule", "box"} <= set(kinds.tolist())
+    n_checked = {"plane": 0, "capsule": 0, "box": 0}
     for q in _configs(world, 4, seed=7):
         kin = KinematicState(robot, q)
         J = task.jacobian(kin)
@@ -127,8 +130,91 @@ def test_distance_task_jacobian_matches_fd(world: World, robot: RobotModel) -> N
         smooth = np.all(np.abs(np.array(J_fwd).T - J_fd) < 1e-4, axis=1)
         assert smooth.mean() > 0.9
         np.testing.assert_allclose(J[smooth], J_fd[smooth], atol=1e-5)
-        n_checked += int(smooth.sum())
-    assert n_checked > 100
+        for k in n_checked:
+            n_checked[k] += int(np.sum(smooth & (kinds == k)))
+    assert n_checked["plane"] > 20 and n_checked["capsule"] > 100 and n_checked["box"] > 100
+
+
+def test_box_distances_match_mujoco(world: World, robot: RobotModel) -> None:
+    """Robot capsules against the scene's box geoms, as MuJoCo measures them (mj_geomDistance),
+    at configurations that bring the arm down among the objects."""
+    task = DistanceTask(robot_capsules(robot), scene_from_world(world))
+    m, d = world.mj_model, world.clone_data()
+    gid = {mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g): g for g in range(m.ngeom)}
+    rows = [
+        (i, gid[r], gid[o])
+        for i, (r, o, kind) in enumerate(task.labels())
+        if kind == "box" and m.geom_type[gid[r]] == mujoco.mjtGeom.mjGEOM_CAPSULE
+    ]
+    assert len(rows) > 50
+    rng = np.random.default_rng(2)
+    n_near = 0
+    for _ in range(40):
+        q = _q0(world)
+        q[robot.arm_idx] += rng.uniform(-1.2, 1.2, 7)
+        d.qpos[world.robot_qpos_addresses] = q
+        mujoco.mj_forward(m, d)
+        dist = task.error(KinematicState(robot, q))
+        for i, g_robot, g_box in rows:
+            ref = mujoco.mj_geomDistance(m, d, g_robot, g_box, 1.0, None)
+            if ref >= 1.0:  # MuJoCo reports distmax beyond it
+                assert dist[i] >= 1.0 - 1e-6
+                continue
+            n_near += ref < 0.1
+            if ref > 0:
+                assert dist[i] == pytest.approx(ref, abs=1e-5)
+            else:
+                assert dist[i] <= 1e-6  # penetration depths are measured differently
+    assert n_near > 20
+
+
+def _rotations(rng: np.random.Generator, k: int) -> np.ndarray:
+    Q, _ = np.linalg.qr(rng.normal(size=(k, 3, 3)))
+    return Q * np.sign(np.linalg.det(Q))[:, None, None]
+
+
+def test_capsule_box_distance_matches_brute_force() -> None:
+    """Signed segment-box distances (outside, touching and inside; spheres; segments parallel
+    to a face) against dense sampling, and the normal as the distance's gradient."""
+    rng = np.random.default_rng(5)
+    k = 600
+    R = _rotations(rng, k)
+    c = rng.normal(size=(k, 3)) * 0.2
+    h = rng.uniform(0.01, 0.3, (k, 3))
+    p = c + rng.normal(size=(k, 3)) * 0.3
+    q = p + rng.normal(size=(k, 3)) * 0.3
+    q[:60] = p[:60]  # spheres
+    R[60:120] = np.eye(3)
+    q[60:120] = p[60:120] + np.array([0.4, 0.0, 0.0])  # parallel to four faces
+    r = rng.uniform(0.0, 0.05, k)
+    d, c1, u = capsule_box(p, q, r, R, c, h)
+    g = np.linspace(0.0, 1.0, 2001)
+    n_inside = 0
+    for i in range(k):
+        local = (p[i] + g[:, None] * (q[i] - p[i]) - c[i]) @ R[i]
+        sd = _box_sd(local, h[i]) - r[i]
+        assert sd.min() - 2e-3 * np.linalg.norm(q[i] - p[i]) - 1e-12 <= d[i] <= sd.min() + 1e-12
+        n_inside += d[i] + r[i] < 0
+    assert n_inside > 20
+    # Moving c1 along u changes the distance at unit rate (both outside and inside the box).
+    eps = 1e-6
+    moved = _box_sd(np.einsum("kji,kj->ki", R, c1 + eps * u - c), h) - r
+    np.testing.assert_allclose((moved - d) / eps, 1.0, atol=1e-6)
+
+
+def test_capsule_is_a_rounded_segment_box() -> None:
+    """Scene capsules go through the box routine as segment boxes rounded by their radius."""
+    rng = np.random.default_rng(6)
+    k = 500
+    p1, q1, p2, q2 = (rng.normal(size=(k, 3)) for _ in range(4))
+    q2[:50] = p2[:50]
+    q2[50:100] = p2[50:100] + 0.5 * (q1[50:100] - p1[50:100])  # parallel axes
+    r1, r2 = rng.uniform(0, 0.1, k), rng.uniform(0, 0.1, k)
+    d_ref, _, _, u_ref = capsule_capsule(p1, q1, r1, p2, q2, r2)
+    R, half = capsule_frames(p2, q2)
+    d, _, u = capsule_box(p1, q1, r1, R, 0.5 * (p2 + q2), half)
+    np.testing.assert_allclose(d - r2, d_ref, atol=1e-12)
+    np.testing.assert_allclose(u, u_ref, atol=1e-9)
 
 
 def test_robot_capsules_follow_mujoco_geoms(world: World, robot: RobotModel) -> None:

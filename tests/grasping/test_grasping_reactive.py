@@ -25,10 +25,15 @@ TARGETS = ("maglite", "ball", "radio", "floodlight", "hammer")
 
 @pytest.fixture(scope="module")
 def world() -> World:
-    # Layout seed 2. With seed 0 (after the pelican case was remodelled) one of the 50 starts
-    # touched a floodlight corner by 1.4 mm: box obstacles are inscribed capsules here, a known
-    # gap reported on issue 8 (bounding capsules were too fat to start from).
-    return World(seed=2, use_gl=False)
+    return World(use_gl=False)
+
+
+@pytest.fixture(scope="module", params=[0, 2], ids=lambda s: f"layout{s}")
+def layout_world(request: pytest.FixtureRequest) -> World:
+    # The default layout (seed 0) and seed 2. Box obstacles are exact boxes in the collision
+    # model: with inscribed capsules one start of layout 0 touched a floodlight corner by
+    # 1.4 mm (issue 8).
+    return World(seed=request.param, use_gl=False)
 
 
 def _q0(world: World) -> np.ndarray:
@@ -83,7 +88,8 @@ def _random_start(world: World, rng: np.random.Generator, col: MujocoCollisions)
             return q
 
 
-def test_fifty_seeded_starts_enter_the_envelope_safely(world: World) -> None:
+def test_fifty_seeded_starts_enter_the_envelope_safely(layout_world: World) -> None:
+    world = layout_world
     col = MujocoCollisions(world)
     lo, hi = world.limits.q_lower[:7], world.limits.q_upper[:7]
     reached = []
