@@ -5,8 +5,9 @@ Prints one JSON object per measurement and a summary line with keys step_ms_medi
 solve of the hierarchy, 7 joints, in process CPU time so that other users of the shared 2-core
 machine don't count; step_wall_ms_median beside it), reach_s_reactive and reach_s_planned (simulated
 seconds from start to palm-in-envelope; the planner's wall time counts, since the robot waits
-for it), speedup (planned / reactive) and pink_ratio (mink's differential-IK step time / ours,
-null if mink is not installed). All medians.
+for it), speedup (planned / reactive), pink_ratio (mink's differential-IK step time / ours,
+null if mink is not installed); all medians. tau_peak_frac_reactive / _planned: the largest
+arm torque over all reaches as a fraction of the actuator limits (1.0 = saturated).
 
 Run: `python bench/hqp.py [--trials 3] [--repeats 200]`.
 """
@@ -99,9 +100,26 @@ def _entered(world: World, env: Envelope) -> bool:
     return env.contains(world.true_ee_pose(), tol=ENTER_TOL)
 
 
+def _watch_torque(world: World) -> dict[str, float]:
+    """Record the peak arm torque as a fraction of the actuator limits, every control period
+    (the torques the lowest layer sends, after its clamp: 1.0 means saturated)."""
+    tau_max = world.limits.tau_max[:7]
+    peak = {"tau_peak_frac": 0.0}
+    compute = world.controller.compute
+
+    def watched(t_s: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        tau = compute(t_s, q, v)
+        peak["tau_peak_frac"] = max(peak["tau_peak_frac"], float(np.max(np.abs(tau[:7]) / tau_max)))
+        return tau
+
+    world.controller.compute = watched  # type: ignore[method-assign]
+    return peak
+
+
 def reach_reactive(obj: str, seed: int) -> dict[str, Any]:
     """The reach_envelope leaf in full physics; first entry of the true palm pose."""
     world = World(seed=seed, realism="realistic", use_gl=False)
+    peak = _watch_torque(world)
     ctx = TaskContext(world)
     env = object_envelope(world, obj)
     tree = reach_envelope(ctx, env, target=obj)
@@ -114,7 +132,7 @@ def reach_reactive(obj: str, seed: int) -> dict[str, Any]:
             if entered is None and _entered(world, env):
                 entered = world.now() - t0
         ok = ex.result is Status.SUCCESS
-    return {"entered_s": entered, "ok": ok, "settled_s": ctx.result.get("reach_s")}
+    return {"entered_s": entered, "ok": ok, "settled_s": ctx.result.get("reach_s"), **peak}
 
 
 def deep_goal(obj: str, seed: int) -> np.ndarray:
@@ -147,6 +165,7 @@ def _planner_path(world: World, obj: str, T_goal: np.ndarray, seed: int) -> tupl
 def reach_planned(obj: str, seed: int, T_goal: np.ndarray) -> dict[str, Any]:
     """Plan (wall time counts: the robot waits for it), execute, first entry of the palm."""
     world = World(seed=seed, realism="realistic", use_gl=False)
+    peak = _watch_torque(world)
     env = object_envelope(world, obj)
     t0 = time.perf_counter()
     path, layer = _planner_path(world, obj, T_goal, seed)
@@ -162,7 +181,13 @@ def reach_planned(obj: str, seed: int, T_goal: np.ndarray) -> dict[str, Any]:
             reached = True
             break
     motion_s = world.now() - t_start
-    return {"plan_s": plan_s, "motion_s": motion_s, "layer": layer, "reached": reached}
+    return {
+        "plan_s": plan_s,
+        "motion_s": motion_s,
+        "layer": layer,
+        "reached": reached,
+        **peak,
+    }
 
 
 def mink_step_ms(goals: list[np.ndarray], repeats: int) -> dict[str, float] | None:
@@ -215,7 +240,7 @@ def main() -> None:
     args = ap.parse_args()
 
     step_ms, goals, solver = time_steps(args.repeats)
-    reactive, planned = [], []
+    reactive, planned, tau_r, tau_p = [], [], [], []
     for obj in OBJECTS:
         for seed in range(args.trials):
             r = reach_reactive(obj, seed)
@@ -224,6 +249,8 @@ def main() -> None:
             if r["entered_s"] is not None and p["reached"]:
                 reactive.append(r["entered_s"])
                 planned.append(p["plan_s"] + p["motion_s"])
+            tau_r.append(r["tau_peak_frac"])
+            tau_p.append(p["tau_peak_frac"])
     mink = mink_step_ms(goals, args.repeats)
     r_med = statistics.median(reactive) if reactive else None
     p_med = statistics.median(planned) if planned else None
@@ -239,6 +266,8 @@ def main() -> None:
             else mink["mink_collision_step_ms"] / step_ms,
             **(mink or {}),
             "pairs": len(reactive),
+            "tau_peak_frac_reactive": max(tau_r, default=None),
+            "tau_peak_frac_planned": max(tau_p, default=None),
             **solver,
         }
     )
