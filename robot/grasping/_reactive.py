@@ -37,9 +37,12 @@ class ReactiveConfig:
     limit_gain_1_s: float = 10.0
     v_scale: float = 1.0  # fraction of each joint's speed limit the reference may use
     accel_limits: bool = True
-    # Acceleration bound on the reference, as a multiple of the World's trajectory a_max. 2x
-    # kept peak arm torque at 56-97 % of the actuator limits over the bench reaches (3x
-    # saturated them; 1x used ~55 % and took up to 2.7 s on the radio).
+    # Acceleration bound on the reference, as a multiple of the World's trajectory a_max (1x
+    # took up to 2.7 s on the radio). Measured every control period (bench/hqp.py), the bench
+    # reaches at 2x touch the actuator torque limits in about half the runs (the earlier
+    # 56-97 % was sampled at the 50 Hz ticks only). Likely cause, not yet verified: the 50 Hz
+    # reference is a staircase and the servo's damping turns each step into an acceleration
+    # spike, whatever this bound.
     accel_scale: float = 2.0
     d_safe_m: float = 0.02
     influence_m: float = 0.10
