@@ -9,7 +9,9 @@ summary.json, table.md (the paper's Table I beside ours), chart.png.
 Times per trial (seconds): perception and planning are simulated seconds plus their compute
 (fast mode stops simulated time while a worker leaf computes), motion and grasp simulated
 seconds; t_total_s the whole task in simulated seconds plus that compute; wall_s the trial's
-wall-clock time.
+wall-clock time; t_lifted_s (after DESIGN.md's columns) from the start to the object lifted
+5 cm, on the same clock as t_total_s (empty when it never was): the acquisition time APPLE's
+Table I reports. failure_detail is the operator-readable sentence behind failure_reason.
 """
 
 from __future__ import annotations
@@ -57,8 +59,11 @@ COLUMNS = (
     "t_grasp_s",
     "t_total_s",
     "wall_s",
+    "t_lifted_s",
+    "failure_detail",
 )
-TIME_COLUMNS = COLUMNS[6:]
+TIME_COLUMNS = (*COLUMNS[6:12], "t_lifted_s")
+TEXT_COLUMNS = ("object", "approach", "failure_reason", "failure_detail")
 
 
 class CampaignError(ValueError):
@@ -104,10 +109,13 @@ def run_trial(spec: TrialSpec) -> dict[str, Any]:
         out = execute_in_world(world, "grasp_and_place", params, max_sim_s=90.0)
         tm = out.timings
         success, reason = out.success, out.failure_reason
+        lifted = out.result.get("t_lifted_s")
+        detail = str(out.result.get("failure_detail", "")) if not success else ""
     except Exception as exc:  # a crashed trial is a failed trial, recorded, not a dead campaign
         tm = {k: {"sim_s": 0.0, "wall_s": 0.0} for k in ("perception", "planning", "motion")}
         tm |= {"grasp": {"sim_s": 0.0, "wall_s": 0.0}, "total": {"sim_s": 0.0, "wall_s": 0.0}}
         success, reason = False, f"error: {type(exc).__name__}: {exc}"[:200]
+        lifted, detail = None, reason
 
     def compute(p: str) -> float:
         return tm[p]["sim_s"] + tm[p]["wall_s"]
@@ -125,6 +133,8 @@ def run_trial(spec: TrialSpec) -> dict[str, Any]:
         "t_grasp_s": tm["grasp"]["sim_s"],
         "t_total_s": tm["total"]["sim_s"] + tm["perception"]["wall_s"] + tm["planning"]["wall_s"],
         "wall_s": time.perf_counter() - wall0,
+        "t_lifted_s": None if lifted is None else float(lifted),
+        "failure_detail": detail[:300],
     }
 
 
@@ -139,14 +149,17 @@ class TrialStore:
         self.db = sqlite3.connect(str(path))
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=FULL")
-        cols = ", ".join(
-            f"{c} {'TEXT' if c in ('object', 'approach', 'failure_reason') else 'REAL'}"
-            for c in COLUMNS
-        )
+        cols = ", ".join(f"{c} {'TEXT' if c in TEXT_COLUMNS else 'REAL'}" for c in COLUMNS)
         self.db.execute(
             f"CREATE TABLE IF NOT EXISTS campaign_trials ({cols}, realism TEXT, "
             "PRIMARY KEY (object, trial, approach, realism))"
         )
+        # A store from before the t_lifted_s / failure_detail columns resumes with them empty.
+        have = {r[1] for r in self.db.execute("PRAGMA table_info(campaign_trials)")}
+        for c in COLUMNS:
+            if c not in have:
+                kind = "TEXT" if c in TEXT_COLUMNS else "REAL"
+                self.db.execute(f"ALTER TABLE campaign_trials ADD COLUMN {c} {kind}")
         self.db.commit()
 
     def done_keys(self, approach: str, realism: str) -> set[tuple[str, int]]:
@@ -159,7 +172,8 @@ class TrialStore:
     def add(self, row: dict[str, Any], realism: str) -> None:
         vals = [row[c] for c in COLUMNS] + [realism]
         marks = ", ".join("?" * len(vals))
-        self.db.execute(f"INSERT OR REPLACE INTO campaign_trials VALUES ({marks})", vals)
+        names = ", ".join((*COLUMNS, "realism"))
+        self.db.execute(f"INSERT OR REPLACE INTO campaign_trials ({names}) VALUES ({marks})", vals)
         self.db.commit()
 
     def rows(
@@ -179,6 +193,7 @@ class TrialStore:
                 int(d["seed"]),
                 bool(d["success"]),
             )
+            d["failure_detail"] = d["failure_detail"] or ""
             out.append(d)
         order = {o: i for i, o in enumerate(objs)}
         return sorted(out, key=lambda d: (order[d["object"]], d["trial"]))
@@ -275,8 +290,10 @@ def _run_ray(
             record(row)
 
 
-def _mean(xs: list[float]) -> float | None:
-    return sum(xs) / len(xs) if xs else None
+def _mean(xs: list[float | None]) -> float | None:
+    """Mean over the values present (t_lifted_s is empty for a trial that never lifted)."""
+    vals = [x for x in xs if x is not None]
+    return sum(vals) / len(vals) if vals else None
 
 
 def write_outputs(
@@ -321,6 +338,10 @@ def write_outputs(
     return summary
 
 
+def _secs(x: float | None) -> str:
+    return "–" if x is None else f"{x:.1f} s"
+
+
 def _pct(x: float | None) -> str:
     return "–" if x is None else f"{100 * x:.0f}%"
 
@@ -344,11 +365,18 @@ def _table_md(
             for o in objects
         )
         + " |",
+        "| Mean t_lifted_s (bartop) | "
+        + " | ".join(
+            "–" if per[o]["mean_t_lifted_s"] is None else f"{per[o]['mean_t_lifted_s']:.1f}"
+            for o in objects
+        )
+        + " |",
         "",
         f"Paper numbers: ARM-S Table I (real robot). APPLE Table I reports a mean grasp "
         f"acquisition time of {APPLE_ACQUISITION_S} s. bartop overall: "
         f"{summary['total']['successes']}/{summary['total']['trials']} "
-        f"({_pct(summary['total']['rate'])}).",
+        f"({_pct(summary['total']['rate'])}), mean t_lifted_s "
+        f"{_secs(summary['total']['mean_t_lifted_s'])}.",
         "",
     ]
     return "\n".join(lines)

@@ -31,6 +31,7 @@ from pydantic import Field
 from behaviors import Announce, Behavior, Loop, Node
 from robot import (
     BENCH_OBJECTS,
+    EE_SITE,
     BenchObject,
     RobotError,
     make_transform,
@@ -38,6 +39,7 @@ from robot import (
     solve_ik,
 )
 from robot.manipulation import (
+    FINGER_REACH_M,
     Command,
     CompliantGrasp,
     CompliantPlacement,
@@ -50,14 +52,14 @@ from robot.manipulation import (
     strategy_for,
 )
 from robot.perception import Localization
-from robot.planning import PlanResult, ResolvedRate, arm_chain
+from robot.planning import Planner, PlanResult, ResolvedRate, arm_chain
 
 from ._catalog import CATALOG, Task
 from ._context import TaskContext
 from ._motion_tasks import Params
 from ._perception_tasks import DetectObjectsParams
 from ._perception_tasks import _build as build_detect
-from ._planning_skills import execute, plan_to
+from ._planning_skills import execute
 from ._skills import move_joints_skill
 
 ObjectName = BenchObject
@@ -69,6 +71,8 @@ TICK_S = 0.02
 TABLE_MARGIN_M = 0.03
 REACTIVE_COLUMN_M = (0.02, 0.08)  # reactive envelope: from this far below the pre-grasp to above
 REACTIVE_RADIUS_M = 0.03
+APPROACH_CLEAR_M = 0.03  # planned approach: open fingertips this far above the object's top
+REACTIVE_POSTURE_GAIN_1_S = 2.0  # fast enough to matter within a ~1 s reach
 
 
 class GraspParams(Params):
@@ -210,9 +214,9 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
             pos, _ = world.object_pose(obj)
             rec["loc_err_m"] = float(np.linalg.norm(T_obj[:3, 3] - pos))
             ctx.result["localization_error_mm"] = rec["loc_err_m"] * 1e3
-            T_pre, T_g = grasp_frame(st, T_obj, table_z, _object_height(world, obj), 0.0)
-            rec["T_pre"], rec["T_grasp"] = T_pre, T_g
-            bb["grasp_pose"] = T_g.tolist()
+            rec["candidates"] = _grasp_candidates(world, st, T_obj, _object_height(world, obj))
+            rec["T_pre"], rec["T_grasp"] = rec["candidates"][0]
+            bb["grasp_pose"] = rec["T_grasp"].tolist()
         return True
 
     # -- approach ----------------------------------------------------------------------------
@@ -228,22 +232,18 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
         return True
 
     open_hand = Behavior(set_open, name="open_hand")
+    hand_open = HandCommand(np.array(st.pre_close_rad), st.spread_rad, st.torque_scale)
     if p.approach == "planned":
         approach: Node = (
-            plan_to(
-                ctx,
-                lambda: rec["T_pre"],
-                ignore=(obj,) if st.plan_ignores_object else (),
-                name="plan_approach",
-            )
+            _plan_approach(ctx, obj, st, rec)
             & Behavior(path_world, name="planned_path")
             & execute(ctx, "plan", name="approach")
+            & _leaf_loop(ctx, "descend", lambda: _descend(rr(), rec, hand_open), 4.0, "motion")
         )
     else:
         approach = _reactive_approach(ctx, obj, st, rec)
 
     # -- compliant grasp ---------------------------------------------------------------------
-    hand_open = HandCommand(np.array(st.pre_close_rad), st.spread_rad, st.torque_scale)
     hand_closed = HandCommand(np.array(st.prox_max_rad), st.spread_rad, st.torque_scale)
 
     def make_land() -> Any:
@@ -276,7 +276,11 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
         ctx.result["lift_m"] = rise
         if rise < LIFT_MIN_M:
             return _grasp_failure(ctx, rec, "slipped", f"{obj} rose {rise * 100:.1f} cm, not 5")
-        ctx.result["t_lifted_s"] = world.now() - rec["t0"]
+        # On t_total_s's clock: simulated seconds plus the compute the robot waited for
+        # (fast mode stops simulated time while perception and planning run).
+        waited = sum(ctx.timings[k]["wall_s"] for k in ("perception", "planning"))
+        ctx.result["t_lifted_sim_s"] = world.now() - rec["t0"]
+        ctx.result["t_lifted_s"] = world.now() - rec["t0"] + waited
         bb["object_in_hand"] = True
         return True
 
@@ -389,12 +393,142 @@ def _grasp_failure(ctx: TaskContext, rec: dict[str, Any], reason: str, detail: s
     return _fail(ctx, reason, detail)
 
 
+def _grasp_candidates(
+    world: Any, st: GraspStrategy, T_obj: np.ndarray, height_m: float
+) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(T_pre, T_grasp) choices, best first: the strategy's hand yaw nearest the arm's
+    neutral wrist, then turned by pi where the hand's symmetry allows it; a choice reached only
+    on the bent-back branch (see `natural_ik`) goes after those, one the arm cannot reach last."""
+    table_z = world.table_height_m()
+    if st.yaw_free:
+        # Round about its vertical axis: the hand may take any yaw; every 20 deg is tried
+        # (with the tripod's 120 deg symmetry that covers all distinct grasps).
+        cands = []
+        for yaw in np.deg2rad(np.arange(0.0, 120.0, 20.0)):
+            T = np.array(T_obj, dtype=float)
+            T[:3, :3] = T[:3, :3] @ _rot_z(yaw)
+            cands.append(grasp_frame(st, T, table_z, height_m, None))
+    else:
+        refs = [0.0, np.pi] if (st.flip_ok and st.spread_rad == 0.0 and not st.side) else [0.0]
+        cands = [grasp_frame(st, T_obj, table_z, height_m, r) for r in refs]
+
+    def rank(c: tuple[np.ndarray, np.ndarray]) -> int:
+        q = natural_ik(world, c[0])
+        return 2 if q is None else (0 if q[1] > 0.0 else 1)
+
+    return sorted(cands, key=rank)  # stable: the preference order within a rank
+
+
+def natural_ik(world: Any, T_world_tool: np.ndarray) -> np.ndarray | None:
+    """An arm configuration for a tool pose on the arm's natural branch, or None.
+
+    The WAM reaches most table poses two ways: shoulder forward (q2 > 0) or bent back over
+    the top with the base turned ~pi further (q2 < 0). From the ready pose (arm turned to the
+    side) IK and the planner's nearest-in-C-space ranking often picked the second, which
+    leaves the base joint at its limit, so the carry toward the target stalled (4 % of the
+    planned trials). Seeding at the ready pose turned to face the target finds the first.
+    """
+    s = world.state()
+    q_home = world.home_configuration()
+    q = np.concatenate([q_home, s.q_hand_rad, s.q_neck])
+    p_home = world.robot.frame_pose(q, EE_SITE)[:3, 3]
+    p = np.asarray(T_world_tool)[:3, 3]
+    seed = q.copy()
+    seed[0] = q_home[0] + np.arctan2(p[1], p[0]) - np.arctan2(p_home[1], p_home[0])
+    lo, hi = world.limits.q_lower[0], world.limits.q_upper[0]
+    seed[0] = float(np.clip(np.angle(np.exp(1j * seed[0])), lo, hi))
+    best: np.ndarray | None = None
+    for restarts in (0, 6):
+        res = solve_ik(
+            world.robot, T_world_tool, seed, restarts=restarts, rng=np.random.default_rng(0)
+        )
+        if res.success:
+            q_arm = np.asarray(res.q_arm_rad, dtype=float)
+            if q_arm[1] > 0.0:
+                return q_arm
+            best = q_arm if best is None else best
+    return best
+
+
+def _rot_z(yaw_rad: float) -> np.ndarray:
+    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _above(T_pre: np.ndarray, clear_z_m: float) -> np.ndarray:
+    """The pre-grasp pose raised (orientation kept) so the open fingertips clear `clear_z_m`."""
+    T = np.array(T_pre, dtype=float)
+    T[2, 3] = max(T[2, 3], clear_z_m + FINGER_REACH_M)
+    return T
+
+
+def _plan_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str, Any]) -> Behavior:
+    """Plan to above the pre-grasp pose with the object as an obstacle (the fingertips clear its
+    top by APPROACH_CLEAR_M); the descent onto the pre-grasp is a straight line. A path planned
+    straight to the pre-grasp with the object ignored let the open fingers sweep through it
+    (2 % of realistic trials knocked the object and never settled). Tries each grasp candidate;
+    only if none plans around the object does it fall back to ignoring it."""
+
+    def run() -> bool:
+        world = ctx.world
+        with ctx.phase("planning"):
+            top = world.table_height_m() + _object_height(world, obj) + APPROACH_CLEAR_M
+            attempts: list[str] = []
+            res: PlanResult | None = None
+            # Above the object's top first; near the workspace edge that is out of reach, so
+            # then lower stops above the pre-grasp, each still collision-free of the object.
+            raises = [None, 0.10, 0.05]
+            tries: list[tuple[tuple[np.ndarray, np.ndarray], tuple[str, ...], float | None]] = [
+                (c, (), r) for r in raises for c in rec["candidates"]
+            ]
+            if st.plan_ignores_object:
+                tries += [(c, (obj,), 0.0) for c in rec["candidates"]]
+            for (T_pre, T_g), ignore, raise_m in tries:
+                if raise_m is None:
+                    T_goal = _above(T_pre, top)
+                else:
+                    T_goal = np.array(T_pre)
+                    T_goal[2, 3] += raise_m
+                q_nat = natural_ik(world, T_goal)
+                # Only a shoulder-forward solution is given as the goal; else the planner picks
+                # among its own IK solutions (its ranking beat our single bent-back one).
+                goal = q_nat if q_nat is not None and q_nat[1] > 0.0 else T_goal
+                try:
+                    planner = Planner.from_world(world, ignore=ignore, rng=world.seed)
+                    q0 = np.clip(
+                        world.state().q_arm_rad, planner.scene.q_lower, planner.scene.q_upper
+                    )
+                    res = planner.plan(q0, goal)
+                except (RobotError, KeyError, TypeError, ValueError) as exc:
+                    return _fail(ctx, "invalid_target", f"plan_approach: {exc}")
+                attempts.append(f"{res.reason or res.layer}")
+                if res.success:
+                    rec["T_pre"], rec["T_grasp"] = T_pre, T_g
+                    bb = ctx.blackboard
+                    bb["plan"], bb["grasp_pose"] = res, T_g.tolist()
+                    ctx.result["plan"] = {
+                        "layer": res.layer,
+                        "time_ms": {k: round(v, 3) for k, v in res.time_ms.items()},
+                        "candidates_tried": attempts,
+                    }
+                    return True
+        unreachable = res is None or res.reason == "unreachable"
+        reason = "unreachable" if unreachable else "planning_failed"
+        return _fail(ctx, reason, f"plan_approach: no grasp candidate plans ({attempts})")
+
+    return Behavior(run, name="plan_approach", worker=True)
+
+
+def _descend(rr: ResolvedRate, rec: dict[str, Any], hand: HandCommand) -> LinearMove:
+    return LinearMove(rr, np.asarray(rec["T_pre"])[:3, 3], speed_m_s=0.12, hand=hand)
+
+
 def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str, Any]) -> Node:
     """Envelope + stack of tasks to a column above the localised pre-grasp pose, then a pose
     servo onto it. The envelope is built from the localised pose (rec["T_pre"]), never from the
     simulator's object pose."""
     try:
-        from robot.grasping import top_envelope
+        from robot.grasping import ReactiveConfig, top_envelope
 
         from ._reactive_skills import reach_envelope
     except ImportError as exc:  # pragma: no cover - the module exists in this tree
@@ -420,10 +554,23 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
         res = solve_ik(world.robot, np.asarray(rec["T_pre"]), q, rng=np.random.default_rng(0))
         return np.asarray(res.q_arm_rad, dtype=float)
 
+    def natural_posture() -> Any:
+        # The arm starts turned to the side (the ready pose); a min-norm reach from there swings
+        # the shoulder over onto the other elbow branch, near the base joint's limit, and the
+        # carry then stalls. The lowest level pulls toward the pre-grasp IK solution seeded at
+        # the ready pose instead: a posture, not a plan (the envelope still has priority).
+        q = natural_ik(ctx.world, np.asarray(rec["T_pre"]))
+        return ctx.world.home_configuration() if q is None else q
+
     servo = move_joints_skill(ctx, ik_pregrasp, name="to_pregrasp")
     return (
         reach_envelope(
-            ctx, envelope, target=obj if st.plan_ignores_object else None, name="reach_envelope"
+            ctx,
+            envelope,
+            target=obj if st.plan_ignores_object else None,
+            config=ReactiveConfig(posture_gain_1_s=REACTIVE_POSTURE_GAIN_1_S),
+            posture=natural_posture,
+            name="reach_envelope",
         )
         & servo
     )

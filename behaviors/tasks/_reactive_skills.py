@@ -40,11 +40,14 @@ def reach_envelope(
     *,
     target: str | None = None,
     config: ReactiveConfig | None = None,
+    posture: Callable[[], np.ndarray] | None = None,
     timeout_s: float = REACH_TIMEOUT_S,
     name: str = "reach_envelope",
 ) -> Behavior:
     """Reach a grasp envelope reactively. `envelope` may be a function giving one when the leaf
-    starts (from perception on the blackboard); `target` names the object the hand may touch."""
+    starts (from perception on the blackboard); `target` names the object the hand may touch;
+    `posture` gives the arm configuration the lowest level pulls toward (default: where the
+    arm starts) — it picks the elbow branch the 7-DOF arm ends on."""
     state: dict[str, ReactiveController | None] = {"ctl": None}
 
     def run() -> Generator[None, None, bool]:
@@ -52,6 +55,8 @@ def reach_envelope(
         try:
             env = envelope() if callable(envelope) else envelope
             ctl = ReactiveController.for_world(world, env, target=target, config=config)
+            if posture is not None:
+                ctl.reset(q_ref_arm=posture())
         except RobotError as exc:
             world.hold()
             return ctx.fail("infeasible", f"{name}: {exc}")

@@ -67,7 +67,10 @@ def execute_in_world(
     timings = {k: dict(v) for k, v in ctx.timings.items()}
     timings["total"] = {"sim_s": world.now() - sim0, "wall_s": time.perf_counter() - wall0}
     reason = None if success else (ctx.failure_reason or "failed")
-    return TaskOutcome(task, params, world.seed, success, reason, dict(ctx.result), timings, text)
+    result = dict(ctx.result)
+    if not success:
+        result["failure_detail"] = ctx.failure_detail or result.get("failure_detail", "")
+    return TaskOutcome(task, params, world.seed, success, reason, result, timings, text)
 
 
 def run_task(

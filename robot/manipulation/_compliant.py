@@ -27,6 +27,7 @@ PROX_CLOSED_RAD = 2.44
 HAND_KP_NM_RAD = 6.0  # the hand servo's stiffness (robot/_control.py Gains.hand_kp_Nm_rad)
 DOWN = np.array([0.0, 0.0, -1.0])
 BASELINE_TICKS = 6  # CompliantPlacement: ticks 3..6 give the force baseline
+FAST_HIT_N = 4.0  # CompliantRelease: touch-down force that counts while still descending fast
 
 
 @dataclass
@@ -335,8 +336,10 @@ class CompliantRelease(_Primitive):
         if self.ticks in (3, 4, 5):  # skip the mode-switch transient of the first ticks
             self._base0.append(self.f_up_N)
         if not self.contact:
-            fast_hit = (
-                self.ticks > 5 and self.f_up_N - float(np.mean(self._base0)) > 2.0 * self.contact_N
+            # Above the guard band only a hard hit counts: braking from the fast descent alone
+            # swings the reading by ~2 N, which released a 60 g ball 4 cm up.
+            fast_hit = self.ticks > 5 and self.f_up_N - float(np.mean(self._base0)) > max(
+                2.0 * self.contact_N, FAST_HIT_N
             )
             if fast_hit:
                 self.contact, self.contact_z_m = True, z

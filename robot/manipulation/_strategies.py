@@ -54,6 +54,7 @@ class GraspStrategy:
     flip_ok: bool = True  # the yaw may turn by pi (False: finger 3 must be on one side)
     close_rate_rad_s: float = 1.5  # how fast the fingers close (slower: a gentler first touch)
     plan_ignores_object: bool = True  # the approach planner may touch the object (False: not)
+    yaw_free: bool = False  # round about its vertical axis: any hand yaw grasps it alike
     note: str = ""
 
 
@@ -63,7 +64,11 @@ STRATEGIES: dict[str, GraspStrategy] = {
         GraspStrategy("rock", note="pinch across its 8 cm width, tips on the table"),
         GraspStrategy("maglite", offset_obj_m=(-0.02, 0.0), note="across the barrel"),
         GraspStrategy(
-            "ball", spread_rad=np.pi / 3, torque_scale=0.6, note="tripod cage under the equator"
+            "ball",
+            spread_rad=np.pi / 3,
+            torque_scale=0.6,
+            yaw_free=True,
+            note="tripod cage under the equator",
         ),
         GraspStrategy("radio", note="across its 6 cm width"),
         GraspStrategy(

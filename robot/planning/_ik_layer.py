@@ -108,6 +108,12 @@ def ik_solutions(
     w = weights or UtilityWeights()
     seeds = np.vstack([q_start, rng.uniform(scene.q_lower, scene.q_upper, (n_seeds - 1, 7))])
     Q, ok = batch_ik(scene, T_world_target, seeds)
+    if not np.all(ok):
+        # Near the workspace edge or a wrist limit the damped step crawls: seeds that ended
+        # close get a second, less damped pass (far ones are dropped after 3 iterations).
+        idx = np.flatnonzero(np.logical_not(ok))
+        Q2, ok2 = batch_ik(scene, T_world_target, Q[idx], damping=0.03, give_up_after=3)
+        Q[idx[ok2]], ok[idx[ok2]] = Q2[ok2], True
     sols: list[FloatArray] = []
     for q in Q[ok]:
         if all(np.max(np.abs(q - s)) > distinct_rad for s in sols):

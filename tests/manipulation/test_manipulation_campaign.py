@@ -39,6 +39,13 @@ def _check_outputs(out: Path, n_per_object: int) -> None:
         assert s["rate"] == pytest.approx(s["successes"] / s["trials"])
         mean_total = sum(float(r["t_total_s"]) for r in rs) / len(rs)
         assert s["mean_t_total_s"] == pytest.approx(mean_total)
+        lifted = [float(r["t_lifted_s"]) for r in rs if r["t_lifted_s"]]
+        assert all(
+            0.0 < float(r["t_lifted_s"]) < float(r["t_total_s"]) for r in rs if r["t_lifted_s"]
+        )
+        if lifted:
+            assert s["mean_t_lifted_s"] == pytest.approx(sum(lifted) / len(lifted))
+        assert all(r["failure_detail"] for r in rs if r["success"] == "0")
     table = (out / "table.md").read_text()
     assert "Success Rate (paper)" in table and "100%" in table and "88%" in table  # rock, radio
     assert (out / "chart.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -103,3 +110,24 @@ def test_ray_missing_is_a_clear_error(tmp_path: Path) -> None:
 
     with pytest.raises(CampaignError, match="pip install ray"):
         run_campaign(["rock"], 1, 0, 1, "planned", tmp_path, backend="ray", **FAST)
+
+
+def test_store_from_before_the_lift_time_columns_resumes(tmp_path: Path) -> None:
+    """A trials.db written before t_lifted_s / failure_detail existed gains the columns."""
+    from server.campaign import TrialStore
+
+    old = [c for c in COLUMNS if c not in ("t_lifted_s", "failure_detail")]
+    con = sqlite3.connect(tmp_path / "trials.db")
+    con.execute(
+        f"CREATE TABLE campaign_trials ({', '.join(old)}, realism TEXT, "
+        "PRIMARY KEY (object, trial, approach, realism))"
+    )
+    vals = ["rock", 0, 0, "planned", 1, "", 0.1, 0.1, 3.0, 4.0, 9.0, 1.0, "ideal"]
+    con.execute(f"INSERT INTO campaign_trials VALUES ({', '.join('?' * len(vals))})", vals)
+    con.commit()
+    con.close()
+    store = TrialStore(tmp_path / "trials.db")
+    assert store.done_keys("planned", "ideal") == {("rock", 0)}
+    (row,) = store.rows(["rock"], 1, "planned", "ideal")
+    assert row["t_lifted_s"] is None and row["failure_detail"] == "" and row["success"]
+    store.close()
