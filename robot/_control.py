@@ -75,6 +75,17 @@ class Gains:
     hand_kd_Nms_rad: float = 0.15
     brake_rate_1_s: float = 150.0  # e-stop deceleration gain a = -rate * v (τ ≈ 7 ms)
     brake_stopped_rad_s: float = 0.01  # below this joint speed the brake latches a hold
+    # VELOCITY mode ramps each new velocity command in over a fraction of the interval between
+    # commands (1.0: a first-order hold, which lags the command by half an interval more than
+    # a step; 0.65 measured the best trade of lag against acceleration on bench/hqp.py).
+    # velocity_ramp_s is the interval assumed for the first command; no ramp is longer than
+    # velocity_ramp_max_s.
+    velocity_ramp_frac: float = 0.65
+    velocity_ramp_s: float = 0.02
+    velocity_ramp_max_s: float = 0.05
+    # ... and the ramp's feedforward is cut so that arm torques stay within this fraction of
+    # the limits (a command stepping faster than the arm can follow is then reached later).
+    velocity_tau_frac: float = 0.9
 
 
 def limit_torques(
@@ -120,7 +131,15 @@ class RobotController:
         self._impedance_d = np.zeros(N_ARM)
         self._traj: JointTrajectory | None = None
         self._traj_t0 = 0.0
-        self._qd_cmd = np.zeros(N_ARM)
+        self._qd_cmd = np.zeros(N_ARM)  # the latest velocity command (clipped to v_max)
+        # The arm's reference velocity, every mode (TRACK: the trajectory's; at rest: 0), and in
+        # VELOCITY mode its ramp toward _qd_cmd: the acceleration applied over the last period,
+        # when the ramp ends, when it began.
+        self._qd_ref = np.zeros(N_ARM)
+        self._ref_a = np.zeros(N_ARM)
+        self._ramp_end_t = 0.0
+        self._ramp_t0: float | None = None
+        self._ramp_pending = False
         self._stiffness_scale: FloatArray | None = None  # VELOCITY-mode compliance (7×7)
         self._last_t = 0.0
         self.hand_target = np.zeros(N_HAND)
@@ -174,6 +193,14 @@ class RobotController:
     ) -> None:
         """Servo the arm to a joint velocity [rad/s] (resolved-rate control feeds this).
 
+        The reference velocity does not jump to `qd_arm` (the servo's damping would turn the
+        step into a torque spike): from the next control period it ramps there linearly over
+        `Gains.velocity_ramp_frac` of the interval between the caller's commands (measured; the
+        first one after entering this mode assumes `Gains.velocity_ramp_s`), the reference
+        position is the ramp's integral, and the ramp's acceleration is fed forward through the
+        inverse dynamics. Where that acceleration would take an arm torque past
+        `Gains.velocity_tau_frac` of its limit it is cut, and the reference gets there later.
+
         `stiffness_scale` (optional, 7×7 symmetric with eigenvalues in [0, 1]) scales the
         tracking feedback: I - (1 - s) P softens the joint direction P projects on, which is how
         a low Cartesian wrist impedance along one direction is obtained. None keeps it stiff.
@@ -195,9 +222,13 @@ class RobotController:
         else:
             self._stiffness_scale = None
         if self.mode is not ArmMode.VELOCITY:
+            # Start from here and from the previous mode's reference velocity (_qd_ref).
             self.q_des = (self.q_hold if q_now is None else np.asarray(q_now)).copy()
+            self._ref_a = np.zeros(N_ARM)
+            self._ramp_t0 = None
         v_lim = self.limits.v_max[ARM]
         self._qd_cmd = np.clip(qd, -v_lim, v_lim)
+        self._ramp_pending = True
         self.mode = ArmMode.VELOCITY
 
     def brake(self) -> None:
@@ -227,6 +258,48 @@ class RobotController:
         self.neck_target = np.asarray(q_neck, dtype=float).copy()
 
     # -- the control law ----------------------------------------------------------------------
+    def _advance_velocity_reference(self, t_s: float, dt: float) -> tuple[FloatArray, FloatArray]:
+        """Integrate the VELOCITY-mode reference to t_s; its acceleration for the next period.
+
+        The reference moved with the acceleration actually applied over the last period
+        (`_ref_a`, possibly cut by the torque budget in `compute`); it now aims to reach the
+        command by the end of its ramp, or within one period once the ramp is over. Returns the
+        reference velocity to servo to and the acceleration to feed forward (both zero for a
+        joint whose reference sits at a limit).
+        """
+        g = self.gains
+        q_des = self.q_des + self._qd_ref * dt + 0.5 * self._ref_a * dt * dt
+        qd_ref = self._qd_ref + self._ref_a * dt
+        if self._ramp_pending:
+            # A new command: ramp to it over a fraction of the interval since the last one.
+            period = g.velocity_ramp_s if self._ramp_t0 is None else t_s - self._ramp_t0
+            period = g.velocity_ramp_frac * period
+            self._ramp_end_t = t_s + min(max(period, dt), g.velocity_ramp_max_s)
+            self._ramp_t0 = t_s
+            self._ramp_pending = False
+        h = dt if dt > 0 else 1e-3  # the next period is about as long as this one
+        a_ref = (self._qd_cmd - qd_ref) / max(self._ramp_end_t - t_s, h)
+        lo, hi = self.limits.q_lower[ARM], self.limits.q_upper[ARM]
+        self.q_des = np.clip(q_des, lo, hi)
+        self._qd_ref = qd_ref
+        at_limit = ((self.q_des <= lo) & (qd_ref < 0)) | ((self.q_des >= hi) & (qd_ref > 0))
+        if np.any(at_limit):
+            qd_ref = np.where(at_limit, 0.0, qd_ref)
+            a_ref = np.where(at_limit, 0.0, a_ref)
+        return qd_ref, a_ref
+
+    def _torque_budget_scale(self, tau: FloatArray, tau_fb: FloatArray) -> float:
+        """Largest s in [0, 1] keeping tau_fb + s (tau - tau_fb) within the arm's torque budget
+        (a joint the feedback alone already takes past it may not be pushed further)."""
+        d = (tau - tau_fb)[ARM]
+        fb = tau_fb[ARM]
+        budget = np.maximum(self.gains.velocity_tau_frac * self.limits.tau_max[ARM], np.abs(fb))
+        moving = np.abs(d) > 1e-12
+        if not np.any(moving):
+            return 1.0
+        s_j = (budget[moving] - np.sign(d[moving]) * fb[moving]) / np.abs(d[moving])
+        return float(np.clip(s_j.min(), 0.0, 1.0))
+
     def compute(self, t_s: float, q: FloatArray, v: FloatArray) -> FloatArray:
         """Torques for all robot joints from the measured state (ROBOT_JOINTS order)."""
         dt = max(t_s - self._last_t, 0.0)
@@ -237,18 +310,21 @@ class RobotController:
         q_arm, v_arm = q[ARM], v[ARM]
         kp, kd = g.arm_omega_rad_s**2, 2.0 * g.arm_zeta * g.arm_omega_rad_s
         tau_extra = np.zeros_like(q)
+        a_ff: FloatArray | None = None
         if self.mode is ArmMode.TRACK and self._traj is not None:
             s = self._traj.sample(t_s - self._traj_t0)
             self.q_des = s.q
+            self._qd_ref = s.qd
             a[ARM] = s.qdd + kp * (s.q - q_arm) + kd * (s.qd - v_arm)
             if t_s - self._traj_t0 >= self._traj.duration_s:
                 self.q_hold = s.q.copy()
         elif self.mode is ArmMode.VELOCITY:
-            lo, hi = self.limits.q_lower[ARM], self.limits.q_upper[ARM]
-            self.q_des = np.clip(self.q_des + self._qd_cmd * dt, lo, hi)
-            fb = kp * (self.q_des - q_arm) + kd * (self._qd_cmd - v_arm)
+            qd_ref, a_ff = self._advance_velocity_reference(t_s, dt)
+            fb = kp * (self.q_des - q_arm) + kd * (qd_ref - v_arm)
             S = self._stiffness_scale
-            a[ARM] = fb if S is None else S @ fb
+            # The feedforward is the reference's own acceleration: not scaled by the compliance
+            # (it adds no stiffness), so a soft direction still follows the reference in free space.
+            a[ARM] = (fb if S is None else S @ fb) + a_ff
             self.q_hold = self.q_des.copy()
         elif self.mode is ArmMode.BRAKE:
             # Decelerate first; once at rest, hold that pose stiffly so it can't sag.
@@ -271,8 +347,19 @@ class RobotController:
         if self.mode is not ArmMode.BRAKE:
             kpn, kdn = g.neck_omega_rad_s**2, 2.0 * g.neck_omega_rad_s
             a[NECK] = kpn * (self.neck_target - q[NECK]) - kdn * v[NECK]
+        if a_ff is None and not (self.mode is ArmMode.TRACK and self._traj is not None):
+            self._qd_ref = np.zeros(N_ARM)  # at rest: a later VELOCITY command ramps from 0
         # Computed torque (eq. 6): one RNEA gives M a + C v + g for the whole robot.
         tau = self.model.rnea(q, v, a) + self._damping * v + tau_extra
+        if a_ff is not None:
+            lim = g.velocity_tau_frac * self.limits.tau_max[ARM]
+            scale = 1.0
+            if np.any(np.abs(tau[ARM]) > lim) and np.any(a_ff):
+                a[ARM] -= a_ff
+                tau_fb = self.model.rnea(q, v, a) + self._damping * v + tau_extra
+                scale = self._torque_budget_scale(tau, tau_fb)
+                tau = tau_fb + scale * (tau - tau_fb)
+            self._ref_a = scale * a_ff  # what the reference integrates over the next period
         # The hand is a torque-limited PD servo: the torque limit is the grip force.
         tau_hand = g.hand_kp_Nm_rad * (self.hand_target - q[HAND]) - g.hand_kd_Nms_rad * v[HAND]
         tau[HAND] += np.clip(tau_hand, -self.hand_tau_max, self.hand_tau_max)

@@ -111,3 +111,55 @@ def test_estop_stops_arm_quickly_and_latches(world: World) -> None:
         world.move_joints(world.home_configuration())
     world.release()
     world.move_joints(world.home_configuration())
+
+
+def _velocity_steps(world: World, qd: np.ndarray, ticks: int) -> tuple[float, float]:
+    """Send qd as a 50 Hz command for `ticks` ticks from rest: the peak arm torque as a fraction
+    of the limits, and the arm's largest speed error to qd at the end [rad/s]."""
+    world.reset(seed=0)
+    world.hold()
+    world.run_for(0.3)
+    ctl = world.controller
+    taus: list[np.ndarray] = []
+    compute = ctl.compute
+
+    def watched(t_s: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        tau = compute(t_s, q, v)
+        taus.append(tau[ARM].copy())
+        return tau
+
+    ctl.compute = watched  # type: ignore[method-assign]
+    try:
+        for _ in range(ticks):
+            ctl.set_arm_velocity(qd, world.state().q_arm_rad)
+            world.run_for(0.02)
+    finally:
+        del ctl.compute
+    peak = float((np.abs(np.array(taus)) / world.limits.tau_max[ARM]).max())
+    return peak, float(np.abs(world.joint_velocities()[ARM] - qd).max())
+
+
+def test_velocity_command_is_ramped_in_and_tracked(world: World) -> None:
+    qd = np.array([0.3, -0.3, 0.3, 0.3, 0.4, 0.4, 0.4])
+    _, v_err = _velocity_steps(world, qd, 10)
+    assert v_err < 0.02, f"speed error {v_err:.3f} rad/s after 0.2 s"
+    # The position reference is the ramped velocity reference's integral, whose acceleration
+    # is fed forward: the arm tracks it closely.
+    err = world.true_joint_positions()[ARM] - world.controller.q_des
+    assert np.rad2deg(np.abs(err).max()) < 0.2
+
+
+def test_velocity_step_beyond_the_arm_stays_within_the_torque_budget(world: World) -> None:
+    qd = 0.9 * world.limits.v_max[ARM] * np.array([1, -1, 1, 1, -1, 1, -1])
+    peak, _ = _velocity_steps(world, qd, 5)
+    assert peak <= world.controller.gains.velocity_tau_frac + 0.05, f"peak torque {peak:.3f}"
+    assert np.abs(world.joint_velocities()[ARM]).max() > 0.5  # and it does get going
+
+
+def test_estop_stops_arm_from_velocity_mode(world: World) -> None:
+    _velocity_steps(world, 0.5 * world.limits.v_max[ARM] * np.array([1, -1, 1, 1, -1, 1, -1]), 8)
+    assert np.abs(world.joint_velocities()[ARM]).max() > 0.3
+    world.estop()
+    world.run_for(0.05)
+    assert np.abs(world.joint_velocities()[ARM]).max() < 0.05
+    world.release()
