@@ -44,6 +44,7 @@ from robot.manipulation import (
     CompliantGrasp,
     CompliantPlacement,
     CompliantRelease,
+    CompliantRetreat,
     GraspStrategy,
     HandCommand,
     LinearMove,
@@ -73,6 +74,7 @@ REACTIVE_COLUMN_M = (0.02, 0.08)  # reactive envelope: from this far below the p
 REACTIVE_RADIUS_M = 0.03
 APPROACH_CLEAR_M = 0.03  # planned approach: open fingertips this far above the object's top
 REACTIVE_POSTURE_GAIN_1_S = 2.0  # fast enough to matter within a ~1 s reach
+SHOULDER_MIN_RAD = 0.15  # reactive approach: q2 kept this far off its singular zero
 
 
 class GraspParams(Params):
@@ -284,7 +286,13 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
         bb["object_in_hand"] = True
         return True
 
-    land = _leaf_loop(ctx, "compliant_landing", make_land, 8.0, on_done=None)
+    def landed(prim: Any) -> bool:
+        # The free hand's F/T baseline (a placement measures it before touching down): the
+        # retreat tells a hooked object from fingertips that pressed on it by this.
+        rec["free_f_z"] = getattr(prim, "free_force_z_N", None)
+        return True
+
+    land = _leaf_loop(ctx, "compliant_landing", make_land, 8.0, on_done=landed)
     close = _leaf_loop(ctx, "compliant_grasp", make_close, 6.0, on_done=closed)
     lift = _leaf_loop(ctx, "lift", make_lift, 6.0, phase="grasp", on_done=lifted)
 
@@ -349,15 +357,24 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
             contact_N=max(0.4, 0.4 * 9.81 * mass),
             expected_palm_z_m=surface_z + (rec["z_grasp"] - table_z),
             max_below_m=0.12,
+            sink_m=st.release_sink_m,
         )
 
     release = _leaf_loop(ctx, "compliant_release", make_release, 10.0, watch=None)
 
-    def make_retreat() -> LinearMove:
-        p0 = world.state().T_world_ee[:3, 3]
-        return LinearMove(rr(), p0 + np.array([0, 0, 0.10]), hand=hand_open)
+    def make_retreat() -> CompliantRetreat:
+        rec["rest_z"] = float(world.object_pose(obj)[0][2])
+        mass = object_mass_kg(world, obj)
+        return CompliantRetreat(
+            rr(), hand_open, load_N=max(1.5, 0.4 * 9.81 * mass), free_f_z_N=rec.get("free_f_z")
+        )
 
-    retreat = _leaf_loop(ctx, "retreat", make_retreat, 5.0, phase="motion")
+    def came_along() -> str | None:
+        # Ground truth: an object carried up with the opened hand was not released, even if it
+        # falls off later and lands on the sheet (the retreat's own recovery acts at 4 cm).
+        return "not_released" if world.object_pose(obj)[0][2] > rec["rest_z"] + 0.06 else None
+
+    retreat = _leaf_loop(ctx, "retreat", make_retreat, 8.0, phase="motion", watch=came_along)
 
     def judge() -> bool:
         world.run_for(0.0)
@@ -524,9 +541,12 @@ def _descend(rr: ResolvedRate, rec: dict[str, Any], hand: HandCommand) -> Linear
 
 
 def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str, Any]) -> Node:
-    """Envelope + stack of tasks to a column above the localised pre-grasp pose, then a pose
-    servo onto it. The envelope is built from the localised pose (rec["T_pre"]), never from the
-    simulator's object pose."""
+    """Envelope + stack of tasks to a column above the object (its top cleared by
+    APPROACH_CLEAR_M, the object an obstacle), then a straight Cartesian descent onto the
+    localised pre-grasp pose. The envelope is built from the localised pose (rec["T_pre"]),
+    never from the simulator's object pose. Where the raised column is out of reach (the
+    workspace edge), the column sits 5 cm above the pre-grasp pose, and failing that on it with
+    the object allowed to be touched, as before."""
     try:
         from robot.grasping import ReactiveConfig, top_envelope
 
@@ -535,45 +555,73 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
         detail = f"reactive approach unavailable: {exc}"
         return Behavior(lambda: ctx.fail("unavailable", detail), name="reach_envelope")
 
+    def column_pose() -> np.ndarray:
+        if "T_column" not in rec:
+            world = ctx.world
+            T_pre = np.asarray(rec["T_pre"], dtype=float)
+            top = world.table_height_m() + _object_height(world, obj) + APPROACH_CLEAR_M
+            raised = np.array(T_pre)
+            raised[2, 3] += 0.05
+            rec["T_column"], rec["column_clear"] = T_pre, False
+            for T, clear in ((_above(T_pre, top), True), (raised, False)):
+                if natural_ik(world, T) is not None:
+                    rec["T_column"], rec["column_clear"] = T, clear
+                    break
+        return np.asarray(rec["T_column"])
+
     def envelope() -> Any:
-        T_pre = np.asarray(rec["T_pre"], dtype=float)
-        below = T_pre[:3, 3] - np.array([0.0, 0.0, REACTIVE_COLUMN_M[0]])
+        T = column_pose()
+        below = T[:3, 3] - np.array([0.0, 0.0, REACTIVE_COLUMN_M[0]])
         return top_envelope(
             below,
             REACTIVE_RADIUS_M,
             height_m=(REACTIVE_COLUMN_M[0] - 0.01, REACTIVE_COLUMN_M[1]),
-            closing_axis=T_pre[:3, 0],
+            closing_axis=T[:3, 0],
         )
-
-    def ik_pregrasp() -> Any:
-        # From inside the envelope the last few centimetres to the exact pre-grasp pose are a
-        # short joint move to its IK solution, seeded at the current configuration.
-        world = ctx.world
-        s = world.state()
-        q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
-        res = solve_ik(world.robot, np.asarray(rec["T_pre"]), q, rng=np.random.default_rng(0))
-        return np.asarray(res.q_arm_rad, dtype=float)
 
     def natural_posture() -> Any:
-        # The arm starts turned to the side (the ready pose); a min-norm reach from there swings
-        # the shoulder over onto the other elbow branch, near the base joint's limit, and the
-        # carry then stalls. The lowest level pulls toward the pre-grasp IK solution seeded at
-        # the ready pose instead: a posture, not a plan (the envelope still has priority).
-        q = natural_ik(ctx.world, np.asarray(rec["T_pre"]))
+        # The lowest level pulls toward the column pose's IK solution on the arm's natural
+        # branch (seeded at the ready pose): a posture, not a plan (the envelope has priority).
+        q = natural_ik(ctx.world, column_pose())
         return ctx.world.home_configuration() if q is None else q
 
-    servo = move_joints_skill(ctx, ik_pregrasp, name="to_pregrasp")
-    return (
-        reach_envelope(
-            ctx,
-            envelope,
-            target=obj if st.plan_ignores_object else None,
-            config=ReactiveConfig(posture_gain_1_s=REACTIVE_POSTURE_GAIN_1_S),
-            posture=natural_posture,
-            name="reach_envelope",
+    def shoulder_forward() -> tuple[np.ndarray, np.ndarray]:
+        # The min-norm reach from the side-turned ready pose swung the shoulder through its
+        # singular q2 = 0 onto the bent-back branch (where the carry then stalls at the base
+        # limit: 40 % of the reactive trials). A task bound keeps q2 on the forward side it
+        # starts on; the HQP holds joint bounds at its top level.
+        lim = ctx.world.limits
+        lo, hi = lim.q_lower[:7].copy(), lim.q_upper[:7].copy()
+        if ctx.world.state().q_arm_rad[1] > SHOULDER_MIN_RAD:
+            lo[1] = SHOULDER_MIN_RAD
+        return lo, hi
+
+    def obstacle_exempt() -> str | None:
+        column_pose()
+        return None if rec["column_clear"] or not st.plan_ignores_object else obj
+
+    def descend() -> LinearMove:
+        # Straight down onto the exact pre-grasp pose; the orientation turns from what the
+        # envelope's cones left to the grasp's.
+        T_pre = np.asarray(rec["T_pre"], dtype=float)
+        hand = HandCommand(np.array(st.pre_close_rad), st.spread_rad, st.torque_scale)
+        return LinearMove(
+            ResolvedRate(arm_chain(ctx.world)),
+            T_pre[:3, 3],
+            speed_m_s=0.12,
+            hand=hand,
+            R_goal=T_pre[:3, :3],
         )
-        & servo
-    )
+
+    return reach_envelope(
+        ctx,
+        envelope,
+        target=obstacle_exempt,
+        config=ReactiveConfig(posture_gain_1_s=REACTIVE_POSTURE_GAIN_1_S),
+        posture=natural_posture,
+        joint_bounds=shoulder_forward,
+        name="reach_envelope",
+    ) & _leaf_loop(ctx, "descend", descend, 4.0, "motion")
 
 
 def _object_height(world: Any, name: str) -> float:

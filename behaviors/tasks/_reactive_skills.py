@@ -38,23 +38,30 @@ def reach_envelope(
     ctx: TaskContext,
     envelope: EnvelopeSource,
     *,
-    target: str | None = None,
+    target: str | Callable[[], str | None] | None = None,
     config: ReactiveConfig | None = None,
     posture: Callable[[], np.ndarray] | None = None,
+    joint_bounds: Callable[[], tuple[np.ndarray, np.ndarray]] | None = None,
     timeout_s: float = REACH_TIMEOUT_S,
     name: str = "reach_envelope",
 ) -> Behavior:
     """Reach a grasp envelope reactively. `envelope` may be a function giving one when the leaf
-    starts (from perception on the blackboard); `target` names the object the hand may touch;
+    starts (from perception on the blackboard); `target` names the object the hand may touch
+    (or a function giving it when the leaf starts);
     `posture` gives the arm configuration the lowest level pulls toward (default: where the
-    arm starts) — it picks the elbow branch the 7-DOF arm ends on."""
+    arm starts) — it picks the elbow branch the 7-DOF arm ends on; `joint_bounds` gives task
+    bounds (lower, upper) inside the hardware limits for this reach."""
     state: dict[str, ReactiveController | None] = {"ctl": None}
 
     def run() -> Generator[None, None, bool]:
         world = ctx.world
         try:
             env = envelope() if callable(envelope) else envelope
-            ctl = ReactiveController.for_world(world, env, target=target, config=config)
+            lo, hi = joint_bounds() if joint_bounds is not None else (None, None)
+            exempt = target() if callable(target) else target
+            ctl = ReactiveController.for_world(
+                world, env, target=exempt, config=config, q_lower_arm=lo, q_upper_arm=hi
+            )
             if posture is not None:
                 ctl.reset(q_ref_arm=posture())
         except RobotError as exc:

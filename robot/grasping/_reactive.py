@@ -152,15 +152,34 @@ class ReactiveController:
         envelope: Envelope,
         target: str | None = None,
         config: ReactiveConfig | None = None,
+        q_lower_arm: FloatArray | None = None,
+        q_upper_arm: FloatArray | None = None,
     ) -> ReactiveController:
-        """A controller with the World's limits, its table and objects as obstacles."""
+        """A controller with the World's limits, its table and objects as obstacles.
+
+        `q_lower_arm` / `q_upper_arm` narrow the joint box for this motion (task bounds inside
+        the hardware limits, e.g. keeping the shoulder off its singular q2 = 0 so the arm stays
+        on the elbow branch it starts on); they never widen it.
+        """
         from .._control import ARM
         from .._world import World
 
         if not isinstance(world, World):
             raise GraspingError(f"expected a robot.World, got {type(world).__name__}")
         lim = world.limits
-        limits = ArmLimits(lim.q_lower[ARM], lim.q_upper[ARM], lim.v_max[ARM], lim.a_max[ARM])
+        lo, hi = lim.q_lower[ARM].copy(), lim.q_upper[ARM].copy()
+        for bound, name in ((q_lower_arm, "q_lower_arm"), (q_upper_arm, "q_upper_arm")):
+            if bound is not None:
+                b = np.asarray(bound, dtype=float)
+                if b.shape != lo.shape or not np.all(np.isfinite(b)):
+                    raise GraspingError(f"{name} must be {lo.size} finite angles, got {b.tolist()}")
+        if q_lower_arm is not None:
+            lo = np.maximum(lo, np.asarray(q_lower_arm, dtype=float))
+        if q_upper_arm is not None:
+            hi = np.minimum(hi, np.asarray(q_upper_arm, dtype=float))
+        if np.any(lo >= hi):
+            raise GraspingError("the narrowed joint bounds leave no range for some joint")
+        limits = ArmLimits(lo, hi, lim.v_max[ARM], lim.a_max[ARM])
         cfg = config or ReactiveConfig(dt_s=0.02)
         return cls(
             world.robot,

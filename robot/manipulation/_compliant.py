@@ -27,6 +27,8 @@ PROX_CLOSED_RAD = 2.44
 HAND_KP_NM_RAD = 6.0  # the hand servo's stiffness (robot/_control.py Gains.hand_kp_Nm_rad)
 DOWN = np.array([0.0, 0.0, -1.0])
 BASELINE_TICKS = 6  # CompliantPlacement: ticks 3..6 give the force baseline
+HOOK_CHECK_M = 0.04  # CompliantRetreat: lift before a load on the wrist means a hooked object
+PRESS_LIMIT_N = 3.0  # CompliantRetreat: the most it pushes down on a placed object
 FAST_HIT_N = 4.0  # CompliantRelease: touch-down force that counts while still descending fast
 
 
@@ -147,6 +149,14 @@ class CompliantPlacement(_Primitive):
         self.contact_z_m: float | None = None
         self._settled = 0
         self._bias: list[float] = []
+
+    @property
+    def free_force_z_N(self) -> float | None:
+        """The world-vertical F/T force of the free hand before it touched anything [N] (the
+        baseline a later retreat compares with); None until the baseline is taken."""
+        if self._f0 is None or not self._bias:
+            return None
+        return float(self._f0[2]) + float(np.mean(self._bias))
 
     @property
     def f_rel_N(self) -> float:
@@ -307,8 +317,12 @@ class CompliantRelease(_Primitive):
         open_rate_rad_s: float = 1.0,
         dt_s: float = 0.02,
         baseline_ticks: int = 5,
+        sink_m: float = 0.0,
     ) -> None:
         super().__init__(rr)
+        self.sink_m = sink_m
+        self._sunk = False
+        self._f_sink0: float | None = None
         self.hand_open = hand_open
         self.contact_N = contact_N
         self.expected_z = expected_palm_z_m
@@ -359,12 +373,24 @@ class CompliantRelease(_Primitive):
                         f"{self.expected_z - z:.3f} m below the expected touch-down, no contact",
                     )
                 return Command(self._qd(state, T, self.speed_m_s * DOWN))
-        # Touched down: open gently; the hand yields upward to the fingertip force (the tips
-        # push on the surface as they open), so the object is set down, not squeezed.
+        # Touched down. A handle hooked over a finger (`sink_m` > 0) first gets slack: the hand
+        # goes down by sink_m, off the underside of the bar, so the finger can swing open.
+        if self.sink_m > 0.0 and not self._sunk:
+            assert self.contact_z_m is not None
+            if self._f_sink0 is None:
+                self._f_sink0 = self.f_up_N
+            pressing = self.f_up_N - self._f_sink0 > PRESS_LIMIT_N  # blocked: no slack there
+            if z > self.contact_z_m - self.sink_m and not pressing:
+                return Command(self._qd(state, T, 0.03 * DOWN))
+            self._sunk = True
+        # Open gently; the hand yields upward to the fingertip force (the tips push on the
+        # surface as they open), so the object is set down, not squeezed.
         if self._f_touch is None:
             self._f_touch = self.f_up_N
         target = np.asarray(self.hand_open.prox_rad, dtype=float)
         self._prox = np.maximum(self._prox - self.open_rate * self.dt_s, target)
+        # Full torque: the fingers only move away from the object here, and at half torque a
+        # distal link loaded by a handle stayed curled under it.
         hand = HandCommand(self._prox.copy(), self.hand_open.spread_rad, 0.5)
         q = np.asarray(state.q_hand_rad, dtype=float)[_PROX_IDX]
         self._open_ticks += 1
@@ -373,12 +399,129 @@ class CompliantRelease(_Primitive):
             self.done = True
             return Command(np.zeros(7), hand)
         v_up = float(np.clip(0.01 * (self.f_up_N - self._f_touch - 1.0), 0.0, 0.03))
+        if self.sink_m > 0.0:
+            v_up = 0.0  # a handle: rising while the fingers open hooks the bar again
         return Command(self._qd(state, T, -v_up * DOWN), hand)
 
 
+class CompliantRetreat(_Primitive):
+    """Lift the opened hand off a placed object, and free it if the object comes along.
+
+    A handle can stay hooked on a finger that the shell keeps from opening fully (the pelican
+    case's finger 3 in the bar-shell gap). Sensed on the F/T sensor: the wrist starts carrying
+    weight (the vertical force falls by `load_N` below the baseline taken while the hand was
+    free). Then the hand sets the object back down, shifts `shift_m` along the tool x axis
+    (toward finger 3 first, then the other way) to unhook, and lifts again; after `max_tries`
+    it fails ``not_released``.
+    """
+
+    def __init__(
+        self,
+        rr: ResolvedRate,
+        hand: HandCommand,
+        *,
+        load_N: float,
+        free_f_z_N: float | None = None,
+        rise_m: float = 0.10,
+        speed_m_s: float = 0.12,
+        shift_m: float = 0.015,
+        max_tries: int = 3,
+        baseline_ticks: int = 5,
+    ) -> None:
+        super().__init__(rr)
+        self.hand = hand
+        self.load_N = load_N
+        self.free_f_z_N = free_f_z_N
+        self.rise_m = rise_m
+        self.speed_m_s = speed_m_s
+        self.shift_m = shift_m
+        self.max_tries = max_tries
+        self.baseline_ticks = baseline_ticks
+        self.tries = 0
+        self.phase = "baseline"
+        self._base: list[float] = []
+        self._p0: FloatArray | None = None  # where the lift starts (the hand at release)
+        self._goal: FloatArray | None = None
+        self._z_hist: list[float] = []
+        self._f_z = 0.0
+
+    @property
+    def load_on_wrist_N(self) -> float:
+        """How much more the wrist carries than when the hand was free [N]."""
+        if self.free_f_z_N is not None and self._f0 is not None:
+            return self.free_f_z_N - (float(self._f0[2]) + self.f_up_N)  # filtered, absolute
+        return float(np.mean(self._base)) - self.f_up_N if self._base else 0.0
+
+    def _toward(self, state: RobotState, T: FloatArray, goal: FloatArray, v_max: float) -> Command:
+        e = goal - T[:3, 3]
+        v = 3.0 * e
+        v *= min(1.0, v_max / max(float(np.linalg.norm(v)), 1e-12))
+        return Command(self._qd(state, T, v), self.hand)
+
+    def step(self, state: RobotState) -> Command:
+        T = self._begin(state)
+        self._f_z = float(tool_force_world(state)[2])
+        p = T[:3, 3]
+        if self._p0 is None:
+            self._p0 = p.copy()
+        if self.phase == "baseline":  # hold still: the hand alone, the object on the table
+            if self.ticks >= 2:
+                self._base.append(self.f_up_N)
+            if len(self._base) >= self.baseline_ticks:
+                self.phase = "lift"
+                self._goal = self._p0 + np.array([0.0, 0.0, self.rise_m])
+            return Command(np.zeros(7), self.hand)
+        assert self._goal is not None
+        if self.phase == "lift":
+            # Judged once the tips are surely off the surface they pressed on as they opened.
+            if self.load_on_wrist_N > self.load_N and p[2] - self._p0[2] > HOOK_CHECK_M:
+                self.tries += 1
+                if self.tries > self.max_tries:
+                    return self._fail(
+                        "not_released",
+                        f"the object still hangs on the hand after {self.max_tries} tries "
+                        f"({self.load_on_wrist_N:.1f} N on the wrist)",
+                    )
+                self.phase = "lower"
+                self._goal = self._p0.copy()
+            elif abs(self._goal[2] - p[2]) < 3e-3:
+                self.done = True
+                return Command(np.zeros(7), self.hand)
+            return self._toward(state, T, self._goal, self.speed_m_s)
+        if self.phase == "lower":
+            # Back down: at the release height, or resting on the object again (blocked, the
+            # wrist unloaded) a little above it.
+            self._z_hist.append(float(p[2]))
+            stalled = len(self._z_hist) > 10 and self._z_hist[-11] - p[2] < 1e-3
+            unloaded = self.load_on_wrist_N < 0.3 * self.load_N
+            pressing = self.load_on_wrist_N < -PRESS_LIMIT_N  # the fingers push on the object
+            if p[2] - self._goal[2] < 2e-3 or (stalled and unloaded) or pressing:
+                self._z_hist.clear()
+                x_tool = T[:3, 0] * np.array([1.0, 1.0, 0.0])
+                # Toward finger 3, a step further each try: its tip curls toward the palm's
+                # centre, so that draws it out from under a handle bar.
+                shift = self.shift_m * x_tool / max(float(np.linalg.norm(x_tool)), 1e-9)
+                self._p0 = np.array([p[0], p[1], p[2]]) + shift  # at the height reached
+                self._goal = self._p0.copy()
+                self.phase = "shift"
+                return Command(np.zeros(7), self.hand)
+            return self._toward(state, T, self._goal, 0.05)
+        # shift: along the tool x at the release height, then lift again (a shift the object
+        # blocks ends where it is)
+        self._z_hist.append(float(np.linalg.norm(self._goal - p)))
+        blocked = len(self._z_hist) > 15 and self._z_hist[-16] - self._z_hist[-1] < 1e-3
+        blocked = blocked or abs(self.load_on_wrist_N) > max(2.0 * self.load_N, 10.0)
+        if float(np.linalg.norm(self._goal - p)) < 2e-3 or blocked:
+            self._z_hist.clear()
+            self.phase = "lift"
+            self._goal = self._p0 + np.array([0.0, 0.0, self.rise_m])
+        return self._toward(state, T, self._goal, 0.03)
+
+
 class LinearMove(_Primitive):
-    """Move the tool in a straight line to a world position, orientation held (a capped
-    proportional law). Used for lifting, carrying at height and retreating."""
+    """Move the tool in a straight line to a world position, orientation held (or turned to
+    `R_goal`) by a capped proportional law. Used for lifting, carrying at height, retreating
+    and the descent onto a pre-grasp pose."""
 
     def __init__(
         self,
@@ -390,8 +533,12 @@ class LinearMove(_Primitive):
         tol_m: float = 3e-3,
         accept_m: float = 0.02,
         hand: HandCommand | None = None,
+        R_goal: FloatArray | None = None,
     ) -> None:
         super().__init__(rr)
+        self.R_goal = None if R_goal is None else np.asarray(R_goal, dtype=float)
+        if self.R_goal is not None:
+            self.k_rot_1_s = 4.0  # turning to a new orientation, not just holding one
         self.accept_m = accept_m  # a stalled move this close (a joint limit, say) counts as done
         self._best = float("inf")
         self._stalled = 0
@@ -407,11 +554,18 @@ class LinearMove(_Primitive):
 
     def step(self, state: RobotState) -> Command:
         T = self._begin(state)
+        if self.R_goal is not None and self.ticks == 1:
+            assert self._T0 is not None
+            self._T0[:3, :3] = self.R_goal  # the orientation servo's target (default: hold)
         e = self.goal_m - T[:3, 3]
         self.error_m = float(np.linalg.norm(e))
         self._stalled = self._stalled + 1 if self.error_m > self._best - 1e-4 else 0
         self._best = min(self._best, self.error_m)
-        if self.error_m < self.tol_m or (self.error_m < self.accept_m and self._stalled > 15):
+        assert self._T0 is not None
+        turned = self.R_goal is None or np.linalg.norm(pose_error(T, self._T0)[3:]) < 0.02
+        if turned and (
+            self.error_m < self.tol_m or (self.error_m < self.accept_m and self._stalled > 15)
+        ):
             self.done = True
             return Command(np.zeros(7), self.hand)
         v = self.gain_1_s * e

@@ -55,6 +55,7 @@ class GraspStrategy:
     close_rate_rad_s: float = 1.5  # how fast the fingers close (slower: a gentler first touch)
     plan_ignores_object: bool = True  # the approach planner may touch the object (False: not)
     yaw_free: bool = False  # round about its vertical axis: any hand yaw grasps it alike
+    release_sink_m: float = 0.0  # after touch-down, lower the hand this much before opening
     note: str = ""
 
 
@@ -91,6 +92,7 @@ STRATEGIES: dict[str, GraspStrategy] = {
             hover_m=0.12,
             plan_ignores_object=False,
             prox_max_rad=(2.0, 2.0, 1.6),
+            release_sink_m=0.015,
             note="top hook: finger 3 down the bar-shell gap, fingers 1-2 outside",
         ),
         GraspStrategy(
@@ -98,8 +100,12 @@ STRATEGIES: dict[str, GraspStrategy] = {
             landing="object",
             land_z_m=0.141,
             keep_contact=False,
-            prox_max_rad=(2.2, 2.2, 2.2),
-            note="top handle: tips land on the housing, close under the bar",
+            # Just past the bar: a hook the bar hangs on. Squeezing on to 1.65-2.2 rad pulled the
+            # bar up into the palm with the fingers wrapped flat under it; then they could not
+            # open without lifting it (realistic, 16 trials: 15 at 0.8 and 1.0, 13 at 1.2).
+            prox_max_rad=(1.0, 1.0, 1.0),
+            release_sink_m=0.02,
+            note="top handle: tips land on the housing, hook under the bar",
         ),
     )
 }

@@ -161,3 +161,29 @@ def test_compliance_softens_only_the_pull_direction(world: World) -> None:
     assert w.controller.mode.value == "velocity"
     with pytest.raises(GraspingError, match="pull_compliance"):
         ReactiveConfig(pull_compliance=0.0)
+
+
+def test_task_joint_bounds_narrow_the_box_and_hold(world: World) -> None:
+    """for_world's q_lower_arm keeps a joint inside a task bound through a whole reach, and
+    bounds can only narrow the hardware limits."""
+    q0 = _q0(world)
+    lo = world.limits.q_lower[:7].copy()
+    lo[1] = q0[1] - 0.05  # the shoulder may not drop below (nearly) where it starts
+    lo[0] = -10.0  # wider than the hardware: ignored
+    ctl = ReactiveController.for_world(
+        world, object_envelope(world, "radio"), target="radio", q_lower_arm=lo
+    )
+    assert ctl.limit_task.q_lower[1] >= lo[1]  # (plus the task's own small margin)
+    assert ctl.limit_task.q_lower[0] >= world.limits.q_lower[0]
+    r = rollout(ctl, q0, 6.0)
+    assert r.reached_s is not None
+    assert r.q[:, 1].min() >= lo[1] - 1e-6
+
+
+def test_task_joint_bounds_bad_input(world: World) -> None:
+    env = object_envelope(world, "radio")
+    with pytest.raises(GraspingError, match="q_lower_arm must be 7 finite"):
+        ReactiveController.for_world(world, env, q_lower_arm=np.zeros(3))
+    hi = world.limits.q_lower[:7] - 0.1
+    with pytest.raises(GraspingError, match="no range"):
+        ReactiveController.for_world(world, env, q_upper_arm=hi)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from behaviors.tasks import execute_in_world
-from robot import BENCH_OBJECTS, World
+from robot import BENCH_OBJECTS, EE_SITE, World
 
 
 @pytest.mark.parametrize("obj", BENCH_OBJECTS)
@@ -41,3 +41,32 @@ def test_grasp_task_writes_console_keys() -> None:
     path = np.asarray(ctx.blackboard["planned_path_world"])
     assert path.ndim == 2 and path.shape[1] == 3
     assert world.object_pose("radio")[0][2] - world.table_height_m() > 0.05
+
+
+@pytest.mark.parametrize("obj", ["rock", "maglite", "pelican_case"])
+def test_grasp_and_place_reactive_succeeds(obj: str) -> None:
+    """The reactive approach (envelope + stack of tasks, no planner) end to end."""
+    # Ground-truth poses: no camera is needed, so no GL context either.
+    world = World(scene="bench", seed=1, realism="ideal", objects=[obj], use_gl=False)
+    params = {"object": obj, "localize": "ground_truth", "approach": "reactive"}
+    out = execute_in_world(world, "grasp_and_place", params, max_sim_s=60.0)
+    assert out.success, (out.failure_reason, out.result.get("failure_detail"))
+    assert out.result["envelope"] == "top" and out.result["lift_m"] >= 0.05
+    assert 0.0 < out.result["t_lifted_s"] < out.timings["total"]["sim_s"] + 5.0
+
+
+def test_natural_ik_keeps_the_shoulder_forward() -> None:
+    from behaviors.tasks._grasp_tasks import natural_ik
+    from robot.manipulation import top_hand_rotation
+
+    world = World(scene="bench", seed=0, realism="ideal", use_gl=False)
+    z = world.table_height_m() + 0.25
+    for xy in ([0.6, 0.0], [0.55, 0.3], [0.5, -0.35]):
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = top_hand_rotation(0.0), [*xy, z]
+        q = natural_ik(world, T)
+        assert q is not None and q[1] > 0.0, xy  # shoulder forward, not bent back
+        T_q = world.robot.frame_pose(np.concatenate([q, np.zeros(world.robot.nv - 7)]), EE_SITE)
+        assert np.linalg.norm(T_q[:3, 3] - T[:3, 3]) < 1e-3
+    T[:3, 3] = [2.0, 0.0, z]
+    assert natural_ik(world, T) is None
