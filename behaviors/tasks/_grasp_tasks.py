@@ -51,6 +51,7 @@ from robot.manipulation import (
     grasp_frame,
     object_mass_kg,
     strategy_for,
+    top_hand_rotation,
 )
 from robot.perception import Localization
 from robot.planning import Planner, PlanResult, ResolvedRate, arm_chain
@@ -74,6 +75,7 @@ REACTIVE_COLUMN_M = (0.02, 0.08)  # reactive envelope: from this far below the p
 REACTIVE_RADIUS_M = 0.03
 APPROACH_CLEAR_M = 0.03  # planned approach: open fingertips this far above the object's top
 REACTIVE_POSTURE_GAIN_1_S = 2.0  # fast enough to matter within a ~1 s reach
+REACTIVE_CONE_DEG = (8.0, 10.0)  # reactive envelope: approach and closing cones
 SHOULDER_MIN_RAD = 0.15  # reactive approach: q2 kept this far off its singular zero
 
 
@@ -576,7 +578,12 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
             below,
             REACTIVE_RADIUS_M,
             height_m=(REACTIVE_COLUMN_M[0] - 0.01, REACTIVE_COLUMN_M[1]),
-            closing_axis=T[:3, 0],
+            closing_axis=None if st.yaw_free else T[:3, 0],
+            closing_symmetric=st.flip_ok,
+            # Narrower than the defaults (20/25 deg): the descent then has little left to turn
+            # (with the defaults 6 % of reactive trials timed out turning the wrist there).
+            approach_cone_deg=REACTIVE_CONE_DEG[0],
+            closing_cone_deg=REACTIVE_CONE_DEG[1],
         )
 
     def natural_posture() -> Any:
@@ -603,14 +610,28 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
     def descend() -> LinearMove:
         # Straight down onto the exact pre-grasp pose; the orientation turns from what the
         # envelope's cones left to the grasp's.
+        # The envelope's closing cone is symmetric, so the hand may arrive turned by pi from the
+        # candidate; where the grasp allows it the nearer of the two is taken (turning the
+        # wrist half a turn ran it into its limit), and a round object keeps the yaw it has.
         T_pre = np.asarray(rec["T_pre"], dtype=float)
+        R_now = ctx.world.state().T_world_ee[:3, :3]
+        if st.yaw_free:
+            options = [top_hand_rotation(float(np.arctan2(R_now[1, 0], R_now[0, 0])))]
+        elif st.flip_ok and st.spread_rad == 0.0 and not st.side:
+            options = [T_pre[:3, :3], T_pre[:3, :3] @ _rot_z(np.pi)]
+        else:
+            options = [T_pre[:3, :3]]
+        R_goal = min(options, key=lambda R: float(np.trace(R_now.T @ R)) * -1.0)
+        for key in ("T_pre", "T_grasp"):
+            rec[key] = np.array(rec[key], dtype=float)
+            rec[key][:3, :3] = R_goal
         hand = HandCommand(np.array(st.pre_close_rad), st.spread_rad, st.torque_scale)
         return LinearMove(
             ResolvedRate(arm_chain(ctx.world)),
             T_pre[:3, 3],
             speed_m_s=0.12,
             hand=hand,
-            R_goal=T_pre[:3, :3],
+            R_goal=R_goal,
         )
 
     return reach_envelope(

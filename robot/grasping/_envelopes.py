@@ -374,10 +374,12 @@ def top_envelope(
     approach_cone_deg: float = 20.0,
     closing_axis: ArrayLike | None = None,
     closing_cone_deg: float = 25.0,
+    closing_symmetric: bool = True,
 ) -> Envelope:
     """Top grasp: o within `radius_xy_m` of the vertical through the object's top centre and
     `height_m` above it; approach z in a cone about straight down; optionally the closing axis
-    x in a cone about `closing_axis` (the object's short horizontal axis)."""
+    x in a cone about `closing_axis` (the object's short horizontal axis), either way along it
+    unless `closing_symmetric` is False (a grasp that needs finger 3 on one side)."""
     c = _point(top_center_m, "top centre")
     h0, h1 = height_m
     terms: list[Term] = [
@@ -389,7 +391,11 @@ def top_envelope(
         u = _unit(closing_axis, "closing axis")
         terms.append(
             AxisCone(
-                0, u, _cone(closing_cone_deg, "closing cone"), symmetric=True, name="closing_cone"
+                0,
+                u,
+                _cone(closing_cone_deg, "closing cone"),
+                symmetric=closing_symmetric,
+                name="closing_cone",
             )
         )
     return Envelope("top", tuple(terms), meta={"radius_xy": float(radius_xy_m), "h0": h0, "h1": h1})

@@ -537,6 +537,7 @@ class LinearMove(_Primitive):
     ) -> None:
         super().__init__(rr)
         self.R_goal = None if R_goal is None else np.asarray(R_goal, dtype=float)
+        self._rot_best, self._rot_stalled = float("inf"), 0
         if self.R_goal is not None:
             self.k_rot_1_s = 4.0  # turning to a new orientation, not just holding one
         self.accept_m = accept_m  # a stalled move this close (a joint limit, say) counts as done
@@ -550,7 +551,8 @@ class LinearMove(_Primitive):
         self.error_m = float("nan")
 
     def status(self) -> str:
-        return f"{self.error_m * 1e3:.1f} mm from the goal"
+        turn = "" if self.R_goal is None else f", {np.degrees(self._rot_best):.1f} deg to turn"
+        return f"{self.error_m * 1e3:.1f} mm from the goal{turn}"
 
     def step(self, state: RobotState) -> Command:
         T = self._begin(state)
@@ -562,7 +564,11 @@ class LinearMove(_Primitive):
         self._stalled = self._stalled + 1 if self.error_m > self._best - 1e-4 else 0
         self._best = min(self._best, self.error_m)
         assert self._T0 is not None
-        turned = self.R_goal is None or np.linalg.norm(pose_error(T, self._T0)[3:]) < 0.02
+        rot_err = 0.0 if self.R_goal is None else float(np.linalg.norm(pose_error(T, self._T0)[3:]))
+        self._rot_stalled = self._rot_stalled + 1 if rot_err > self._rot_best - 1e-4 else 0
+        self._rot_best = min(self._rot_best, rot_err)
+        # Turned: within 1 deg, or within 3 deg and no longer improving (a wrist near a limit).
+        turned = rot_err < 0.02 or (rot_err < 0.05 and self._rot_stalled > 15)
         if turned and (
             self.error_m < self.tol_m or (self.error_m < self.accept_m and self._stalled > 15)
         ):
