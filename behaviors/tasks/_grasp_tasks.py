@@ -73,9 +73,14 @@ TICK_S = 0.02
 TABLE_MARGIN_M = 0.03
 REACTIVE_COLUMN_M = (0.02, 0.08)  # reactive envelope: from this far below the pre-grasp to above
 REACTIVE_RADIUS_M = 0.03
+HOOK_FLOOR_N = 3.0  # the least wrist load the retreat takes for a hooked object
+DESCEND_M_S = 0.20  # the straight descent onto the pre-grasp pose (it ends in free space)
 APPROACH_CLEAR_M = 0.03  # planned approach: open fingertips this far above the object's top
 REACTIVE_POSTURE_GAIN_1_S = 2.0  # fast enough to matter within a ~1 s reach
-REACTIVE_CONE_DEG = (8.0, 10.0)  # reactive envelope: approach and closing cones
+# Reactive envelope: approach and closing cones. Narrower than top_envelope's 20/25 deg so the
+# descent has little left to turn; at 8/10 deg DAQP reported the hierarchy infeasible from some
+# starts far outside (exitflag 3 on the first step), 12/15 deg did not.
+REACTIVE_CONE_DEG = (12.0, 15.0)
 SHOULDER_MIN_RAD = 0.15  # reactive approach: q2 kept this far off its singular zero
 
 
@@ -360,6 +365,7 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
             expected_palm_z_m=surface_z + (rec["z_grasp"] - table_z),
             max_below_m=0.12,
             sink_m=st.release_sink_m,
+            open_rate_rad_s=st.release_open_rad_s,
         )
 
     release = _leaf_loop(ctx, "compliant_release", make_release, 10.0, watch=None)
@@ -368,7 +374,12 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
         rec["rest_z"] = float(world.object_pose(obj)[0][2])
         mass = object_mass_kg(world, obj)
         return CompliantRetreat(
-            rr(), hand_open, load_N=max(1.5, 0.4 * 9.81 * mass), free_f_z_N=rec.get("free_f_z")
+            rr(),
+            hand_open,
+            # A hooked object hangs its whole weight on the wrist; the F/T wanders ~2 N as
+            # the tips leave the surface, so light objects (the 60 g ball) need the floor.
+            load_N=max(HOOK_FLOOR_N, 0.5 * 9.81 * mass),
+            free_f_z_N=rec.get("free_f_z"),
         )
 
     def came_along() -> str | None:
@@ -539,7 +550,7 @@ def _plan_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str,
 
 
 def _descend(rr: ResolvedRate, rec: dict[str, Any], hand: HandCommand) -> LinearMove:
-    return LinearMove(rr, np.asarray(rec["T_pre"])[:3, 3], speed_m_s=0.12, hand=hand)
+    return LinearMove(rr, np.asarray(rec["T_pre"])[:3, 3], speed_m_s=DESCEND_M_S, hand=hand)
 
 
 def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str, Any]) -> Node:
@@ -580,8 +591,8 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
             height_m=(REACTIVE_COLUMN_M[0] - 0.01, REACTIVE_COLUMN_M[1]),
             closing_axis=None if st.yaw_free else T[:3, 0],
             closing_symmetric=st.flip_ok,
-            # Narrower than the defaults (20/25 deg): the descent then has little left to turn
-            # (with the defaults 6 % of reactive trials timed out turning the wrist there).
+            # Narrower than the defaults: with 20/25 deg, 6 % of the reactive trials timed out
+            # turning the wrist during the descent.
             approach_cone_deg=REACTIVE_CONE_DEG[0],
             closing_cone_deg=REACTIVE_CONE_DEG[1],
         )
@@ -629,7 +640,7 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
         return LinearMove(
             ResolvedRate(arm_chain(ctx.world)),
             T_pre[:3, 3],
-            speed_m_s=0.12,
+            speed_m_s=DESCEND_M_S,
             hand=hand,
             R_goal=R_goal,
         )

@@ -68,6 +68,7 @@ def reach_envelope(
             world.hold()
             return ctx.fail("infeasible", f"{name}: {exc}")
         state["ctl"] = ctl
+        ctx.blackboard["envelope_segments"] = env.wire().tolist()  # the console draws it
         deadline = world.now() + timeout_s
         inside, stuck_since = 0, None
         with ctx.phase("motion"):

@@ -251,9 +251,69 @@ class Envelope:
     def contains(self, T_world_tool: ArrayLike, tol: float = 1e-6) -> bool:
         return bool(np.all(self.violation(T_world_tool) <= tol))
 
+    def wire(self, n_arc: int = 24, default_half_length_m: float = 0.1) -> FloatArray:
+        """Line segments (N×2×3, world, m) drawing the envelope's position terms for a viewer:
+        each cylindrical shell's walls between the planes that cut it along its axis (or
+        ±`default_half_length_m` about its centre), as end circles and four generators.
+        Orientation cones are not drawn (they bound the hand's axes, not a region)."""
+        segs: list[FloatArray] = []
+        planes = [t for t in self.terms if isinstance(t, PlaneBand)]
+        for t in self.terms:
+            if not isinstance(t, RadialBand):
+                continue
+            a = np.asarray(t.axis, dtype=float)
+            c = np.asarray(t.center, dtype=float)
+            s0, s1 = -default_half_length_m, default_half_length_m
+            for pl in planes:
+                n = np.asarray(pl.normal, dtype=float)
+                if abs(float(n @ a)) > 1.0 - 1e-6:  # cuts the shell along its axis
+                    k = float(n @ a)
+                    lo, hi = sorted(((pl.lo - n @ c) / k, (pl.hi - n @ c) / k))
+                    # an open side (an infinite bound) is drawn default_half_length_m long
+                    s0 = float(lo) if np.isfinite(lo) else float(hi) - 2 * default_half_length_m
+                    s1 = float(hi) if np.isfinite(hi) else s0 + 2 * default_half_length_m
+            u = _perp(a)
+            v = np.cross(a, u)
+            ang = np.linspace(0.0, 2.0 * np.pi, n_arc + 1)
+            ring = np.cos(ang)[:, None] * u + np.sin(ang)[:, None] * v  # (n_arc+1)×3
+            for r in {t.lo, t.hi} - {0.0}:
+                for sv in (s0, s1):
+                    pts = c + sv * a + r * ring
+                    segs.extend(np.stack([pts[:-1], pts[1:]], axis=1))
+                for q in ring[: n_arc : max(n_arc // 4, 1)]:
+                    segs.append(np.stack([c + s0 * a + r * q, c + s1 * a + r * q]))
+        segs.extend(_slab_box_edges(planes))
+        return np.asarray(segs, dtype=float).reshape(-1, 2, 3)
+
     def truncated(self, *extra: Term) -> Envelope:
         """The same envelope cut by more terms (scene truncation: table, free space)."""
         return replace(self, terms=self.terms + tuple(extra))
+
+
+def _slab_box_edges(planes: list[PlaneBand]) -> list[FloatArray]:
+    """The 12 edges of the box three mutually orthogonal plane bands enclose (box envelopes)."""
+    for i in range(len(planes)):
+        for j in range(i + 1, len(planes)):
+            for k in range(j + 1, len(planes)):
+                trio = (planes[i], planes[j], planes[k])
+                N = np.array([np.asarray(p.normal, dtype=float) for p in trio])
+                if np.abs(N @ N.T - np.eye(3)).max() > 1e-6:
+                    continue
+                lims = [(p.lo, p.hi) for p in trio]
+                if not np.all(np.isfinite(lims)):
+                    continue
+                corner = {
+                    bits: np.linalg.solve(N, [lims[d][bits[d]] for d in range(3)])
+                    for bits in np.ndindex(2, 2, 2)
+                }
+                edges = []
+                for bits, p0 in corner.items():
+                    for d in range(3):
+                        if bits[d] == 0:
+                            other = tuple(1 if e == d else bits[e] for e in range(3))
+                            edges.append(np.stack([p0, corner[other]]))
+                return edges
+    return []
 
 
 class EnvelopeTask:

@@ -56,6 +56,7 @@ class GraspStrategy:
     plan_ignores_object: bool = True  # the approach planner may touch the object (False: not)
     yaw_free: bool = False  # round about its vertical axis: any hand yaw grasps it alike
     release_sink_m: float = 0.0  # after touch-down, lower the hand this much before opening
+    release_open_rad_s: float = 1.0  # how fast the fingers open at release
     note: str = ""
 
 
@@ -69,6 +70,7 @@ STRATEGIES: dict[str, GraspStrategy] = {
             spread_rad=np.pi / 3,
             torque_scale=0.6,
             yaw_free=True,
+            release_open_rad_s=0.4,
             note="tripod cage under the equator",
         ),
         GraspStrategy("radio", note="across its 6 cm width"),

@@ -12,6 +12,7 @@ import pytest
 from behaviors import Blackboard
 from console import LAYERS, ConsoleError, ConsoleScene
 from robot import World
+from robot.grasping import top_envelope
 from server.console_feed import ConsoleFeeder
 
 
@@ -67,6 +68,7 @@ def test_feeder_draws_the_running_jobs_overlays(world: World, scene: ConsoleScen
             },
             "planned_path_world": [[0.4, 0.0, 1.0], [0.5, 0.0, 0.9], [0.55, 0.05, 0.85]],
             "grasp_pose": np.eye(4).tolist(),
+            "envelope_segments": top_envelope([0.5, 0.0, 0.8], 0.03).wire().tolist(),
         }
     )
     job = SimpleNamespace(ctx=SimpleNamespace(blackboard=bb))
@@ -75,4 +77,5 @@ def test_feeder_draws_the_running_jobs_overlays(world: World, scene: ConsoleScen
     handles = scene.layers._handles
     assert len(handles["clusters"]) == 1 and len(handles["objects"]) == 2  # box + label
     assert len(handles["trajectory"]) == 1 and len(handles["frames"]) == 2
+    assert len(handles["envelopes"]) == 1
     assert set(LAYERS) == set(handles)

@@ -119,3 +119,19 @@ def test_unknown_object_and_kind(world: World) -> None:
         object_envelope(world, "hamer")
     with pytest.raises(GraspingError, match="unknown envelope kind 'side'; known: auto"):
         object_envelope(world, "maglite", "side")  # type: ignore[arg-type]
+
+
+def test_wire_draws_the_shell_between_its_planes() -> None:
+    """What the console draws: a top envelope's column at its radius between its heights, a
+    box envelope's 12 edges; every point finite."""
+    from robot import World
+    from robot.grasping import object_envelope, top_envelope
+
+    env = top_envelope([0.6, 0.1, 0.8], 0.03, height_m=(0.01, 0.08))
+    w = env.wire()
+    assert w.shape[1:] == (2, 3) and np.isfinite(w).all()
+    r = np.linalg.norm(w[..., :2] - [0.6, 0.1], axis=-1)
+    assert np.allclose(r, 0.03)
+    assert w[..., 2].min() == pytest.approx(0.81) and w[..., 2].max() == pytest.approx(0.88)
+    box = object_envelope(World(use_gl=False), "radio")
+    assert box.kind == "box" and box.wire().shape == (12, 2, 3)

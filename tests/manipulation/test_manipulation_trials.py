@@ -22,14 +22,16 @@ def test_grasp_and_place_succeeds(obj: str) -> None:
     assert out.timings["grasp"]["sim_s"] > 0 and out.timings["motion"]["sim_s"] > 0
 
 
-def test_grasp_task_writes_console_keys() -> None:
+@pytest.mark.parametrize("approach", ["planned", "reactive"])
+def test_grasp_task_writes_console_keys(approach: str) -> None:
     from behaviors import Executor
     from behaviors.tasks import CATALOG, TaskContext
 
-    world = World(scene="bench", seed=2, realism="ideal", objects=["radio"])
+    world = World(scene="bench", seed=2, realism="ideal", objects=["radio"], use_gl=False)
     spec = CATALOG.get("grasp")
     ctx = TaskContext(world)
-    tree = spec.build(spec.parse({"object": "radio", "localize": "ground_truth"}), ctx)
+    params = {"object": "radio", "localize": "ground_truth", "approach": approach}
+    tree = spec.build(spec.parse(params), ctx)
     with Executor(tree, clock=world, blackboard=ctx.blackboard) as ex:
         while not ex.done:
             if ex.waiting_on_workers:
@@ -38,8 +40,15 @@ def test_grasp_task_writes_console_keys() -> None:
             world.run_for(0.02)
             ex.step(world.now())
     assert np.asarray(ctx.blackboard["grasp_pose"]).shape == (4, 4)
-    path = np.asarray(ctx.blackboard["planned_path_world"])
-    assert path.ndim == 2 and path.shape[1] == 3
+    if approach == "planned":
+        path = np.asarray(ctx.blackboard["planned_path_world"])
+        assert path.ndim == 2 and path.shape[1] == 3
+    else:  # the envelope the console draws: a column above the radio
+        segs = np.asarray(ctx.blackboard["envelope_segments"])
+        assert segs.ndim == 3 and segs.shape[1:] == (2, 3) and len(segs) > 12
+        p0 = world.object_pose("radio")[0]
+        assert np.linalg.norm(segs.mean(axis=(0, 1))[:2] - p0[:2]) < 0.05
+        assert segs[..., 2].min() > world.table_height_m() + 0.05
     assert world.object_pose("radio")[0][2] - world.table_height_m() > 0.05
 
 
