@@ -36,7 +36,12 @@ class Composite(Node):
 
 
 class Sequence(Composite):
-    """``a & b`` (BART ``&&``): run a; if it succeeds run b. The right side is short-circuited."""
+    """``a & b`` (BART ``&&``): run a; if it succeeds run b. The right side is short-circuited.
+
+    Sequence and Selector differ only in the status that moves on to the right side; they stay
+    two copies on purpose: a shared base reading that status from the class cost 0.38 against
+    0.32 µs per node-tick in `bench/bt_tick.py` (the tick is the engine's hot path).
+    """
 
     __slots__ = ("_idx",)
     kind = "Sequence"

@@ -39,6 +39,7 @@ from ._spatial import (
     quat_wxyz_to_matrix,
     rotation_angle_rad,
     rotation_log,
+    yaw_matrix,
 )
 from ._state import RobotState
 from ._trajectory import JointTrajectory, TrajectorySample
@@ -102,4 +103,5 @@ __all__ = [
     "scene_geoms",
     "scene_path",
     "solve_ik",
+    "yaw_matrix",
 ]

@@ -36,7 +36,9 @@ from robot import (
     RobotError,
     make_transform,
     quat_wxyz_to_matrix,
+    rotation_angle_rad,
     solve_ik,
+    yaw_matrix,
 )
 from robot.manipulation import (
     FINGER_REACH_M,
@@ -250,7 +252,7 @@ def _build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | 
             & _leaf_loop(ctx, "descend", lambda: _descend(rr(), rec, hand_open), 4.0, "motion")
         )
     else:
-        approach = _reactive_approach(ctx, obj, st, rec)
+        approach = _reactive_approach(ctx, obj, st, rec, hand_open)
 
     # -- compliant grasp ---------------------------------------------------------------------
     hand_closed = HandCommand(np.array(st.prox_max_rad), st.spread_rad, st.torque_scale)
@@ -436,10 +438,10 @@ def _grasp_candidates(
         cands = []
         for yaw in np.deg2rad(np.arange(0.0, 120.0, 20.0)):
             T = np.array(T_obj, dtype=float)
-            T[:3, :3] = T[:3, :3] @ _rot_z(yaw)
+            T[:3, :3] = T[:3, :3] @ yaw_matrix(yaw)
             cands.append(grasp_frame(st, T, table_z, height_m, None))
     else:
-        refs = [0.0, np.pi] if (st.flip_ok and st.spread_rad == 0.0 and not st.side) else [0.0]
+        refs = [0.0, np.pi] if st.yaw_flips else [0.0]
         cands = [grasp_frame(st, T_obj, table_z, height_m, r) for r in refs]
 
     def rank(c: tuple[np.ndarray, np.ndarray]) -> int:
@@ -478,11 +480,6 @@ def natural_ik(world: Any, T_world_tool: np.ndarray) -> np.ndarray | None:
                 return q_arm
             best = q_arm if best is None else best
     return best
-
-
-def _rot_z(yaw_rad: float) -> np.ndarray:
-    c, s = np.cos(yaw_rad), np.sin(yaw_rad)
-    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def _above(T_pre: np.ndarray, clear_z_m: float) -> np.ndarray:
@@ -549,11 +546,17 @@ def _plan_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str,
     return Behavior(run, name="plan_approach", worker=True)
 
 
-def _descend(rr: ResolvedRate, rec: dict[str, Any], hand: HandCommand) -> LinearMove:
-    return LinearMove(rr, np.asarray(rec["T_pre"])[:3, 3], speed_m_s=DESCEND_M_S, hand=hand)
+def _descend(
+    rr: ResolvedRate, rec: dict[str, Any], hand: HandCommand, R_goal: np.ndarray | None = None
+) -> LinearMove:
+    """The straight descent onto the pre-grasp position (turning the hand to `R_goal`)."""
+    p = np.asarray(rec["T_pre"])[:3, 3]
+    return LinearMove(rr, p, speed_m_s=DESCEND_M_S, hand=hand, R_goal=R_goal)
 
 
-def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str, Any]) -> Node:
+def _reactive_approach(
+    ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[str, Any], hand_open: HandCommand
+) -> Node:
     """Envelope + stack of tasks to a column above the object (its top cleared by
     APPROACH_CLEAR_M, the object an obstacle), then a straight Cartesian descent onto the
     localised pre-grasp pose. The envelope is built from the localised pose (rec["T_pre"]),
@@ -575,11 +578,16 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
             top = world.table_height_m() + _object_height(world, obj) + APPROACH_CLEAR_M
             raised = np.array(T_pre)
             raised[2, 3] += 0.05
-            rec["T_column"], rec["column_clear"] = T_pre, False
-            for T, clear in ((_above(T_pre, top), True), (raised, False)):
-                if natural_ik(world, T) is not None:
-                    rec["T_column"], rec["column_clear"] = T, clear
-                    break
+            # The first reachable of: above the object, 5 cm above the pre-grasp (lazily).
+            found = (
+                (T, clear, natural_ik(world, T))
+                for T, clear in ((_above(T_pre, top), True), (raised, False))
+            )
+            T, clear, q = next((f for f in found if f[2] is not None), (T_pre, False, None))
+            if q is None:
+                q = natural_ik(world, T_pre)
+            # The IK solution is kept: it is the posture the lowest level pulls toward.
+            rec["T_column"], rec["column_clear"], rec["q_column"] = T, clear, q
         return np.asarray(rec["T_column"])
 
     def envelope() -> Any:
@@ -600,7 +608,8 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
     def natural_posture() -> Any:
         # The lowest level pulls toward the column pose's IK solution on the arm's natural
         # branch (seeded at the ready pose): a posture, not a plan (the envelope has priority).
-        q = natural_ik(ctx.world, column_pose())
+        column_pose()
+        q = rec["q_column"]
         return ctx.world.home_configuration() if q is None else q
 
     def shoulder_forward() -> tuple[np.ndarray, np.ndarray]:
@@ -620,30 +629,23 @@ def _reactive_approach(ctx: TaskContext, obj: str, st: GraspStrategy, rec: dict[
 
     def descend() -> LinearMove:
         # Straight down onto the exact pre-grasp pose; the orientation turns from what the
-        # envelope's cones left to the grasp's.
-        # The envelope's closing cone is symmetric, so the hand may arrive turned by pi from the
-        # candidate; where the grasp allows it the nearer of the two is taken (turning the
-        # wrist half a turn ran it into its limit), and a round object keeps the yaw it has.
+        # envelope's cones left to the grasp's. The closing cone is symmetric, so the hand may
+        # arrive turned by pi from the candidate; where the grasp allows it the nearer of the
+        # two is taken (turning the wrist half a turn ran it into its limit), and a round
+        # object keeps the yaw it has.
         T_pre = np.asarray(rec["T_pre"], dtype=float)
         R_now = ctx.world.state().T_world_ee[:3, :3]
         if st.yaw_free:
             options = [top_hand_rotation(float(np.arctan2(R_now[1, 0], R_now[0, 0])))]
-        elif st.flip_ok and st.spread_rad == 0.0 and not st.side:
-            options = [T_pre[:3, :3], T_pre[:3, :3] @ _rot_z(np.pi)]
+        elif st.yaw_flips:
+            options = [T_pre[:3, :3], T_pre[:3, :3] @ yaw_matrix(np.pi)]
         else:
             options = [T_pre[:3, :3]]
-        R_goal = min(options, key=lambda R: float(np.trace(R_now.T @ R)) * -1.0)
+        R_goal = min(options, key=lambda R: rotation_angle_rad(R_now.T @ R))
         for key in ("T_pre", "T_grasp"):
             rec[key] = np.array(rec[key], dtype=float)
             rec[key][:3, :3] = R_goal
-        hand = HandCommand(np.array(st.pre_close_rad), st.spread_rad, st.torque_scale)
-        return LinearMove(
-            ResolvedRate(arm_chain(ctx.world)),
-            T_pre[:3, 3],
-            speed_m_s=DESCEND_M_S,
-            hand=hand,
-            R_goal=R_goal,
-        )
+        return _descend(ResolvedRate(arm_chain(ctx.world)), rec, hand_open, R_goal)
 
     return reach_envelope(
         ctx,

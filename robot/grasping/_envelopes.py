@@ -11,6 +11,7 @@ fingers close in the x-z plane), y = the axis the fingers wrap around.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Literal
@@ -292,27 +293,22 @@ class Envelope:
 
 def _slab_box_edges(planes: list[PlaneBand]) -> list[FloatArray]:
     """The 12 edges of the box three mutually orthogonal plane bands enclose (box envelopes)."""
-    for i in range(len(planes)):
-        for j in range(i + 1, len(planes)):
-            for k in range(j + 1, len(planes)):
-                trio = (planes[i], planes[j], planes[k])
-                N = np.array([np.asarray(p.normal, dtype=float) for p in trio])
-                if np.abs(N @ N.T - np.eye(3)).max() > 1e-6:
-                    continue
-                lims = [(p.lo, p.hi) for p in trio]
-                if not np.all(np.isfinite(lims)):
-                    continue
-                corner = {
-                    bits: np.linalg.solve(N, [lims[d][bits[d]] for d in range(3)])
-                    for bits in np.ndindex(2, 2, 2)
-                }
-                edges = []
-                for bits, p0 in corner.items():
-                    for d in range(3):
-                        if bits[d] == 0:
-                            other = tuple(1 if e == d else bits[e] for e in range(3))
-                            edges.append(np.stack([p0, corner[other]]))
-                return edges
+    for trio in itertools.combinations(planes, 3):
+        N = np.array([np.asarray(p.normal, dtype=float) for p in trio])
+        lims = [(p.lo, p.hi) for p in trio]
+        if np.abs(N @ N.T - np.eye(3)).max() > 1e-6 or not np.all(np.isfinite(lims)):
+            continue
+        corner = {
+            bits: np.linalg.solve(N, [lims[d][bits[d]] for d in range(3)])
+            for bits in np.ndindex(2, 2, 2)
+        }
+        # Each edge joins a corner to the one with a single bound flipped from lo to hi.
+        return [
+            np.stack([p0, corner[tuple(1 if e == d else bits[e] for e in range(3))]])
+            for bits, p0 in corner.items()
+            for d in range(3)
+            if bits[d] == 0
+        ]
     return []
 
 

@@ -410,9 +410,10 @@ class CompliantRetreat(_Primitive):
     A handle can stay hooked on a finger that the shell keeps from opening fully (the pelican
     case's finger 3 in the bar-shell gap). Sensed on the F/T sensor: the wrist starts carrying
     weight (the vertical force falls by `load_N` below the baseline taken while the hand was
-    free). Then the hand sets the object back down, shifts `shift_m` along the tool x axis
-    (toward finger 3 first, then the other way) to unhook, and lifts again; after `max_tries`
-    it fails ``not_released``.
+    free: `free_f_z_N` when the caller measured the free hand before the grasp, else a baseline
+    held still at the start). Then the hand sets the object back down, shifts `shift_m` along
+    the tool x axis toward finger 3 (further each try) to unhook, and lifts again; after
+    `max_tries` it fails ``not_released``.
     """
 
     def __init__(
@@ -442,8 +443,7 @@ class CompliantRetreat(_Primitive):
         self._base: list[float] = []
         self._p0: FloatArray | None = None  # where the lift starts (the hand at release)
         self._goal: FloatArray | None = None
-        self._z_hist: list[float] = []
-        self._f_z = 0.0
+        self._progress: list[float] = []  # the quantity the current phase drives down
 
     @property
     def load_on_wrist_N(self) -> float:
@@ -453,14 +453,17 @@ class CompliantRetreat(_Primitive):
         return float(np.mean(self._base)) - self.f_up_N if self._base else 0.0
 
     def _toward(self, state: RobotState, T: FloatArray, goal: FloatArray, v_max: float) -> Command:
-        e = goal - T[:3, 3]
-        v = 3.0 * e
-        v *= min(1.0, v_max / max(float(np.linalg.norm(v)), 1e-12))
+        v = _capped_velocity(goal - T[:3, 3], 3.0, v_max)
         return Command(self._qd(state, T, v), self.hand)
+
+    def _stalled(self, value: float, window: int) -> bool:
+        """Record `value`; True once it fell by less than 1 mm over the last `window` ticks."""
+        h = self._progress
+        h.append(value)
+        return len(h) > window and h[-window - 1] - value < 1e-3
 
     def step(self, state: RobotState) -> Command:
         T = self._begin(state)
-        self._f_z = float(tool_force_world(state)[2])
         p = T[:3, 3]
         if self._p0 is None:
             self._p0 = p.copy()
@@ -491,12 +494,11 @@ class CompliantRetreat(_Primitive):
         if self.phase == "lower":
             # Back down: at the release height, or resting on the object again (blocked, the
             # wrist unloaded) a little above it.
-            self._z_hist.append(float(p[2]))
-            stalled = len(self._z_hist) > 10 and self._z_hist[-11] - p[2] < 1e-3
+            stalled = self._stalled(float(p[2]), 10)
             unloaded = self.load_on_wrist_N < 0.3 * self.load_N
             pressing = self.load_on_wrist_N < -PRESS_LIMIT_N  # the fingers push on the object
             if p[2] - self._goal[2] < 2e-3 or (stalled and unloaded) or pressing:
-                self._z_hist.clear()
+                self._progress.clear()
                 x_tool = T[:3, 0] * np.array([1.0, 1.0, 0.0])
                 # Toward finger 3, a step further each try: its tip curls toward the palm's
                 # centre, so that draws it out from under a handle bar.
@@ -508,11 +510,11 @@ class CompliantRetreat(_Primitive):
             return self._toward(state, T, self._goal, 0.05)
         # shift: along the tool x at the release height, then lift again (a shift the object
         # blocks ends where it is)
-        self._z_hist.append(float(np.linalg.norm(self._goal - p)))
-        blocked = len(self._z_hist) > 15 and self._z_hist[-16] - self._z_hist[-1] < 1e-3
+        gap = float(np.linalg.norm(self._goal - p))
+        blocked = self._stalled(gap, 15)
         blocked = blocked or abs(self.load_on_wrist_N) > max(2.0 * self.load_N, 10.0)
-        if float(np.linalg.norm(self._goal - p)) < 2e-3 or blocked:
-            self._z_hist.clear()
+        if gap < 2e-3 or blocked:
+            self._progress.clear()
             self.phase = "lift"
             self._goal = self._p0 + np.array([0.0, 0.0, self.rise_m])
         return self._toward(state, T, self._goal, 0.03)
@@ -574,9 +576,14 @@ class LinearMove(_Primitive):
         ):
             self.done = True
             return Command(np.zeros(7), self.hand)
-        v = self.gain_1_s * e
-        v *= min(1.0, self.speed_m_s / max(float(np.linalg.norm(v)), 1e-12))
+        v = _capped_velocity(e, self.gain_1_s, self.speed_m_s)
         return Command(self._qd(state, T, v), self.hand)
+
+
+def _capped_velocity(error_m: FloatArray, gain_1_s: float, v_max_m_s: float) -> FloatArray:
+    """Proportional Cartesian velocity toward a goal, its norm capped at `v_max_m_s`."""
+    v = gain_1_s * error_m
+    return v * min(1.0, v_max_m_s / max(float(np.linalg.norm(v)), 1e-12))
 
 
 # Proximal joints inside RobotState.q_hand_rad (HAND_JOINTS order).

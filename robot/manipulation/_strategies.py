@@ -59,6 +59,12 @@ class GraspStrategy:
     release_open_rad_s: float = 1.0  # how fast the fingers open at release
     note: str = ""
 
+    @property
+    def yaw_flips(self) -> bool:
+        """The hand may take the grasp turned by pi about the vertical (a two-sided pinch from
+        above; not a tripod spread, a side grasp or a finger-3-on-one-side hook)."""
+        return self.flip_ok and self.spread_rad == 0.0 and not self.side
+
 
 STRATEGIES: dict[str, GraspStrategy] = {
     s.name: s
@@ -161,7 +167,7 @@ def grasp_frame(
         T_pre = make_transform(R, o - zt * strategy.hover_m)
         return T_pre, T_grasp
     yaw = yaw_obj + strategy.hand_yaw_obj_rad
-    if reference_yaw_rad is not None and strategy.spread_rad == 0.0 and strategy.flip_ok:
+    if reference_yaw_rad is not None and strategy.yaw_flips:
         d = np.angle(np.exp(1j * (yaw - reference_yaw_rad)))
         if abs(d) > np.pi / 2:
             yaw += np.pi

@@ -167,12 +167,14 @@ def test_task_joint_bounds_narrow_the_box_and_hold(world: World) -> None:
     """for_world's q_lower_arm keeps a joint inside a task bound through a whole reach, and
     bounds can only narrow the hardware limits."""
     q0 = _q0(world)
+    env = object_envelope(world, "radio")
+    free = rollout(ReactiveController.for_world(world, env, target="radio"), q0, 6.0)
     lo = world.limits.q_lower[:7].copy()
-    lo[1] = q0[1] - 0.05  # the shoulder may not drop below (nearly) where it starts
+    # A bound the unconstrained reach crosses (its shoulder dips below where it starts).
+    lo[1] = (q0[1] + free.q[:, 1].min()) / 2
+    assert free.q[:, 1].min() < lo[1]
     lo[0] = -10.0  # wider than the hardware: ignored
-    ctl = ReactiveController.for_world(
-        world, object_envelope(world, "radio"), target="radio", q_lower_arm=lo
-    )
+    ctl = ReactiveController.for_world(world, env, target="radio", q_lower_arm=lo)
     assert ctl.limit_task.q_lower[1] >= lo[1]  # (plus the task's own small margin)
     assert ctl.limit_task.q_lower[0] >= world.limits.q_lower[0]
     r = rollout(ctl, q0, 6.0)
