@@ -25,7 +25,7 @@ import numpy as np
 from behaviors import Executor, Status
 from behaviors.tasks import TaskContext
 from behaviors.tasks._reactive_skills import reach_envelope
-from robot import EE_SITE, JointTrajectory, World, solve_ik
+from robot import ARMS, JointTrajectory, World, solve_ik
 from robot.grasping import (
     Envelope,
     EnvelopeTask,
@@ -35,6 +35,8 @@ from robot.grasping import (
     rollout,
     solve_hierarchy,
 )
+
+EE_SITE = ARMS.ee_site
 
 OBJECTS = ("maglite", "ball", "radio", "floodlight", "hammer")
 TICK_S = 0.02

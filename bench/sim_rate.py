@@ -13,7 +13,7 @@ import time
 
 import numpy as np
 
-from robot import CAMERAS, World
+from robot import ARMS, World
 
 
 def time_stepping(world: World, sim_seconds: float) -> dict[str, float]:
@@ -73,8 +73,8 @@ def main() -> None:
         "rtf": round(statistics.median(r["rtf"] for r in runs), 2),
         "rgb_ms": None if rgb_ms is None else round(rgb_ms, 2),
         "depth_ms": round(depth_ms, 2),
-        "rgb_resolution": [CAMERAS[rgb_cam].width, CAMERAS[rgb_cam].height],
-        "depth_resolution": [CAMERAS[depth_cam].width, CAMERAS[depth_cam].height],
+        "rgb_resolution": [ARMS.camera(rgb_cam).width, ARMS.camera(rgb_cam).height],
+        "depth_resolution": [ARMS.camera(depth_cam).width, ARMS.camera(depth_cam).height],
         "gl": world.gl_available,
         "realism": args.realism,
         "control_period_s": world.control_period_s,

@@ -1,6 +1,7 @@
-"""The simulated ARM-S robot: model, world, control, sensors, realism (imports no bartop package).
+"""The simulated robots: specs, world, model, control, sensors, realism (imports no bartop package).
 
-Public surface: `World` owns the simulation; `RobotState` is its published snapshot;
+Public surface: `RobotSpec`/`SceneSpec` say what a robot and a scene are (`ARMS`, `BENCH`);
+`World` owns the simulation; `RobotState` is its published snapshot;
 `RobotModel` is the pinocchio model built from the same MJCF; `Realism` presets; errors.
 """
 
@@ -9,29 +10,17 @@ import os
 # MuJoCo picks its GL backend at import; EGL renders offscreen on CPU mesa with no display.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from ._assets import (
-    ARM_JOINTS,
-    BENCH_OBJECTS,
-    EE_SITE,
-    GRASP_SITE,
-    HAND_JOINTS,
-    NECK_JOINTS,
-    ROBOT_JOINTS,
-    ROBOT_XML,
-    SCENES,
-    TACTILE_PADS,
-    BenchObject,
-    scene_path,
-)
 from ._control import ArmMode, Gains, JointLimits, RobotController, limit_torques
 from ._errors import ConfigurationError, LimitError, RobotError, UnknownNameError
 from ._geometry import GeomSpec, scene_geoms
+from ._gripper import BarrettHand, Gripper, GripperState, ParallelGripper
 from ._ik import IKResult, pose_error, solve_ik
 from ._kinematics import RobotModel, robot_joint_limits
 from ._neck import LookAtResult, look_at
 from ._pacing import PACING_MODES, Pacer
 from ._realism import IDEAL, PRESETS, REALISTIC, EpisodeErrors, Realism, realism_preset
-from ._sensors import CAMERAS, CameraSpec, Intrinsics, apply_depth_noise, depth_to_points
+from ._sensor_set import EncoderSample, Sensor, SensorSet, WrenchSample
+from ._sensors import Intrinsics, apply_depth_noise, depth_to_points
 from ._spatial import (
     invert_transform,
     make_transform,
@@ -41,51 +30,74 @@ from ._spatial import (
     rotation_log,
     yaw_matrix,
 )
+from ._spec import (
+    BaseSpec,
+    CameraSpec,
+    ForceTorqueSpec,
+    GripperSpec,
+    JointGroup,
+    RobotSpec,
+    SceneSpec,
+    SupportSurface,
+    TactileSpec,
+)
 from ._state import RobotState
 from ._trajectory import JointTrajectory, TrajectorySample
 from ._world import ObjectInfo, World, check_seed
+from .robots import ARMS, ROBOTS, robot_spec
+from .scenes import BENCH, BENCH_OBJECTS, SCENES, BenchObject, scene_spec
 
 __version__ = "0.1.0"
 
 __all__ = [
-    "ARM_JOINTS",
+    "ARMS",
+    "BENCH",
     "BENCH_OBJECTS",
-    "CAMERAS",
-    "EE_SITE",
-    "GRASP_SITE",
-    "HAND_JOINTS",
     "IDEAL",
-    "NECK_JOINTS",
     "PACING_MODES",
     "PRESETS",
     "REALISTIC",
-    "ROBOT_JOINTS",
-    "ROBOT_XML",
+    "ROBOTS",
     "SCENES",
-    "TACTILE_PADS",
     "ArmMode",
+    "BarrettHand",
+    "BaseSpec",
     "BenchObject",
     "CameraSpec",
     "ConfigurationError",
+    "EncoderSample",
     "EpisodeErrors",
+    "ForceTorqueSpec",
     "Gains",
     "GeomSpec",
+    "Gripper",
+    "GripperSpec",
+    "GripperState",
     "IKResult",
     "Intrinsics",
+    "JointGroup",
     "JointLimits",
     "JointTrajectory",
     "LimitError",
     "LookAtResult",
     "ObjectInfo",
     "Pacer",
+    "ParallelGripper",
     "Realism",
     "RobotController",
     "RobotError",
     "RobotModel",
+    "RobotSpec",
     "RobotState",
+    "SceneSpec",
+    "Sensor",
+    "SensorSet",
+    "SupportSurface",
+    "TactileSpec",
     "TrajectorySample",
     "UnknownNameError",
     "World",
+    "WrenchSample",
     "apply_depth_noise",
     "check_seed",
     "depth_to_points",
@@ -98,10 +110,11 @@ __all__ = [
     "quat_wxyz_to_matrix",
     "realism_preset",
     "robot_joint_limits",
+    "robot_spec",
     "rotation_angle_rad",
     "rotation_log",
     "scene_geoms",
-    "scene_path",
+    "scene_spec",
     "solve_ik",
     "yaw_matrix",
 ]

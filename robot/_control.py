@@ -12,22 +12,10 @@ from enum import Enum
 
 import numpy as np
 
-from ._assets import ARM_JOINTS, HAND_JOINTS, NECK_JOINTS, ROBOT_JOINTS
 from ._errors import LimitError
 from ._kinematics import RobotModel
 from ._spatial import FloatArray
 from ._trajectory import JointTrajectory
-
-N_ARM, N_HAND, N_NECK = len(ARM_JOINTS), len(HAND_JOINTS), len(NECK_JOINTS)
-ARM = slice(0, N_ARM)
-HAND = slice(N_ARM, N_ARM + N_HAND)
-NECK = slice(N_ARM + N_HAND, N_ARM + N_HAND + N_NECK)
-# Within the hand block: spread joints, proximal joints, distal joints (finger order 1, 2, 3).
-_HAND_SPREAD = np.array([HAND_JOINTS.index(j) for j in ("hand_f1_spread", "hand_f2_spread")])
-_HAND_PROX = np.array([HAND_JOINTS.index(f"hand_f{i}_prox") for i in (1, 2, 3)])
-_HAND_DIST = np.array([HAND_JOINTS.index(f"hand_f{i}_dist") for i in (1, 2, 3)])
-# The BarrettHand's TorqueSwitch drives the distal link at about a third of the proximal angle.
-DISTAL_RATIO = 1.0 / 3.0
 
 
 class ArmMode(Enum):
@@ -40,8 +28,10 @@ class ArmMode(Enum):
 
 @dataclass(frozen=True)
 class JointLimits:
-    """Per-joint limits in ROBOT_JOINTS order: position [rad|m], speed [/s], effort [N·m|N]."""
+    """Per-joint limits in the robot's joint order (`names`): position [rad|m], speed [/s],
+    acceleration [/s²], effort [N·m|N]."""
 
+    names: tuple[str, ...]
     q_lower: FloatArray
     q_upper: FloatArray
     v_max: FloatArray
@@ -50,7 +40,7 @@ class JointLimits:
 
     def check_positions(self, names: tuple[str, ...], q: FloatArray) -> None:
         """LimitError naming each joint target outside its range."""
-        idx = [ROBOT_JOINTS.index(n) for n in names]
+        idx = [self.names.index(n) for n in names]
         lo, hi = self.q_lower[idx], self.q_upper[idx]
         q = np.asarray(q, dtype=float)
         if q.shape != (len(names),) or not np.all(np.isfinite(q)):
@@ -123,29 +113,46 @@ class RobotController:
         self.limits = limits
         self.gains = gains or Gains()
         self._damping = np.asarray(damping, dtype=float)
-        n = len(ROBOT_JOINTS)
+        spec = model.spec
+        self._arm, self._hand, self._neck, self._base = (
+            spec.arm_slice,
+            spec.gripper_slice,
+            spec.neck_slice,
+            spec.base_slice,
+        )
+        self._n_arm = len(spec.arm)
+        self._arm_names = spec.arm.joints
+        self._hand_names = spec.gripper.group.joints if spec.gripper is not None else ()
+        self._neck_names = spec.neck.joints if spec.neck is not None else ()
+        n = model.nv
         self._a_cmd = np.zeros(n)
         self.mode = ArmMode.HOLD
-        self.q_hold = np.zeros(N_ARM)
-        self._impedance_k = np.zeros(N_ARM)
-        self._impedance_d = np.zeros(N_ARM)
+        self.q_hold = np.zeros(self._n_arm)
+        self._impedance_k = np.zeros(self._n_arm)
+        self._impedance_d = np.zeros(self._n_arm)
         self._traj: JointTrajectory | None = None
         self._traj_t0 = 0.0
-        self._qd_cmd = np.zeros(N_ARM)  # the latest velocity command (clipped to v_max)
+        self._qd_cmd = np.zeros(self._n_arm)  # the latest velocity command (clipped to v_max)
         # The arm's reference velocity, every mode (TRACK: the trajectory's; at rest: 0), and in
         # VELOCITY mode its ramp toward _qd_cmd: the acceleration applied over the last period,
         # when the ramp ends, when it began.
-        self._qd_ref = np.zeros(N_ARM)
-        self._ref_a = np.zeros(N_ARM)
+        self._qd_ref = np.zeros(self._n_arm)
+        self._ref_a = np.zeros(self._n_arm)
         self._ramp_end_t = 0.0
         self._ramp_t0: float | None = None
         self._ramp_pending = False
         self._stiffness_scale: FloatArray | None = None  # VELOCITY-mode compliance (7×7)
         self._last_t = 0.0
-        self.hand_target = np.zeros(N_HAND)
-        self.hand_tau_max = limits.tau_max[HAND].copy()
-        self.neck_target = np.zeros(N_NECK)
-        self.q_des = np.zeros(N_ARM)  # the arm's current reference, for tracking-error telemetry
+        self.hand_target = np.zeros(len(self._hand_names))
+        self.hand_tau_max = limits.tau_max[self._hand].copy()
+        self.neck_target = np.zeros(len(self._neck_names))
+        # A planar base holds its pose like the neck until a navigation layer drives it; a free
+        # base is not actuated (it is only the model's floating frame).
+        planar = spec.base is not None and spec.base.kind == "planar"
+        self.base_target = np.zeros(len(spec.base.group) if planar and spec.base else 0)
+        self.q_des = np.zeros(
+            self._n_arm
+        )  # the arm's current reference, for tracking-error telemetry
         self._brake_q: FloatArray | None = None
 
     # -- arm commands ---------------------------------------------------------------------
@@ -156,29 +163,31 @@ class RobotController:
         damping_Nms_rad: FloatArray | None = None,
     ) -> None:
         """Hold q_arm stiffly (computed torque) or, with a stiffness, as a joint spring."""
-        self.limits.check_positions(ARM_JOINTS, q_arm)
+        self.limits.check_positions(self._arm_names, q_arm)
         self.q_hold = np.asarray(q_arm, dtype=float).copy()
         self._traj = None
         if stiffness_Nm_rad is None:
             self.mode = ArmMode.HOLD
             return
-        k = np.broadcast_to(np.asarray(stiffness_Nm_rad, dtype=float), (N_ARM,)).copy()
+        k = np.broadcast_to(np.asarray(stiffness_Nm_rad, dtype=float), (self._n_arm,)).copy()
         if np.any(k < 0) or not np.all(np.isfinite(k)):
             raise LimitError(f"stiffness must be finite and >= 0, got {k.tolist()}")
         d = (
             2.0 * np.sqrt(k) * 0.5
             if damping_Nms_rad is None
-            else np.broadcast_to(np.asarray(damping_Nms_rad, dtype=float), (N_ARM,)).copy()
+            else np.broadcast_to(np.asarray(damping_Nms_rad, dtype=float), (self._n_arm,)).copy()
         )
         self._impedance_k, self._impedance_d = k, d
         self.mode = ArmMode.IMPEDANCE
 
     def track(self, trajectory: JointTrajectory, t_now_s: float) -> None:
         """Follow a joint trajectory starting now; holds its last point afterwards."""
-        if trajectory.n_joints != N_ARM:
-            raise LimitError(f"arm trajectory must have {N_ARM} joints, got {trajectory.n_joints}")
+        if trajectory.n_joints != self._n_arm:
+            raise LimitError(
+                f"arm trajectory must have {self._n_arm} joints, got {trajectory.n_joints}"
+            )
         for wp in trajectory.waypoints:
-            self.limits.check_positions(ARM_JOINTS, wp)
+            self.limits.check_positions(self._arm_names, wp)
         self._traj, self._traj_t0 = trajectory, t_now_s
         self.mode = ArmMode.TRACK
 
@@ -206,12 +215,14 @@ class RobotController:
         a low Cartesian wrist impedance along one direction is obtained. None keeps it stiff.
         """
         qd = np.asarray(qd_arm, dtype=float)
-        if qd.shape != (N_ARM,) or not np.all(np.isfinite(qd)):
-            raise LimitError(f"expected {N_ARM} finite joint velocities, got {qd.tolist()}")
+        if qd.shape != (self._n_arm,) or not np.all(np.isfinite(qd)):
+            raise LimitError(f"expected {self._n_arm} finite joint velocities, got {qd.tolist()}")
         if stiffness_scale is not None:
             S = np.asarray(stiffness_scale, dtype=float)
-            if S.shape != (N_ARM, N_ARM) or not np.all(np.isfinite(S)):
-                raise LimitError(f"stiffness_scale must be a finite {N_ARM}×{N_ARM} matrix")
+            if S.shape != (self._n_arm, self._n_arm) or not np.all(np.isfinite(S)):
+                raise LimitError(
+                    f"stiffness_scale must be a finite {self._n_arm}×{self._n_arm} matrix"
+                )
             ev = np.linalg.eigvalsh(0.5 * (S + S.T))
             if ev.min() < -1e-9 or ev.max() > 1.0 + 1e-9:
                 raise LimitError(
@@ -224,9 +235,9 @@ class RobotController:
         if self.mode is not ArmMode.VELOCITY:
             # Start from here and from the previous mode's reference velocity (_qd_ref).
             self.q_des = (self.q_hold if q_now is None else np.asarray(q_now)).copy()
-            self._ref_a = np.zeros(N_ARM)
+            self._ref_a = np.zeros(self._n_arm)
             self._ramp_t0 = None
-        v_lim = self.limits.v_max[ARM]
+        v_lim = self.limits.v_max[self._arm]
         self._qd_cmd = np.clip(qd, -v_lim, v_lim)
         self._ramp_pending = True
         self.mode = ArmMode.VELOCITY
@@ -238,23 +249,25 @@ class RobotController:
         self._traj = None
 
     # -- hand and neck ----------------------------------------------------------------------
-    def set_hand(
-        self, prox_rad: FloatArray, spread_rad: float, max_torque_scale: float = 1.0
-    ) -> None:
-        """Proximal angles of fingers 1-3, the spread angle, and a grip-torque scale in (0, 1]."""
-        prox = np.asarray(prox_rad, dtype=float)
-        target = np.zeros(N_HAND)
-        target[_HAND_PROX] = prox
-        target[_HAND_DIST] = prox * DISTAL_RATIO
-        target[_HAND_SPREAD] = spread_rad
-        self.limits.check_positions(HAND_JOINTS, target)
+    def set_gripper(self, target: FloatArray, max_torque_scale: float = 1.0) -> None:
+        """Joint targets of the gripper (a `Gripper` maps its commands to these) and a
+        grip-torque scale in (0, 1]: the servo's torque limit is the grip force."""
+        target = np.asarray(target, dtype=float)
+        self.limits.check_positions(self._hand_names, target)
         if not 0.0 < max_torque_scale <= 1.0:
             raise LimitError(f"max_torque_scale must be in (0, 1], got {max_torque_scale}")
-        self.hand_target = target
-        self.hand_tau_max = self.limits.tau_max[HAND] * max_torque_scale
+        self.hand_target = target.copy()
+        self.hand_tau_max = self.limits.tau_max[self._hand] * max_torque_scale
+
+    def set_base(self, q_base: FloatArray) -> None:
+        """Pose [m, m, rad] a planar base servos to."""
+        if not self.base_target.size:
+            raise LimitError("this robot has no actuated planar base")
+        self.limits.check_positions(self.model.spec.base.group.joints, q_base)  # type: ignore[union-attr]
+        self.base_target = np.asarray(q_base, dtype=float).copy()
 
     def set_neck(self, q_neck: FloatArray) -> None:
-        self.limits.check_positions(NECK_JOINTS, q_neck)
+        self.limits.check_positions(self._neck_names, q_neck)
         self.neck_target = np.asarray(q_neck, dtype=float).copy()
 
     # -- the control law ----------------------------------------------------------------------
@@ -279,7 +292,7 @@ class RobotController:
             self._ramp_pending = False
         h = dt if dt > 0 else 1e-3  # the next period is about as long as this one
         a_ref = (self._qd_cmd - qd_ref) / max(self._ramp_end_t - t_s, h)
-        lo, hi = self.limits.q_lower[ARM], self.limits.q_upper[ARM]
+        lo, hi = self.limits.q_lower[self._arm], self.limits.q_upper[self._arm]
         self.q_des = np.clip(q_des, lo, hi)
         self._qd_ref = qd_ref
         at_limit = ((self.q_des <= lo) & (qd_ref < 0)) | ((self.q_des >= hi) & (qd_ref > 0))
@@ -291,9 +304,11 @@ class RobotController:
     def _torque_budget_scale(self, tau: FloatArray, tau_fb: FloatArray) -> float:
         """Largest s in [0, 1] keeping tau_fb + s (tau - tau_fb) within the arm's torque budget
         (a joint the feedback alone already takes past it may not be pushed further)."""
-        d = (tau - tau_fb)[ARM]
-        fb = tau_fb[ARM]
-        budget = np.maximum(self.gains.velocity_tau_frac * self.limits.tau_max[ARM], np.abs(fb))
+        d = (tau - tau_fb)[self._arm]
+        fb = tau_fb[self._arm]
+        budget = np.maximum(
+            self.gains.velocity_tau_frac * self.limits.tau_max[self._arm], np.abs(fb)
+        )
         moving = np.abs(d) > 1e-12
         if not np.any(moving):
             return 1.0
@@ -301,13 +316,13 @@ class RobotController:
         return float(np.clip(s_j.min(), 0.0, 1.0))
 
     def compute(self, t_s: float, q: FloatArray, v: FloatArray) -> FloatArray:
-        """Torques for all robot joints from the measured state (ROBOT_JOINTS order)."""
+        """Torques for all robot joints from the measured state (the spec's joint order)."""
         dt = max(t_s - self._last_t, 0.0)
         self._last_t = t_s
         g = self.gains
         a = self._a_cmd
         a[:] = 0.0
-        q_arm, v_arm = q[ARM], v[ARM]
+        q_arm, v_arm = q[self._arm], v[self._arm]
         kp, kd = g.arm_omega_rad_s**2, 2.0 * g.arm_zeta * g.arm_omega_rad_s
         tau_extra = np.zeros_like(q)
         a_ff: FloatArray | None = None
@@ -315,7 +330,7 @@ class RobotController:
             s = self._traj.sample(t_s - self._traj_t0)
             self.q_des = s.q
             self._qd_ref = s.qd
-            a[ARM] = s.qdd + kp * (s.q - q_arm) + kd * (s.qd - v_arm)
+            a[self._arm] = s.qdd + kp * (s.q - q_arm) + kd * (s.qd - v_arm)
             if t_s - self._traj_t0 >= self._traj.duration_s:
                 self.q_hold = s.q.copy()
         elif self.mode is ArmMode.VELOCITY:
@@ -324,45 +339,54 @@ class RobotController:
             S = self._stiffness_scale
             # The feedforward is the reference's own acceleration: not scaled by the compliance
             # (it adds no stiffness), so a soft direction still follows the reference in free space.
-            a[ARM] = (fb if S is None else S @ fb) + a_ff
+            a[self._arm] = (fb if S is None else S @ fb) + a_ff
             self.q_hold = self.q_des.copy()
         elif self.mode is ArmMode.BRAKE:
             # Decelerate first; once at rest, hold that pose stiffly so it can't sag.
             if self._brake_q is None and np.abs(v_arm).max() < g.brake_stopped_rad_s:
                 self._brake_q = q_arm.copy()
             if self._brake_q is None:
-                a[ARM] = -g.brake_rate_1_s * v_arm
+                a[self._arm] = -g.brake_rate_1_s * v_arm
                 self.q_hold = q_arm.copy()
             else:
-                a[ARM] = kp * (self._brake_q - q_arm) - kd * v_arm
+                a[self._arm] = kp * (self._brake_q - q_arm) - kd * v_arm
                 self.q_hold = self._brake_q.copy()
-            a[NECK] = -g.brake_rate_1_s * v[NECK]
+            a[self._neck] = -g.brake_rate_1_s * v[self._neck]
+            if self.base_target.size:
+                a[self._base] = -g.brake_rate_1_s * v[self._base]
             self.q_des = self.q_hold
         elif self.mode is ArmMode.IMPEDANCE:
-            tau_extra[ARM] = self._impedance_k * (self.q_hold - q_arm) - self._impedance_d * v_arm
+            tau_extra[self._arm] = (
+                self._impedance_k * (self.q_hold - q_arm) - self._impedance_d * v_arm
+            )
             self.q_des = self.q_hold
         else:  # HOLD
-            a[ARM] = kp * (self.q_hold - q_arm) - kd * v_arm
+            a[self._arm] = kp * (self.q_hold - q_arm) - kd * v_arm
             self.q_des = self.q_hold
         if self.mode is not ArmMode.BRAKE:
             kpn, kdn = g.neck_omega_rad_s**2, 2.0 * g.neck_omega_rad_s
-            a[NECK] = kpn * (self.neck_target - q[NECK]) - kdn * v[NECK]
+            a[self._neck] = kpn * (self.neck_target - q[self._neck]) - kdn * v[self._neck]
+            if self.base_target.size:
+                a[self._base] = kpn * (self.base_target - q[self._base]) - kdn * v[self._base]
         if a_ff is None and not (self.mode is ArmMode.TRACK and self._traj is not None):
-            self._qd_ref = np.zeros(N_ARM)  # at rest: a later VELOCITY command ramps from 0
+            self._qd_ref = np.zeros(self._n_arm)  # at rest: a later VELOCITY command ramps from 0
         # Computed torque (eq. 6): one RNEA gives M a + C v + g for the whole robot.
         tau = self.model.rnea(q, v, a) + self._damping * v + tau_extra
         if a_ff is not None:
-            lim = g.velocity_tau_frac * self.limits.tau_max[ARM]
+            lim = g.velocity_tau_frac * self.limits.tau_max[self._arm]
             scale = 1.0
-            if np.any(np.abs(tau[ARM]) > lim) and np.any(a_ff):
-                a[ARM] -= a_ff
+            if np.any(np.abs(tau[self._arm]) > lim) and np.any(a_ff):
+                a[self._arm] -= a_ff
                 tau_fb = self.model.rnea(q, v, a) + self._damping * v + tau_extra
                 scale = self._torque_budget_scale(tau, tau_fb)
                 tau = tau_fb + scale * (tau - tau_fb)
             self._ref_a = scale * a_ff  # what the reference integrates over the next period
         # The hand is a torque-limited PD servo: the torque limit is the grip force.
-        tau_hand = g.hand_kp_Nm_rad * (self.hand_target - q[HAND]) - g.hand_kd_Nms_rad * v[HAND]
-        tau[HAND] += np.clip(tau_hand, -self.hand_tau_max, self.hand_tau_max)
+        tau_hand = (
+            g.hand_kp_Nm_rad * (self.hand_target - q[self._hand])
+            - g.hand_kd_Nms_rad * v[self._hand]
+        )
+        tau[self._hand] += np.clip(tau_hand, -self.hand_tau_max, self.hand_tau_max)
         over = np.abs(v) > self.limits.v_max
         bias = self.model.bias(q, v) if np.any(over) else None
         return limit_torques(tau, v, bias, self.limits)

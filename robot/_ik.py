@@ -6,7 +6,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._assets import EE_SITE
 from ._errors import LimitError
 from ._kinematics import RobotModel
 from ._spatial import FloatArray, rotation_log
@@ -35,7 +34,7 @@ def solve_ik(
     model: RobotModel,
     T_world_target: FloatArray,
     q_seed: FloatArray,
-    frame: str = EE_SITE,
+    frame: str | None = None,
     *,
     pos_tol_m: float = 1e-4,
     rot_tol_rad: float = 1e-3,
@@ -79,7 +78,7 @@ def _dls(
     model: RobotModel,
     T_target: FloatArray,
     q_full: FloatArray,
-    frame: str,
+    frame: str | None,
     pos_tol: float,
     rot_tol: float,
     max_iterations: int,

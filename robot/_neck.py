@@ -6,14 +6,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ._assets import NECK_JOINTS, ROBOT_JOINTS
 from ._errors import LimitError
 from ._kinematics import RobotModel
 from ._spatial import FloatArray
 
-_PAN = ROBOT_JOINTS.index("neck_pan")
-_TILT = ROBOT_JOINTS.index("neck_tilt")
-_NECK = np.array([ROBOT_JOINTS.index(j) for j in NECK_JOINTS])
+PAN_JOINT, TILT_JOINT = "neck_pan", "neck_tilt"  # the joints look_at aims with
 
 
 @dataclass(frozen=True)
@@ -53,7 +50,10 @@ def look_at(
     lo, hi = model.q_lower, model.q_upper
     # Measured joints can sit a hair outside their range (encoder noise): start inside it.
     q = np.clip(np.asarray(q_seed, dtype=float), lo, hi)
-    joints = (_PAN, _TILT)
+    names = model.joint_names
+    if model.spec.neck is None:
+        raise LimitError(f"robot {model.spec.name!r} has no neck to aim")
+    joints = (names.index(PAN_JOINT), names.index(TILT_JOINT))
     eps = 1e-6
     e = off_axis_error(model, q, target, camera)
     for _ in range(max_iterations):
@@ -73,4 +73,4 @@ def look_at(
     # The ray must point forward (−z), not away: (0, 0, +1) also has zero x and y.
     T = model.frame_pose(q, camera)
     forward = float((T[:3, :3].T @ (target - T[:3, 3]))[2]) < 0
-    return LookAtResult(q[_NECK].copy(), bool(forward and off < 1e-3), off)
+    return LookAtResult(q[model.spec.neck_slice].copy(), bool(forward and off < 1e-3), off)

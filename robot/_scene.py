@@ -2,23 +2,32 @@
 
 from __future__ import annotations
 
+import warnings
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
-from ._assets import ARM_JOINTS, TABLE_GEOM, scene_path
 from ._errors import ConfigurationError, UnknownNameError
-from ._spatial import FloatArray
+from ._names import body_id
+from ._spatial import (
+    FloatArray,
+    invert_transform,
+    make_transform,
+    matrix_to_quat_wxyz,
+    quat_wxyz_to_matrix,
+)
+from ._spec import SceneSpec
 
 PLACEMENT_MARGIN_M = 0.03  # free gap kept between objects and from the table edge
-TARGET_CLEARANCE_M = 0.05  # no object is placed this close to the target sheet
-REACH_M = 0.80  # objects are placed within this horizontal distance of the shoulder
+TARGET_CLEARANCE_M = 0.05  # no object is placed this close to a fixture (the target sheet)
 
 
-def scene_objects(scene: str) -> tuple[str, ...]:
-    """Names of the movable objects (free-joint bodies) a scene defines, in file order."""
-    spec = mujoco.MjSpec.from_file(str(scene_path(scene)))
+def scene_objects(scene: SceneSpec) -> tuple[str, ...]:
+    """Names of the movable objects (free-joint bodies) a scene's MJCF defines, in file order."""
+    spec = mujoco.MjSpec.from_file(str(scene.mjcf))
     return tuple(b.name for b in spec.worldbody.bodies if _is_free(b))
 
 
@@ -26,21 +35,70 @@ def _is_free(body: mujoco.MjsBody) -> bool:
     return any(j.type == mujoco.mjtJoint.mjJNT_FREE for j in body.joints)
 
 
-def compile_scene(scene: str, objects: tuple[str, ...] | None) -> mujoco.MjModel:
-    """Compile the scene keeping only `objects` (all when None); unknown names are an error."""
-    spec = mujoco.MjSpec.from_file(str(scene_path(scene)))
-    free = {b.name: b for b in spec.worldbody.bodies if _is_free(b)}
+def compose_scene(scene: SceneSpec, objects: tuple[str, ...] | None = None) -> mujoco.MjSpec:
+    """The scene and its robot as one MjSpec, keeping only `objects` (all when None).
+
+    The robot's spec is the root and the scene is attached to it, so the robot's <option> and
+    <visual> hold and its joints and dofs come first in every vector; the scene is attached at
+    the inverse of the robot's mount pose (the robot stands at its mount in the world frame).
+    Names are kept as written (no prefix): objects and fixtures are public names.
+    """
+    env = mujoco.MjSpec.from_file(str(scene.mjcf))
+    free = {b.name: b for b in env.worldbody.bodies if _is_free(b)}
     if objects is not None:
         unknown = [o for o in objects if o not in free]
         if unknown:
             raise UnknownNameError("object", unknown[0], free)
         for name, body in free.items():
             if name not in objects:
-                spec.delete(body)
-    # Keyframes list qpos for every object; with objects removed they no longer fit.
-    for key in list(spec.keys):
-        spec.delete(key)
-    model = spec.compile()
+                env.delete(body)
+    root = mujoco.MjSpec.from_file(str(scene.robot.mjcf))
+    root.modelname = scene.name
+    T_mount_world = invert_transform(
+        make_transform(
+            quat_wxyz_to_matrix(np.asarray(scene.robot_mount_quat_wxyz)),
+            np.asarray(scene.robot_mount_pos_m),
+        )
+    )
+    frame = root.worldbody.add_frame(
+        pos=T_mount_world[:3, 3], quat=matrix_to_quat_wxyz(T_mount_world[:3, :3])
+    )
+    with _quiet_empty_prefix_warning():
+        root.attach(env, frame=frame, prefix="")
+    # The robot's keyframes list qpos for the robot alone; with the scene attached they no
+    # longer fit (the World reads the home pose from the robot's own model instead).
+    for key in list(root.keys):
+        root.delete(key)
+    return root
+
+
+@contextmanager
+def _quiet_empty_prefix_warning() -> Iterator[None]:
+    """MuJoCo warns (in C, and again as a Python warning) that a spec attached with an empty
+    prefix may not save to XML. We never save the composed model, and object and fixture names
+    must stay as the scene wrote them, so that one warning is dropped; any other passes on."""
+    previous = mujoco.get_mju_user_warning()
+
+    def forward(msg: str) -> None:
+        if "empty prefix" not in msg:
+            if previous is not None:
+                previous(msg)
+            else:
+                warnings.warn(f"MuJoCo: {msg}", RuntimeWarning, stacklevel=2)
+
+    mujoco.set_mju_user_warning(forward)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="Attaching a spec with an empty prefix")
+            yield
+    finally:
+        mujoco.set_mju_user_warning(previous)
+
+
+def compile_scene(scene: SceneSpec, objects: tuple[str, ...] | None = None) -> mujoco.MjModel:
+    """Compile the scene with its robot (see `compose_scene`) and our model settings."""
+    with _quiet_empty_prefix_warning():
+        model = compose_scene(scene, objects).compile()
     # Shadows dominate software-GL rendering cost (FACTS.md): off, an RGB frame costs half.
     model.vis.quality.shadowsize = 0
     # Islands at rest sleep (MuJoCo 4) and wake on contact: resting objects cost nothing, which
@@ -106,25 +164,31 @@ def place_objects(
     objects: tuple[str, ...],
     rng: np.random.Generator,
     randomize: bool,
+    scene: SceneSpec,
 ) -> list[Placement]:
-    """Seeded non-overlapping poses on the table top: yaw and xy vary, resting height is kept.
+    """Seeded non-overlapping poses on the scene's first surface: yaw and xy vary, resting
+    height is kept, every object within `scene.reach_m` of the arm's first joint.
 
     `data` must hold the scene's nominal poses (after mj_forward at qpos0).
     """
-    table = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, TABLE_GEOM)
+    if not scene.surfaces:
+        raise ConfigurationError(f"scene {scene.name!r} has no surface to place objects on")
+    table = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, scene.surfaces[0])
     if table < 0:
-        raise ConfigurationError(f"scene has no {TABLE_GEOM!r} geom to place objects on")
+        raise ConfigurationError(f"scene has no {scene.surfaces[0]!r} geom to place objects on")
     t_c = data.geom_xpos[table, :2]
     t_h = model.geom_size[table, :2] - PLACEMENT_MARGIN_M
     shoulder = data.xpos[
-        model.jnt_bodyid[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, ARM_JOINTS[0])]
+        model.jnt_bodyid[
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, scene.robot.arm.joints[0])
+        ]
     ][:2]
     keepout: list[tuple[FloatArray, FloatArray, FloatArray]] = []
-    target = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "target_paper")
-    if target >= 0:
-        fp = object_footprint(model, data, target)
+    for fixture in scene.fixtures:
+        fid = body_id(model, fixture)
+        fp = object_footprint(model, data, fid)
         keepout.append(
-            (data.xpos[target, :2] + fp.center_xy_m, np.eye(2), fp.half_xy_m + TARGET_CLEARANCE_M)
+            (data.xpos[fid, :2] + fp.center_xy_m, np.eye(2), fp.half_xy_m + TARGET_CLEARANCE_M)
         )
     nominal = {}
     for name in objects:
@@ -140,7 +204,7 @@ def place_objects(
     # fills far more reliably than with greedy placement in file order.
     order = sorted(objects, key=lambda n: -float(np.prod(nominal[n][2].half_xy_m)))
     for _ in range(200):
-        layout = _try_layout(order, nominal, rng, t_c, t_h, shoulder, list(keepout))
+        layout = _try_layout(order, nominal, rng, t_c, t_h, shoulder, list(keepout), scene.reach_m)
         if layout is not None:
             return [layout[n] for n in objects]
     raise ConfigurationError(
@@ -156,6 +220,7 @@ def _try_layout(
     t_h: FloatArray,
     shoulder: FloatArray,
     keepout: list[tuple[FloatArray, FloatArray, FloatArray]],
+    reach_m: float,
 ) -> dict[str, Placement] | None:
     out: dict[str, Placement] = {}
     for name in order:
@@ -168,7 +233,7 @@ def _try_layout(
             c = xy + R @ fp.center_xy_m
             if not np.all(np.abs(R) @ fp.half_xy_m <= t_h - np.abs(c - t_c)):
                 continue
-            if np.linalg.norm(c - shoulder) > REACH_M:
+            if np.linalg.norm(c - shoulder) > reach_m:
                 continue
             if not any(_obb_overlap(c, R, half, c2, R2, h2) for c2, R2, h2 in keepout):
                 break

@@ -17,34 +17,16 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._errors import UnknownNameError
+from ._names import model_id
 from ._realism import Realism
 from ._spatial import FloatArray, make_transform
+from ._spec import CameraSpec
 
 log = logging.getLogger(__name__)
 
 # Geom groups the cameras see: 0-2 are visual groups; group 3+ holds collision-only helpers.
 VISIBLE_GROUPS = np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8)
 MAX_DEPTH_M = 4.0  # beyond this the time-of-flight camera returns nothing
-
-
-@dataclass(frozen=True)
-class CameraSpec:
-    name: str
-    width: int
-    height: int
-    kind: str  # "rgb" or "depth"
-
-
-# The head's cameras at the resolutions the console shows (the ToF matches an SR4000).
-CAMERAS: dict[str, CameraSpec] = {
-    c.name: c
-    for c in (
-        CameraSpec("head_rgb", 640, 480, "rgb"),
-        CameraSpec("stereo_left", 320, 240, "rgb"),
-        CameraSpec("stereo_right", 320, 240, "rgb"),
-        CameraSpec("tof", 176, 144, "depth"),
-    )
-}
 
 
 @dataclass(frozen=True)
@@ -58,34 +40,37 @@ class Intrinsics:
     height: int
 
 
-def camera_spec(name: str) -> CameraSpec:
-    if name not in CAMERAS:
-        raise UnknownNameError("camera", name, CAMERAS)
-    return CAMERAS[name]
-
-
 class CameraRig:
-    """Renders the head cameras from an MjModel/MjData pair owned by the World."""
+    """Renders a robot's cameras (its spec's `cameras`) from the World's MjModel/MjData."""
 
-    def __init__(self, model: mujoco.MjModel, use_gl: bool | None = None) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        cameras: tuple[CameraSpec, ...],
+        use_gl: bool | None = None,
+    ) -> None:
         self._model = model
+        self._specs = {c.name: c for c in cameras}
         self._renderers: dict[tuple[int, int], Any] = {}
-        self._cam_ids = {}
-        for name in CAMERAS:
-            cid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
-            if cid < 0:
-                raise UnknownNameError("camera in the model", name, self._model_cameras())
-            self._cam_ids[name] = cid
+        self._cam_ids = {name: model_id(model, "camera", name) for name in self._specs}
         self.use_gl = self._probe_gl() if use_gl is None else use_gl
         self._ray_cache: dict[str, FloatArray] = {}
 
-    def _model_cameras(self) -> list[str]:
-        m = self._model
-        return [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_CAMERA, i) for i in range(m.ncam)]
+    @property
+    def specs(self) -> tuple[CameraSpec, ...]:
+        return tuple(self._specs.values())
+
+    def spec(self, name: str) -> CameraSpec:
+        if name not in self._specs:
+            raise UnknownNameError("camera", name, self._specs)
+        return self._specs[name]
 
     def _probe_gl(self) -> bool:
+        if not self._specs:
+            return False
+        depth = [c for c in self._specs.values() if c.kind == "depth"]
         try:
-            self._renderer(CAMERAS["tof"])
+            self._renderer((depth or list(self._specs.values()))[0])
         except Exception as exc:  # any GL failure means: use the ray-cast fallback
             log.warning("offscreen GL unavailable (%s); using ray-cast depth, no RGB", exc)
             return False
@@ -104,7 +89,7 @@ class CameraRig:
         self._renderers.clear()
 
     def intrinsics(self, name: str) -> Intrinsics:
-        spec = camera_spec(name)
+        spec = self.spec(name)
         fovy = np.deg2rad(self._model.cam_fovy[self._cam_ids[name]])
         f = 0.5 * spec.height / np.tan(fovy / 2.0)
         return Intrinsics(
@@ -113,12 +98,12 @@ class CameraRig:
 
     def T_world_cam(self, data: mujoco.MjData, name: str) -> FloatArray:
         """True camera pose; MuJoCo cameras look along their −z axis with +y up."""
-        cid = self._cam_ids[camera_spec(name).name]
+        cid = self._cam_ids[self.spec(name).name]
         return make_transform(data.cam_xmat[cid].reshape(3, 3).copy(), data.cam_xpos[cid].copy())
 
     def render_rgb(self, data: mujoco.MjData, name: str) -> NDArray[np.uint8]:
         """H×W×3 image; without GL a flat grey frame stands in (and says so in the log once)."""
-        spec = camera_spec(name)
+        spec = self.spec(name)
         if not self.use_gl:
             return np.full((spec.height, spec.width, 3), 96, dtype=np.uint8)
         r = self._renderer(spec)
@@ -131,7 +116,7 @@ class CameraRig:
 
     def render_depth(self, data: mujoco.MjData, name: str) -> NDArray[np.float32]:
         """H×W z-depth [m], NaN where nothing is within range."""
-        spec = camera_spec(name)
+        spec = self.spec(name)
         if self.use_gl:
             r = self._renderer(spec)
             r.enable_depth_rendering()

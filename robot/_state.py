@@ -7,7 +7,6 @@ from typing import Any
 
 import numpy as np
 
-from ._assets import ARM_JOINTS, HAND_JOINTS, NECK_JOINTS, TACTILE_PADS
 from ._spatial import FloatArray, make_transform, quat_wxyz_to_matrix
 
 
@@ -21,8 +20,10 @@ def _frozen(a: FloatArray) -> FloatArray:
 class RobotState:
     """What the robot believes about itself at sim time t_s (measured, so with encoder errors).
 
-    Joint vectors follow ARM_JOINTS / HAND_JOINTS / NECK_JOINTS. F/T is in the sensor frame:
-    the force and torque the hand exerts on the wrist. Tactile pads are 24 cells each [N].
+    Joint vectors follow the robot spec's groups (`joint_names` by role: arm, gripper, neck,
+    base); a robot without a group has an empty vector there. F/T is in the sensor frame: the
+    force and torque the hand exerts on the wrist (zeros without a sensor). Tactile pads hold
+    one force per cell [N].
     """
 
     t_s: float
@@ -39,7 +40,10 @@ class RobotState:
     ee_quat_wxyz: FloatArray
     arm_mode: str
     estop: bool
-    q_arm_des_rad: FloatArray = field(default_factory=lambda: _frozen(np.zeros(len(ARM_JOINTS))))
+    q_arm_des_rad: FloatArray
+    q_base: FloatArray = field(default_factory=lambda: _frozen(np.zeros(0)))
+    robot: str = ""
+    joint_names: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     @staticmethod
     def build(**kw: Any) -> RobotState:
@@ -48,8 +52,13 @@ class RobotState:
             if isinstance(v, np.ndarray):
                 kw[k] = _frozen(v)
             elif k == "tactile_N":
-                kw[k] = {p: _frozen(v[p]) for p in TACTILE_PADS}
+                kw[k] = {p: _frozen(cells) for p, cells in v.items()}
         return RobotState(**kw)
+
+    @property
+    def q_rad(self) -> FloatArray:
+        """Every measured joint position in the robot's order (arm, gripper, neck, base)."""
+        return np.concatenate([self.q_arm_rad, self.q_hand_rad, self.q_neck, self.q_base])
 
     @property
     def T_world_ee(self) -> FloatArray:
@@ -57,10 +66,12 @@ class RobotState:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-able form (the REST /api/robot body and the `state` event)."""
+        names = self.joint_names
         return {
             "t": self.t_s,
+            "robot": self.robot,
             "arm": {
-                "names": list(ARM_JOINTS),
+                "names": list(names.get("arm", ())),
                 "q": self.q_arm_rad.tolist(),
                 "dq": self.dq_arm_rad_s.tolist(),
                 "tau": self.tau_arm_Nm.tolist(),
@@ -68,13 +79,14 @@ class RobotState:
                 "mode": self.arm_mode,
             },
             "hand": {
-                "names": list(HAND_JOINTS),
+                "names": list(names.get("gripper", ())),
                 "q": self.q_hand_rad.tolist(),
                 "tau": self.tau_hand_Nm.tolist(),
             },
-            "neck": {"names": list(NECK_JOINTS), "q": self.q_neck.tolist()},
+            "neck": {"names": list(names.get("neck", ())), "q": self.q_neck.tolist()},
+            "base": {"names": list(names.get("base", ())), "q": self.q_base.tolist()},
             "ft": {"force": self.ft_force_N.tolist(), "torque": self.ft_torque_Nm.tolist()},
-            "tactile": {p: self.tactile_N[p].tolist() for p in TACTILE_PADS},
+            "tactile": {p: cells.tolist() for p, cells in self.tactile_N.items()},
             "ee": {"pos": self.ee_pos_m.tolist(), "quat_wxyz": self.ee_quat_wxyz.tolist()},
             "estop": self.estop,
         }

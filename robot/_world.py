@@ -16,34 +16,29 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ._assets import (
-    ARM_JOINTS,
-    EE_SITE,
-    HAND_JOINTS,
-    NECK_JOINTS,
-    ROBOT_JOINTS,
-    ROBOT_XML,
-    SCENES,
-    TABLE_GEOM,
-    TACTILE_CELLS,
-    TACTILE_PADS,
-)
-from ._control import ARM, HAND, NECK, JointLimits, RobotController
+from ._control import JointLimits, RobotController
 from ._errors import ConfigurationError, RobotError, UnknownNameError
 from ._geometry import GeomSpec, scene_geoms
+from ._gripper import BarrettHand, Gripper, make_gripper
 from ._kinematics import RobotModel
+from ._names import body_id, geom_id, joint_id, model_id, site_id
 from ._realism import EpisodeErrors, Realism, draw_episode_errors, realism_preset
-from ._scene import compile_scene, place_objects, scene_objects
-from ._sensors import CameraRig, apply_depth_noise, camera_spec, depth_to_points
+from ._scene import compile_scene, place_objects
+from ._sensor_set import (
+    ForceTorqueSensor,
+    JointEncoders,
+    Sensor,
+    SensorContext,
+    SensorSet,
+    TactilePads,
+    WrenchSample,
+)
+from ._sensors import CameraRig, apply_depth_noise, depth_to_points
 from ._spatial import FloatArray, make_transform, matrix_to_quat_wxyz
+from ._spec import RobotSpec, SceneSpec, SupportSurface
 from ._state import RobotState
 from ._trajectory import JointTrajectory
-
-# Joint speed limits [rad/s | m/s] and trajectory accelerations, per ROBOT_JOINTS block.
-ARM_V_MAX = np.array([2.0, 2.0, 2.5, 2.5, 3.0, 3.0, 3.0])
-ARM_A_MAX = np.array([4.0, 4.0, 6.0, 6.0, 8.0, 8.0, 8.0])
-HAND_V_MAX = np.full(len(HAND_JOINTS), 4.0)
-NECK_V_MAX = np.array([2.0, 2.0, 0.3, 2.0])
+from .scenes import scene_spec as _scene_spec
 
 
 def check_seed(seed: object) -> int:
@@ -69,11 +64,12 @@ class ObjectInfo:
 
 
 class World:
-    """A simulated ARM-S robot in a scene. Not thread-safe by design except via `lock`."""
+    """A simulated robot in a scene (a `SceneSpec`, or a scene's name). Not thread-safe by
+    design except via `lock`."""
 
     def __init__(
         self,
-        scene: str = "bench",
+        scene: str | SceneSpec = "bench",
         seed: int = 0,
         realism: str | Realism = "ideal",
         control_period_s: float = 0.002,
@@ -81,32 +77,34 @@ class World:
         use_gl: bool | None = None,
     ) -> None:
         self.lock = threading.RLock()
-        self.robot = RobotModel(ROBOT_XML)
+        spec = _scene_spec(scene)
+        self.robot_spec: RobotSpec = spec.robot
+        self.robot = RobotModel(spec.robot)
         self._use_gl = use_gl
         self._realism = realism_preset(realism)
         self._control_period_s = float(control_period_s)
-        self._home_q = self._read_home()
+        self._home_q = self._read_home(spec.robot)
         self.cameras: CameraRig | None = None
-        self._build(scene, check_seed(seed), None if objects is None else tuple(objects))
+        self._build(spec, check_seed(seed), None if objects is None else tuple(objects))
 
     # -- construction -------------------------------------------------------------------------
     @staticmethod
-    def _read_home() -> FloatArray:
-        m = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
+    def _read_home(robot: RobotSpec) -> FloatArray:
+        """The robot's home pose: its MJCF keyframe `home_key`, else the model's qpos0."""
+        m = mujoco.MjModel.from_xml_path(str(robot.mjcf))
         d = mujoco.MjData(m)
-        kid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "home")
-        if kid >= 0:
-            mujoco.mj_resetDataKeyframe(m, d, kid)
-        adr = [
-            m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in ROBOT_JOINTS
-        ]
-        return d.qpos[adr].copy()
+        if robot.home_key and mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, robot.home_key) >= 0:
+            mujoco.mj_resetDataKeyframe(m, d, model_id(m, "keyframe", robot.home_key))
+        return d.qpos[_qpos_addresses(m, robot.joints)].copy()
 
-    def _build(self, scene: str, seed: int, objects: tuple[str, ...] | None) -> None:
+    def _build(self, scene: SceneSpec, seed: int, objects: tuple[str, ...] | None) -> None:
         """Build everything into locals first, so a bad argument leaves the world unchanged."""
-        if scene not in SCENES:
-            raise UnknownNameError("scene", scene, SCENES)
-        available = scene_objects(scene)
+        if scene.robot != self.robot_spec:
+            raise ConfigurationError(
+                f"scene {scene.name!r} hosts robot {scene.robot.name!r}, this world was built "
+                f"for {self.robot_spec.name!r}: build a new World for it"
+            )
+        available = scene.objects
         if objects is not None:
             for o in objects:
                 if o not in available:
@@ -114,6 +112,7 @@ class World:
             objects = tuple(o for o in available if o in objects)
         else:
             objects = available
+        robot = self.robot_spec
         model = compile_scene(scene, objects)
         steps = self._control_period_s / model.opt.timestep
         if self._control_period_s <= 0 or abs(steps - round(steps)) > 1e-9 or round(steps) < 1:
@@ -123,26 +122,15 @@ class World:
             )
         data = mujoco.MjData(model)
         rng = np.random.default_rng(seed)
-        jid = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in ROBOT_JOINTS]
-        if min(jid) < 0:
-            raise ConfigurationError("scene MJCF lacks robot joints")
-        qadr = model.jnt_qposadr[jid]
-        vadr = model.jnt_dofadr[jid]
-        act = np.full(len(ROBOT_JOINTS), -1)
-        for a in range(model.nu):
-            j = model.actuator_trnid[a, 0]
-            if j in jid:
-                act[jid.index(j)] = a
-        if np.any(act < 0):
-            missing = [ROBOT_JOINTS[i] for i in np.nonzero(act < 0)[0]]
-            raise ConfigurationError(f"no actuator drives joints {missing}")
-        obj_bodies = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, o) for o in objects]
+        jid = [joint_id(model, j) for j in robot.joints]
+        qadr = _qpos_addresses(model, robot.joints)
+        vadr = _qvel_addresses(model, robot.joints)
+        act = self._actuators(model, robot, jid)
+        obj_bodies = [body_id(model, o) for o in objects]
         obj_geoms = np.array(
             [g for g in range(model.ngeom) if model.geom_bodyid[g] in obj_bodies], dtype=int
         )
-        errors = draw_episode_errors(
-            self._realism, rng, len(ROBOT_JOINTS), len(obj_geoms), len(objects)
-        )
+        errors = draw_episode_errors(self._realism, rng, len(qadr), len(obj_geoms), len(objects))
         model.geom_friction[obj_geoms, 0] *= errors.friction_scale
         for i, b in enumerate(obj_bodies):
             model.body_mass[b] *= errors.mass_scale[i]
@@ -151,7 +139,9 @@ class World:
         sizes = {}
         for o, b in zip(objects, obj_bodies, strict=True):
             sizes[o] = self._body_extent(model, data, b)
-        placements = place_objects(model, data, objects, rng, self._realism.randomize_objects)
+        placements = place_objects(
+            model, data, objects, rng, self._realism.randomize_objects, scene
+        )
         for p, b in zip(placements, obj_bodies, strict=True):
             j = model.body_jntadr[b]
             a = model.jnt_qposadr[j]
@@ -160,27 +150,24 @@ class World:
         data.qpos[qadr] = self._home_q
         mujoco.mj_forward(model, data)
 
-        lim_lo = model.jnt_range[jid, 0].copy()
-        lim_hi = model.jnt_range[jid, 1].copy()
-        tau_max = np.abs(model.actuator_ctrlrange[act, 1]) * np.abs(model.actuator_gear[act, 0])
-        limits = JointLimits(
-            q_lower=lim_lo,
-            q_upper=lim_hi,
-            v_max=np.concatenate([ARM_V_MAX, HAND_V_MAX, NECK_V_MAX]),
-            a_max=np.concatenate([ARM_A_MAX, np.full(len(HAND_JOINTS) + len(NECK_JOINTS), 8.0)]),
-            tau_max=tau_max,
-        )
+        limits = self._limits(model, robot, jid, act)
         controller = RobotController(self.robot, limits, model.dof_damping[vadr].copy())
         q_meas = data.qpos[qadr] + errors.encoder_offsets_rad
-        controller.hold_arm(np.clip(q_meas[ARM], lim_lo[ARM], lim_hi[ARM]))
-        controller.set_neck(np.clip(self._home_q[NECK], lim_lo[NECK], lim_hi[NECK]))
-        controller.set_hand(self._home_q[HAND][[1, 4, 6]], float(self._home_q[HAND][0]))
-        sens = self._sensor_addresses(model)
+        arm, neck = robot.arm_slice, robot.neck_slice
+        controller.hold_arm(np.clip(q_meas[arm], limits.q_lower[arm], limits.q_upper[arm]))
+        if robot.neck is not None:
+            controller.set_neck(
+                np.clip(self._home_q[neck], limits.q_lower[neck], limits.q_upper[neck])
+            )
+        if controller.base_target.size:
+            controller.set_base(self._home_q[robot.base_slice])
+        sensors = self._make_sensors(model, robot)
 
         with self.lock:  # commit: nothing above touched self's simulation state
             if self.cameras is not None:
                 self.cameras.close()
-            self.scene, self.seed, self.objects = scene, seed, objects
+            self.scene_spec: SceneSpec = scene
+            self.scene, self.seed, self.objects = scene.name, seed, objects
             self._m, self._d, self._rng = model, data, rng
             self._noise_rng = np.random.default_rng([seed, 1])
             self.errors: EpisodeErrors = errors
@@ -189,11 +176,86 @@ class World:
             self._sizes = sizes
             self.limits, self.controller = limits, controller
             self._substeps = round(steps)
-            self._sens = sens
+            self.sensors = sensors
+            self._all_actuated = bool(np.all(act >= 0))
+            # Actuated dofs (our v order) and their actuators; a free base's dofs have none.
+            dof_act = np.concatenate(
+                [[a] if a >= 0 else [-1] * 6 for a in act]  # a free joint: 6 dofs, no actuator
+            ).astype(int)
+            self._tau_idx = np.nonzero(dof_act >= 0)[0]
+            self._ctrl_idx = dof_act[self._tau_idx]
+            self._joint_names = {k: g.joints for k, g in robot.groups.items()}
+            base = robot.base_slice
+            # q indices of the base (a free base's 7 qpos numbers end the q vector).
+            self._base_q = (
+                np.arange(len(qadr))[base.start :] if robot.base is not None else np.arange(0)
+            )
             self._estop = False
-            self.cameras = CameraRig(model, use_gl=self._use_gl)
+            self.cameras = CameraRig(model, robot.cameras, use_gl=self._use_gl)
             self._use_gl = self.cameras.use_gl
+            self.gripper: Gripper | None = (
+                None
+                if robot.gripper is None
+                else make_gripper(
+                    robot.gripper,
+                    self,
+                    limits.q_lower[robot.gripper_slice],
+                    limits.q_upper[robot.gripper_slice],
+                )
+            )
+            if isinstance(self.gripper, BarrettHand):
+                self.gripper.set_fingers(
+                    self._home_q[robot.gripper_slice][[1, 4, 6]],
+                    float(self._home_q[robot.gripper_slice][0]),
+                )
             self._latest: RobotState | None = self._make_state()
+
+    @staticmethod
+    def _actuators(model: mujoco.MjModel, robot: RobotSpec, jid: list[int]) -> NDArray[np.int_]:
+        """The actuator of each 1-DOF robot joint (a free base has none: -1)."""
+        act = np.full(len(jid), -1)
+        for a in range(model.nu):
+            j = model.actuator_trnid[a, 0]
+            if j in jid:
+                act[jid.index(j)] = a
+        free = model.jnt_type[jid] == mujoco.mjtJoint.mjJNT_FREE
+        missing = [robot.joints[i] for i in np.nonzero((act < 0) & ~free)[0]]
+        if missing:
+            raise ConfigurationError(f"no actuator drives joints {missing}")
+        return act
+
+    def _limits(
+        self, model: mujoco.MjModel, robot: RobotSpec, jid: list[int], act: NDArray[np.int_]
+    ) -> JointLimits:
+        """Per-dof limits; a free base's six dofs are unlimited and unactuated."""
+        lo, hi, tau = [], [], []
+        for j, a in zip(jid, act, strict=True):
+            if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+                lo += [-np.inf] * 6
+                hi += [np.inf] * 6
+                tau += [0.0] * 6
+            else:
+                lo.append(model.jnt_range[j, 0])
+                hi.append(model.jnt_range[j, 1])
+                tau.append(abs(model.actuator_ctrlrange[a, 1]) * abs(model.actuator_gear[a, 0]))
+        free_v = self.robot.nv - len(robot.v_max)  # a free base adds 6 dofs for 1 joint entry
+        return JointLimits(
+            names=robot.joints,
+            q_lower=np.array(lo),
+            q_upper=np.array(hi),
+            v_max=np.concatenate([robot.v_max, np.full(free_v, np.inf)]),
+            a_max=np.concatenate([robot.a_max, np.full(free_v, np.inf)]),
+            tau_max=np.array(tau),
+        )
+
+    @staticmethod
+    def _make_sensors(model: mujoco.MjModel, robot: RobotSpec) -> SensorSet:
+        sensors: list[Sensor] = [JointEncoders()]
+        if robot.tactile is not None:
+            sensors.append(TactilePads(robot.tactile, model))
+        if robot.ft is not None:
+            sensors.append(ForceTorqueSensor(robot.ft, model))
+        return SensorSet(sensors)
 
     @staticmethod
     def _body_extent(model: mujoco.MjModel, data: mujoco.MjData, body: int) -> FloatArray:
@@ -206,29 +268,15 @@ class World:
             lo, hi = np.minimum(lo, c - h), np.maximum(hi, c + h)
         return hi - lo
 
-    @staticmethod
-    def _sensor_addresses(model: mujoco.MjModel) -> dict[str, NDArray[np.int_]]:
-        def adr(name: str) -> NDArray[np.int_]:
-            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, name)
-            if sid < 0:
-                raise ConfigurationError(f"robot MJCF lacks sensor {name!r}")
-            a, n = model.sensor_adr[sid], model.sensor_dim[sid]
-            return np.arange(a, a + n)
-
-        out = {"ft_force": adr("ft_force"), "ft_torque": adr("ft_torque")}
-        for pad in TACTILE_PADS:
-            out[pad] = np.concatenate([adr(f"tactile_{pad}_{i:02d}") for i in range(TACTILE_CELLS)])
-        return out
-
     def reset(
         self,
-        scene: str | None = None,
+        scene: str | SceneSpec | None = None,
         seed: int | None = None,
         objects: list[str] | tuple[str, ...] | None = None,
     ) -> None:
         """Start a new episode; on bad input raise and leave the current episode as it was."""
         self._build(
-            scene or self.scene,
+            _scene_spec(self.scene_spec if scene is None else scene),
             check_seed(self.seed if seed is None else seed),
             None if objects is None else tuple(objects),
         )
@@ -293,7 +341,11 @@ class World:
             for _ in range(n_control):
                 q = d.qpos[self._qadr] + self.errors.encoder_offsets_rad
                 v = d.qvel[self._vadr]
-                d.ctrl[self._act] = ctrl.compute(d.time, q, v)
+                tau = ctrl.compute(d.time, q, v)
+                if self._all_actuated:
+                    d.ctrl[self._act] = tau
+                else:
+                    d.ctrl[self._ctrl_idx] = tau[self._tau_idx]
                 mujoco.mj_step(m, d, self._substeps)
             self._latest = None
 
@@ -305,43 +357,60 @@ class World:
     def _measured_q(self) -> FloatArray:
         return self._d.qpos[self._qadr] + self.errors.encoder_offsets_rad
 
+    def _sensor_context(self) -> SensorContext:
+        return SensorContext(
+            self._m, self._d, self._realism, self.errors, self._noise_rng, self._qadr, self._vadr
+        )
+
+    def read_sensor(self, name: str) -> Any:
+        """The latest sample of one of the robot's sensors (see `sensor_names`)."""
+        with self.lock:
+            return self.sensors.read(name, self._sensor_context())
+
+    def sensor_names(self) -> list[str]:
+        return self.sensors.names()
+
     def _make_state(self) -> RobotState:
-        d, s, r = self._d, self._sens, self._realism
-        rng = self._noise_rng
+        d, r = self._d, self.robot_spec
+        ctx = self._sensor_context()
         q = self._measured_q()
-        ee_T = self.robot.frame_pose(q, EE_SITE)
-        tau = d.actuator_force[self._act]
-        tactile = {}
-        for pad in TACTILE_PADS:
-            cells = d.sensordata[s[pad]].copy()
-            if r.tactile_noise_N > 0:
-                cells = np.maximum(cells + rng.normal(0, r.tactile_noise_N, cells.shape), 0.0)
-            tactile[pad] = cells
-        # MuJoCo reports what the wrist exerts on the sensor body; we publish the reaction,
-        # what the hand (and anything it holds) exerts on the wrist, as a real F/T sensor reads.
-        force = -d.sensordata[s["ft_force"]]
-        torque = -d.sensordata[s["ft_torque"]]
-        if r.ft_noise_N > 0:
-            force = force + rng.normal(0, r.ft_noise_N, 3)
-        if r.ft_noise_Nm > 0:
-            torque = torque + rng.normal(0, r.ft_noise_Nm, 3)
+        ee_T = self.robot.frame_pose(q, r.ee_site)
+        tau = self._actuator_torques()
+        tactile = self.sensors.read("tactile", ctx) if "tactile" in self.sensors else {}
+        wrench = (
+            self.sensors.read("ft", ctx)
+            if "ft" in self.sensors
+            else WrenchSample(np.zeros(3), np.zeros(3))
+        )
+        arm, hand, neck = r.arm_slice, r.gripper_slice, r.neck_slice
         return RobotState.build(
             t_s=float(d.time),
-            q_arm_rad=q[ARM],
-            dq_arm_rad_s=d.qvel[self._vadr][ARM],
-            tau_arm_Nm=tau[ARM],
-            q_hand_rad=q[HAND],
-            tau_hand_Nm=tau[HAND],
-            q_neck=q[NECK],
-            ft_force_N=force,
-            ft_torque_Nm=torque,
+            q_arm_rad=q[arm],
+            dq_arm_rad_s=d.qvel[self._vadr][arm],
+            tau_arm_Nm=tau[arm],
+            q_hand_rad=q[hand],
+            tau_hand_Nm=tau[hand],
+            q_neck=q[neck],
+            ft_force_N=wrench.force_N,
+            ft_torque_Nm=wrench.torque_Nm,
             tactile_N=tactile,
             ee_pos_m=ee_T[:3, 3],
             ee_quat_wxyz=matrix_to_quat_wxyz(ee_T[:3, :3]),
             arm_mode=self.controller.mode.value,
             estop=self._estop,
             q_arm_des_rad=self.controller.q_des,
+            q_base=q[self._base_q],
+            robot=r.name,
+            joint_names=self._joint_names,
         )
+
+    def _actuator_torques(self) -> FloatArray:
+        """Each dof's actuator torque [N·m | N] (zero on a free base's unactuated dofs)."""
+        if self._all_actuated:
+            return self._d.actuator_force[self._act]
+        tau = np.zeros(self.robot.nv)
+        tau[self._tau_idx] = self._d.actuator_force[self._ctrl_idx]
+        return tau
 
     def state(self) -> RobotState:
         """The current RobotState snapshot (built at most once per control period)."""
@@ -356,8 +425,9 @@ class World:
         with self.lock:
             if self._estop:
                 return
+            arm = self.robot_spec.arm_slice
             self.controller.hold_arm(
-                np.clip(self._measured_q()[ARM], self.limits.q_lower[ARM], self.limits.q_upper[ARM])
+                np.clip(self._measured_q()[arm], self.limits.q_lower[arm], self.limits.q_upper[arm])
             )
 
     def move_joints(
@@ -366,13 +436,14 @@ class World:
         """Start a smooth trajectory from the current arm pose through waypoints to q_arm_rad."""
         self._refuse_when_stopped()
         goal = np.asarray(q_arm_rad, dtype=float)
-        self.limits.check_positions(ARM_JOINTS, goal)
+        arm = self.robot_spec.arm_slice
+        self.limits.check_positions(self.robot_spec.arm.joints, goal)
         with self.lock:
             start = np.clip(
-                self._measured_q()[ARM], self.limits.q_lower[ARM], self.limits.q_upper[ARM]
+                self._measured_q()[arm], self.limits.q_lower[arm], self.limits.q_upper[arm]
             )
             pts = [start] + ([] if waypoints is None else list(np.atleast_2d(waypoints))) + [goal]
-            traj = JointTrajectory(np.array(pts), self.limits.v_max[ARM], self.limits.a_max[ARM])
+            traj = JointTrajectory(np.array(pts), self.limits.v_max[arm], self.limits.a_max[arm])
             self.controller.track(traj, self.now())
             return traj
 
@@ -390,16 +461,69 @@ class World:
         spread_rad: float = 0.0,
         max_torque_scale: float = 1.0,
     ) -> None:
-        """Finger proximal angles for fingers 1-3 (distal links follow at 1/3) and spread."""
+        """BarrettHand-like hands: proximal angles of fingers 1-3 (distal links follow at 1/3)
+        and the spread. Other grippers use `gripper` (open, close, grasp)."""
         self._refuse_when_stopped()
+        if not isinstance(self.gripper, BarrettHand):
+            raise RobotError(
+                f"robot {self.robot_spec.name!r} has no BarrettHand-like hand "
+                f"(gripper: {self.robot_spec.gripper.kind if self.robot_spec.gripper else 'none'})"
+            )
         prox = np.broadcast_to(np.asarray(prox_rad, dtype=float), (3,))
         with self.lock:
-            self.controller.set_hand(prox, spread_rad, max_torque_scale)
+            self.gripper.set_fingers(prox, spread_rad, max_torque_scale)
+
+    # -- GripperCommands (what the World's `gripper` drives) --------------------------------
+    def command_gripper(self, target: FloatArray, max_torque_scale: float) -> None:
+        self._refuse_when_stopped()
+        with self.lock:
+            self.controller.set_gripper(target, max_torque_scale)
+
+    def gripper_joint_state(self) -> tuple[FloatArray, FloatArray]:
+        s = self.state()
+        return s.q_hand_rad.copy(), s.tau_hand_Nm.copy()
 
     def set_neck(self, q_neck: list[float] | FloatArray) -> None:
         self._refuse_when_stopped()
         with self.lock:
             self.controller.set_neck(np.asarray(q_neck, dtype=float))
+
+    def set_base(self, q_base: list[float] | FloatArray) -> None:
+        """Pose (x [m], y [m], yaw [rad]) a planar base servos to."""
+        self._refuse_when_stopped()
+        with self.lock:
+            self.controller.set_base(np.asarray(q_base, dtype=float))
+
+    # -- commands for controller leaves (velocity servoing) ---------------------------------
+    def set_arm_velocity(
+        self,
+        qd_arm_rad_s: FloatArray,
+        q_arm_rad: FloatArray | None = None,
+        stiffness_scale: FloatArray | None = None,
+    ) -> None:
+        """Servo the arm to a joint velocity from the measured q (resolved-rate control)."""
+        self._refuse_when_stopped()
+        with self.lock:
+            self.controller.set_arm_velocity(qd_arm_rad_s, q_arm_rad, stiffness_scale)
+
+    def hold_arm_at(
+        self, q_arm_rad: FloatArray, stiffness_Nm_rad: FloatArray | None = None
+    ) -> None:
+        """Hold the arm at q_arm_rad: stiffly, or as a joint spring of that stiffness."""
+        self._refuse_when_stopped()
+        with self.lock:
+            self.controller.hold_arm(np.asarray(q_arm_rad, dtype=float), stiffness_Nm_rad)
+
+    def hold_reference(self) -> None:
+        """Hold the arm at the controller's current hold reference (not the measured pose)."""
+        with self.lock:
+            if not self._estop:
+                self.controller.hold_arm(self.controller.q_hold)
+
+    @property
+    def arm_mode(self) -> str:
+        """The arm controller's mode: hold, impedance, track, velocity or brake."""
+        return str(self.controller.mode.value)
 
     def _refuse_when_stopped(self) -> None:
         if self._estop:
@@ -420,11 +544,15 @@ class World:
         """Release the e-stop latch; the arm holds where it stopped."""
         with self.lock:
             self._estop = False
-            self.controller.set_neck(
-                np.clip(
-                    self._measured_q()[NECK], self.limits.q_lower[NECK], self.limits.q_upper[NECK]
+            neck = self.robot_spec.neck_slice
+            if self.robot_spec.neck is not None:
+                self.controller.set_neck(
+                    np.clip(
+                        self._measured_q()[neck],
+                        self.limits.q_lower[neck],
+                        self.limits.q_upper[neck],
+                    )
                 )
-            )
             self.hold()
             self._latest = None
 
@@ -439,10 +567,7 @@ class World:
 
     def body_pose(self, name: str) -> FloatArray:
         """True T_world_body of any body (fixtures such as target_paper included)."""
-        bid = mujoco.mj_name2id(self._m, mujoco.mjtObj.mjOBJ_BODY, name)
-        if bid < 0:
-            names = [self._m.body(i).name for i in range(1, self._m.nbody)]
-            raise UnknownNameError("body", name, names)
+        bid = body_id(self._m, name)
         with self.lock:
             return make_transform(self._d.xmat[bid].reshape(3, 3).copy(), self._d.xpos[bid].copy())
 
@@ -459,9 +584,31 @@ class World:
             out.append(ObjectInfo(name, p, q, self._sizes[name]))
         return out
 
+    def surface(self, name: str | None = None) -> SupportSurface:
+        """A support surface of the scene (its first, the work surface, by default), from the
+        compiled model: an axis-aligned box geom's top face in world coordinates."""
+        surfaces = self.scene_spec.surfaces
+        if name is None:
+            if not surfaces:
+                raise ConfigurationError(f"scene {self.scene!r} declares no support surface")
+            name = surfaces[0]
+        elif name not in surfaces:
+            raise UnknownNameError("surface", name, surfaces)
+        g = geom_id(self._m, name)
+        with self.lock:
+            R = self._d.geom_xmat[g].reshape(3, 3)
+            c = self._d.geom_xpos[g].copy()
+        half = np.abs(R) @ self._m.geom_size[g]
+        return SupportSurface(
+            name,
+            (float(c[0]), float(c[1])),
+            (float(half[0]), float(half[1])),
+            float(c[2] + half[2]),
+        )
+
     def table_height_m(self) -> float:
-        g = mujoco.mj_name2id(self._m, mujoco.mjtObj.mjOBJ_GEOM, TABLE_GEOM)
-        return float(self._d.geom_xpos[g, 2] + self._m.geom_size[g, 2])
+        """Height [m] of the work surface's top (the scene's first support surface)."""
+        return self.surface().top_z_m
 
     def true_joint_positions(self) -> FloatArray:
         """Ground-truth joint positions (no encoder offsets), for tests and success checks."""
@@ -471,17 +618,13 @@ class World:
         return self._d.qvel[self._vadr].copy()
 
     def true_ee_pose(self) -> FloatArray:
-        sid = mujoco.mj_name2id(self._m, mujoco.mjtObj.mjOBJ_SITE, EE_SITE)
+        sid = site_id(self._m, self.robot_spec.ee_site)
         return make_transform(
             self._d.site_xmat[sid].reshape(3, 3).copy(), self._d.site_xpos[sid].copy()
         )
 
     def site_pose(self, site: str) -> FloatArray:
-        sid = mujoco.mj_name2id(self._m, mujoco.mjtObj.mjOBJ_SITE, site)
-        if sid < 0:
-            raise UnknownNameError(
-                "site", site, [self._m.site(i).name for i in range(self._m.nsite)]
-            )
+        sid = site_id(self._m, site)
         return make_transform(
             self._d.site_xmat[sid].reshape(3, 3).copy(), self._d.site_xpos[sid].copy()
         )
@@ -495,14 +638,14 @@ class World:
 
     def render_rgb(self, camera: str) -> NDArray[np.uint8]:
         assert self.cameras is not None
-        camera_spec(camera)
+        self.cameras.spec(camera)
         with self.lock:
             return self.cameras.render_rgb(self._d, camera)
 
     def depth_image(self, camera: str = "tof", noisy: bool = True) -> NDArray[np.float32]:
         """z-depth image [m]; with `noisy` the realism preset's noise and dropout are applied."""
         assert self.cameras is not None
-        camera_spec(camera)
+        self.cameras.spec(camera)
         with self.lock:
             depth = self.cameras.render_depth(self._d, camera)
         return apply_depth_noise(depth, self._realism, self._noise_rng) if noisy else depth
@@ -518,7 +661,7 @@ class World:
         )
 
     def home_configuration(self) -> FloatArray:
-        return self._home_q[ARM].copy()
+        return self._home_q[self.robot_spec.arm_slice].copy()
 
     @property
     def gl_available(self) -> bool:
@@ -527,8 +670,7 @@ class World:
     def contact_force_between(self, body_a: str, body_b: str) -> float:
         """Total normal contact force [N] between two bodies (ground truth, for task checks)."""
         m, d = self._m, self._d
-        ia = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body_a)
-        ib = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, body_b)
+        ia, ib = body_id(m, body_a), body_id(m, body_b)
         total = 0.0
         f = np.zeros(6)
         with self.lock:
@@ -539,3 +681,23 @@ class World:
                     mujoco.mj_contactForce(m, d, i, f)
                     total += abs(f[0])
         return total
+
+
+def _qpos_addresses(model: mujoco.MjModel, joints: tuple[str, ...]) -> NDArray[np.int_]:
+    """qpos indices of the joints, in order (a free joint contributes its 7 numbers)."""
+    out: list[int] = []
+    for name in joints:
+        j = joint_id(model, name)
+        n = 7 if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE else 1
+        out.extend(range(model.jnt_qposadr[j], model.jnt_qposadr[j] + n))
+    return np.array(out, dtype=int)
+
+
+def _qvel_addresses(model: mujoco.MjModel, joints: tuple[str, ...]) -> NDArray[np.int_]:
+    """qvel indices of the joints, in order (a free joint contributes its 6 dofs)."""
+    out: list[int] = []
+    for name in joints:
+        j = joint_id(model, name)
+        n = 6 if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE else 1
+        out.extend(range(model.jnt_dofadr[j], model.jnt_dofadr[j] + n))
+    return np.array(out, dtype=int)

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from console import ConsoleScene
-from robot import CAMERAS, World
+from robot import World
 
 CLOUD_EVERY = 6  # of the 30 Hz steps: a 5 Hz point cloud
 OVERLAY_EVERY = 15  # 2 Hz overlays from the job's blackboard
@@ -38,9 +38,9 @@ class ConsoleFeeder:
             layers.set_point_cloud(world.point_cloud("tof", noisy=True, believed=True))
         if self._steps % CAMERA_EVERY == 0 and layers.visible("cameras"):
             layers.clear("cameras")
-            for name in ("tof", "head_rgb"):
-                spec = CAMERAS[name]
-                assert world.cameras is not None
+            assert world.cameras is not None
+            for spec in world.cameras.specs:
+                name = spec.name
                 K = world.cameras.intrinsics(name)
                 fov = 2.0 * float(np.arctan(0.5 * spec.height / K.f_px))
                 layers.set_camera(

@@ -31,7 +31,6 @@ from pydantic import Field
 from behaviors import Announce, Behavior, Loop, Node
 from robot import (
     BENCH_OBJECTS,
-    EE_SITE,
     BenchObject,
     RobotError,
     make_transform,
@@ -463,7 +462,7 @@ def natural_ik(world: Any, T_world_tool: np.ndarray) -> np.ndarray | None:
     s = world.state()
     q_home = world.home_configuration()
     q = np.concatenate([q_home, s.q_hand_rad, s.q_neck])
-    p_home = world.robot.frame_pose(q, EE_SITE)[:3, 3]
+    p_home = world.robot.frame_pose(q, world.robot_spec.ee_site)[:3, 3]
     p = np.asarray(T_world_tool)[:3, 3]
     seed = q.copy()
     seed[0] = q_home[0] + np.arctan2(p[1], p[0]) - np.arctan2(p_home[1], p_home[0])

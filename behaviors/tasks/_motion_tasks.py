@@ -8,7 +8,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 
 from behaviors import Announce, Node
-from robot import ARM_JOINTS, make_transform, quat_wxyz_to_matrix, robot_joint_limits
+from robot import ARMS, make_transform, quat_wxyz_to_matrix, robot_joint_limits
 
 from ._catalog import CATALOG, Task
 from ._context import TaskContext
@@ -41,10 +41,10 @@ class MoveJointsParams(Params):
     @field_validator("q")
     @classmethod
     def _within_limits(cls, q: list[float]) -> list[float]:
-        limits = robot_joint_limits()
+        limits = robot_joint_limits(ARMS)
         bad = [
             f"{j}={v:.4f} not in [{limits[j][0]:.4f}, {limits[j][1]:.4f}]"
-            for j, v in zip(ARM_JOINTS, q, strict=True)
+            for j, v in zip(ARMS.arm.joints, q, strict=True)
             if not limits[j][0] <= v <= limits[j][1]
         ]
         if bad:

@@ -22,7 +22,7 @@
                  finger<->finger contacts; MuJoCo alone would only filter parent-child pairs);
     robot-env:   1&3 = 1 -> collide (fingers, palm and arm links touch objects and the table);
     env-env:     2&3 = 2 -> collide (objects rest on the table and on each other).
-  Anything a scene adds without a class gets the environment bits from the main default.
+  A scene file defines its own environment classes with the same bits (see scene_bench.xml).
 
   Contact parameters (FACTS.md "Grasping in MuJoCo", measured with a 3-finger capsule hand):
     MuJoCo's defaults (pyramidal cone, impratio 1, condim 3, solref 0.02) held nothing through a
@@ -50,23 +50,11 @@
   </visual>
 
   <default>
-    <!-- Main default = environment: scenes inherit these unless they pick a class. -->
+    <!-- Main default = environment bits; the scene files define their own environment classes
+         (env, env_roll, env_visual) with these values. -->
     <geom contype="2" conaffinity="3" condim="3" friction="1 0.02 0.0001"
           solref="0.005 1" solimp="0.95 0.99 0.001"/>
     <site group="4"/>
-    <default class="env">
-      <geom contype="2" conaffinity="3"/>
-    </default>
-    <!-- Objects that can roll (ball, cylinders): condim 6 adds rolling friction so a released
-         ball does not roll away (FACTS). Contact condim and friction are the max of the pair's.
-         Rolling coefficient 0.001 m: measured, a ball rolled at 0.2 m/s stops after 0.10 m;
-         with 0.0001 it ran 0.39 m and off the table edge in 5 s. -->
-    <default class="env_roll">
-      <geom contype="2" conaffinity="3" condim="6" friction="1 0.02 0.001"/>
-    </default>
-    <default class="env_visual">
-      <geom contype="0" conaffinity="0" group="1"/>
-    </default>
 
     <!-- Arm: robot collision bits. Armature = reflected rotor inertia of the geared WAM motors;
          the same values are read by pinocchio (model.armature) and added to its mass matrix. -->

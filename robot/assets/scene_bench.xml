@@ -2,11 +2,14 @@
   bartop "bench" scene: the ARM-S robot (arms_robot.xml, included first so the robot's joints and
   dofs come first), a table, a letter-size target sheet and the nine ARM-S Table I objects.
 
-  No <default> here: the robot file's main default already is the environment class (collision
-  bits contype=2 conaffinity=3, friction "1 0.02 0.0001", stiff solref/solimp, condim 3), so every
-  geom below collides with the robot and with each other; "env_roll" (condim 6, rolling friction)
-  is used for objects that can roll, "env_visual" for geoms that must not touch anything.
-  See arms_robot.xml for the collision bit scheme and the FACTS.md reasons for the contact values.
+  The robot is not in this file: robot.scenes composes the scene with its robot through MuJoCo's
+  MjSpec (the robot's spec is the root, so its <option>, <visual> and its joints and dofs come
+  first; this file is attached to it). The defaults below are the environment classes (collision
+  bits contype=2 conaffinity=3, friction "1 0.02 0.0001", stiff solref/solimp, condim 3), the same
+  values as the robot file's main default, so every geom below collides with the robot and with
+  each other; "env_roll" (condim 6, rolling friction) is used for objects that can roll,
+  "env_visual" for geoms that must not touch anything. See arms_robot.xml for the collision bit
+  scheme and the FACTS.md reasons for the contact values.
 
   Objects: one body per object, free joint "<object>_joint", geoms with explicit masses (MuJoCo
   derives each body's inertia from its geoms; they are not part of pinocchio's model). Each body's
@@ -17,7 +20,23 @@
   on its head rim and tail: quat_rest = (0.998543, 0, -0.030222, 0)).
 -->
 <mujoco model="bench">
-  <include file="arms_robot.xml"/>
+  <compiler angle="radian" autolimits="true"/>
+  <default>
+    <geom contype="2" conaffinity="3" condim="3" friction="1 0.02 0.0001"
+          solref="0.005 1" solimp="0.95 0.99 0.001"/>
+    <site group="4"/>
+    <default class="env">
+      <geom contype="2" conaffinity="3"/>
+    </default>
+    <!-- Rolling objects: condim 6 adds rolling friction (0.001 m measured: a ball rolled at
+         0.2 m/s stops after 0.10 m; see arms_robot.xml). -->
+    <default class="env_roll">
+      <geom contype="2" conaffinity="3" condim="6" friction="1 0.02 0.001"/>
+    </default>
+    <default class="env_visual">
+      <geom contype="0" conaffinity="0" group="1"/>
+    </default>
+  </default>
 
   <worldbody>
     <light name="key_light" pos="0.6 0.3 2.6" dir="0 -0.1 -1" directional="true" castshadow="true" diffuse="0.7 0.7 0.7"/>

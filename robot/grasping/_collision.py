@@ -19,16 +19,16 @@ import mujoco
 import numpy as np
 import pinocchio as pin
 
-from .._assets import ROBOT_JOINTS, ROBOT_XML
 from .._kinematics import RobotModel
+from .._names import joint_id, site_id
 from .._spatial import FloatArray
 from ._errors import GraspingError
 from ._primitives import capsule_box, capsule_plane, cross, cross3, norms
 from ._tasks import N_ARM, KinematicState, Rows, _check_gain
 
 # Links too close to the shoulder to reach the table or objects are left out (their capsules
-# would only add rows); the hand's pads and knuckle boxes are covered by the palm and fingers.
-_SKIP_BODIES = ("torso", "wam_base", "wam_link1", "wam_link2")
+# would only add rows): the bodies the arm's third joint hangs from. The BarrettHand's knuckle
+# boxes are covered by the palm and fingers.
 _SKIP_GEOMS = ("hand_f1_knuckle_geom", "hand_f2_knuckle_geom", "hand_f3_knuckle_geom")
 
 
@@ -107,10 +107,11 @@ class RobotCapsules:
     radius: FloatArray
     names: tuple[str, ...]
     hand: np.ndarray  # (k,) bool: palm and finger capsules (allowed to touch the target)
+    finger: np.ndarray  # (k,) bool: capsules that move with a gripper joint
     geom_ids: np.ndarray
     mj_model: mujoco.MjModel = field(repr=False)
     mj_data: mujoco.MjData = field(repr=False)
-    qadr: np.ndarray = field(repr=False)  # qpos address of each ROBOT_JOINTS entry
+    qadr: np.ndarray = field(repr=False)  # qpos address of each robot joint entry
 
     def world(self, kin: KinematicState) -> tuple[FloatArray, FloatArray]:
         """World endpoints a, b (k×3) at the state's configuration."""
@@ -126,18 +127,25 @@ class RobotCapsules:
 
 def robot_capsules(robot: RobotModel) -> RobotCapsules:
     """The robot's contact geoms below the shoulder, as capsules (their own MuJoCo model)."""
-    m = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
+    spec = robot.spec
+    m = mujoco.MjModel.from_xml_path(str(spec.mjcf))
     d = mujoco.MjData(m)
-    qadr = np.array(
-        [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in ROBOT_JOINTS]
+    qadr = np.array([m.jnt_qposadr[joint_id(m, j)] for j in spec.joints])
+    skip = _ancestors(m, int(m.jnt_bodyid[joint_id(m, spec.arm.joints[min(2, len(spec.arm) - 1)])]))
+    hand_root = int(m.site_bodyid[site_id(m, spec.ee_site)])
+    gripper_bodies = (
+        {int(m.jnt_bodyid[joint_id(m, j)]) for j in spec.gripper.group.joints}
+        if spec.gripper is not None
+        else set()
     )
-    fids, al, bl, rr, names, hand, gids = [], [], [], [], [], [], []
+    fids, al, bl, rr, names, hand, finger, gids = [], [], [], [], [], [], [], []
     for g in range(m.ngeom):
         if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
             continue
-        body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, m.geom_bodyid[g])
+        bid = int(m.geom_bodyid[g])
+        body = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, bid)
         gname = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
-        if body is None or body in _SKIP_BODIES or gname in _SKIP_GEOMS:
+        if body is None or bid in skip or gname in _SKIP_GEOMS:
             continue
         cap = geom_capsule(int(m.geom_type[g]), m.geom_size[g], np.zeros(3), np.eye(3))
         if cap is None:
@@ -150,7 +158,9 @@ def robot_capsules(robot: RobotModel) -> RobotCapsules:
         bl.append(cap[1])
         rr.append(cap[2])
         names.append(gname)
-        hand.append(body.startswith("hand_"))
+        chain = _ancestors(m, bid) | {bid}
+        hand.append(hand_root in chain)
+        finger.append(bool(chain & gripper_bodies))
         gids.append(g)
     return RobotCapsules(
         np.array(fids),
@@ -159,11 +169,22 @@ def robot_capsules(robot: RobotModel) -> RobotCapsules:
         np.array(rr),
         tuple(names),
         np.array(hand),
+        np.array(finger, dtype=bool),
         np.array(gids),
         m,
         d,
         qadr,
     )
+
+
+def _ancestors(m: mujoco.MjModel, body: int) -> set[int]:
+    """The bodies a body hangs from, up to the world (excluded)."""
+    out = set()
+    b = int(m.body_parentid[body])
+    while b > 0:
+        out.add(b)
+        b = int(m.body_parentid[b])
+    return out
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,6 @@ from typing import Literal
 import numpy as np
 from numpy.typing import ArrayLike
 
-from .._assets import EE_SITE
 from .._spatial import FloatArray
 from ._errors import GraspingError
 from ._primitives import cross3
@@ -203,7 +202,7 @@ class Envelope:
 
     kind: str
     terms: tuple[Term, ...]
-    frame: str = EE_SITE
+    frame: str = "ee_site"  # the robot spec's end-effector site (named so on both robots)
     pull_dir: FloatArray | None = None
     meta: dict[str, float | str] = field(default_factory=dict)
 

@@ -63,19 +63,17 @@ def _table(table_z: float | None, clearance: float) -> tuple[PlaneBand, ...]:
 def finger_reach_m(world: object) -> float:
     """How far the fingers (at the hand's current joint angles) reach past the palm origin
     along the approach axis [m]: the height the palm must keep above a surface."""
-    from .._assets import EE_SITE
     from .._world import World
 
     if not isinstance(world, World):
         raise GraspingError(f"expected a robot.World, got {type(world).__name__}")
     s = world.state()
-    q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
-    kin = KinematicState(world.robot, q)
+    kin = KinematicState(world.robot, s.q_rad)
     caps = robot_capsules(world.robot)
     a, b = caps.world(kin)
-    R, o = kin.pose(kin.frame_id(EE_SITE))
+    R, o = kin.pose(kin.frame_id(world.robot_spec.ee_site))
     z = R[:, 2]
-    fingers = np.array([n.startswith("hand_f") for n in caps.names])
+    fingers = caps.finger
     reach = np.maximum((a[fingers] - o) @ z, (b[fingers] - o) @ z) + caps.radius[fingers]
     return float(max(reach.max(), 0.0))
 

@@ -161,13 +161,13 @@ class ReactiveController:
         the hardware limits, e.g. keeping the shoulder off its singular q2 = 0 so the arm stays
         on the elbow branch it starts on); they never widen it.
         """
-        from .._control import ARM
         from .._world import World
 
         if not isinstance(world, World):
             raise GraspingError(f"expected a robot.World, got {type(world).__name__}")
         lim = world.limits
-        lo, hi = lim.q_lower[ARM].copy(), lim.q_upper[ARM].copy()
+        arm = world.robot_spec.arm_slice
+        lo, hi = lim.q_lower[arm].copy(), lim.q_upper[arm].copy()
         for bound, name in ((q_lower_arm, "q_lower_arm"), (q_upper_arm, "q_upper_arm")):
             if bound is not None:
                 b = np.asarray(bound, dtype=float)
@@ -179,7 +179,7 @@ class ReactiveController:
             hi = np.minimum(hi, np.asarray(q_upper_arm, dtype=float))
         if np.any(lo >= hi):
             raise GraspingError("the narrowed joint bounds leave no range for some joint")
-        limits = ArmLimits(lo, hi, lim.v_max[ARM], lim.a_max[ARM])
+        limits = ArmLimits(lo, hi, lim.v_max[arm], lim.a_max[arm])
         cfg = config or ReactiveConfig(dt_s=0.02)
         return cls(
             world.robot,
@@ -228,7 +228,7 @@ class ReactiveController:
         return ReactiveCommand(np.zeros(N_ARM), f"hold: {why}", **kw)  # type: ignore[arg-type]
 
     def step(self, q: FloatArray) -> ReactiveCommand:
-        """One control step from the full joint vector (ROBOT_JOINTS order)."""
+        """One control step from the full joint vector (the robot's order)."""
         q = np.asarray(q, dtype=float)
         if q.shape != (self.robot.nv,) or not np.all(np.isfinite(q)):
             return self._hold("non-finite or misshapen joint state")

@@ -16,13 +16,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from .._assets import ARM_JOINTS, EE_SITE, ROBOT_JOINTS
 from .._kinematics import RobotModel
 from .._spatial import FloatArray
 from ._errors import GraspingError
 from ._primitives import cross
 
-N_ARM = len(ARM_JOINTS)
+# The stack of tasks is written for 7-DOF arms: ARM-S's WAM-like arm and APPLE's iiwa-like one.
+N_ARM = 7
 RowKind = Literal["equality", "lower", "upper", "double"]
 
 
@@ -35,21 +35,21 @@ class KinematicState:
 
     One `computeJointJacobians` call serves every frame; each frame's 6×7 Jacobian
     [linear; angular] (world-aligned, about the frame origin) is extracted on first use.
-    `q` is the full ROBOT_JOINTS vector; only the arm's columns are decision variables.
+    `q` is the robot's full joint vector (RobotModel order); only the arm's columns are
+    decision variables.
     """
 
     def __init__(self, robot: RobotModel, q: FloatArray, data: pin.Data | None = None) -> None:
         q = np.asarray(q, dtype=float)
         if q.shape != (robot.nv,) or not np.all(np.isfinite(q)):
             raise GraspingError(
-                f"expected {robot.nv} finite joint positions in ROBOT_JOINTS order, "
-                f"got {q.tolist()}"
+                f"expected {robot.nv} finite joint positions in the robot's order, got {q.tolist()}"
             )
         self.robot = robot
         self.q = q
         self.q_arm = q[robot.arm_idx]
         m = robot.model
-        pin_idx = _pin_indices(robot)
+        pin_idx = robot.pin_v_indices
         self._arm_cols = pin_idx[robot.arm_idx]
         q_pin = np.empty(robot.nv)
         q_pin[pin_idx] = q
@@ -62,11 +62,7 @@ class KinematicState:
         self._pose: dict[int, tuple[FloatArray, FloatArray]] = {}
 
     def frame_id(self, frame: str) -> int:
-        fid = _FRAME_IDS.get((id(self.robot), frame))
-        if fid is None:
-            fid = self.robot.frame_id(frame)
-            _FRAME_IDS[(id(self.robot), frame)] = fid
-        return fid
+        return self.robot.frame_id(frame)
 
     def pose(self, fid: int) -> tuple[FloatArray, FloatArray]:
         """(R_world_frame, p_world_frame [m])."""
@@ -100,20 +96,6 @@ class KinematicState:
         # v_p = v_o + w × (p - o), column by column.
         r = points_w - o
         return J[:, :3] + cross(J[:, 3:].transpose(0, 2, 1), r[:, None, :]).transpose(0, 2, 1)
-
-
-_PIN_IDX: dict[int, np.ndarray] = {}
-_FRAME_IDS: dict[tuple[int, str], int] = {}
-
-
-def _pin_indices(robot: RobotModel) -> np.ndarray:
-    key = id(robot.model)
-    idx = _PIN_IDX.get(key)
-    if idx is None:
-        m = robot.model
-        idx = np.array([m.joints[m.getJointId(j)].idx_v for j in ROBOT_JOINTS], dtype=int)
-        _PIN_IDX[key] = idx
-    return idx
 
 
 @dataclass(frozen=True)
@@ -275,7 +257,7 @@ class FramePointTask:
 
     name = "frame_point"
 
-    def __init__(self, target_m: ArrayLike, frame: str = EE_SITE, gain_1_s: float = 5.0) -> None:
+    def __init__(self, target_m: ArrayLike, frame: str = "ee_site", gain_1_s: float = 5.0) -> None:
         t = np.asarray(target_m, float)
         if t.shape != (3,) or not np.all(np.isfinite(t)):
             raise GraspingError(f"target point must be 3 finite coordinates [m], got {t.tolist()}")
@@ -305,7 +287,7 @@ class FramePoseTask:
     name = "frame_pose"
 
     def __init__(
-        self, T_world_target: FloatArray, frame: str = EE_SITE, gain_1_s: float = 5.0
+        self, T_world_target: FloatArray, frame: str = "ee_site", gain_1_s: float = 5.0
     ) -> None:
         T = np.asarray(T_world_target, float)
         if T.shape != (4, 4) or not np.all(np.isfinite(T)):

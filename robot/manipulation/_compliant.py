@@ -14,6 +14,7 @@ pushing up on the fingertips shows as a positive vertical change `f_up`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -249,8 +250,7 @@ class CompliantGrasp(_Primitive):
         self.prox_at_contact = np.zeros(3)
 
     def _prox(self, state: RobotState) -> FloatArray:
-        q = np.asarray(state.q_hand_rad, dtype=float)
-        return q[_PROX_IDX]
+        return _prox(state)
 
     def step(self, state: RobotState) -> Command:
         T = self._begin(state)
@@ -346,7 +346,7 @@ class CompliantRelease(_Primitive):
         T = self._begin(state)
         z = float(T[2, 3])
         if self._prox is None:
-            self._prox = np.asarray(state.q_hand_rad, dtype=float)[_PROX_IDX].copy()
+            self._prox = _prox(state).copy()
         if self.ticks in (3, 4, 5):  # skip the mode-switch transient of the first ticks
             self._base0.append(self.f_up_N)
         if not self.contact:
@@ -392,7 +392,7 @@ class CompliantRelease(_Primitive):
         # Full torque: the fingers only move away from the object here, and at half torque a
         # distal link loaded by a handle stayed curled under it.
         hand = HandCommand(self._prox.copy(), self.hand_open.spread_rad, 0.5)
-        q = np.asarray(state.q_hand_rad, dtype=float)[_PROX_IDX]
+        q = _prox(state)
         self._open_ticks += 1
         opened = np.all(self._prox <= target + 1e-9)
         if opened and (np.all(q - target < 0.15) or self._open_ticks > 100):
@@ -586,11 +586,14 @@ def _capped_velocity(error_m: FloatArray, gain_1_s: float, v_max_m_s: float) -> 
     return v * min(1.0, v_max_m_s / max(float(np.linalg.norm(v)), 1e-12))
 
 
-# Proximal joints inside RobotState.q_hand_rad (HAND_JOINTS order).
-def _prox_indices() -> np.ndarray:
-    from .._assets import HAND_JOINTS
+def _prox(state: RobotState) -> FloatArray:
+    """The proximal finger angles (fingers 1-3) inside RobotState.q_hand_rad."""
+    return np.asarray(state.q_hand_rad, dtype=float)[
+        prox_indices(state.joint_names.get("gripper", ()))
+    ]
 
-    return np.array([HAND_JOINTS.index(f"hand_f{i}_prox") for i in (1, 2, 3)])
 
-
-_PROX_IDX = _prox_indices()
+@lru_cache(maxsize=4)
+def prox_indices(gripper_joints: tuple[str, ...]) -> np.ndarray:
+    """Where a BarrettHand-like hand's proximal joints sit in its joint vector."""
+    return np.array([gripper_joints.index(f"hand_f{i}_prox") for i in (1, 2, 3)])

@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from .._assets import ROBOT_JOINTS, TABLE_GEOM
+from .._names import joint_id
 from .._sensors import Intrinsics
 from .._spatial import FloatArray
 from ._errors import PerceptionError
@@ -113,14 +113,10 @@ def crop_table_region(
 
 def table_model(world: World) -> TableModel:
     """The table top from the scene model (map knowledge, as OpenRAVE held it for the paper)."""
-    m = world.mj_model
-    g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, TABLE_GEOM)
-    if g < 0:
-        raise PerceptionError("no_table", f"the scene has no {TABLE_GEOM!r} geom")
-    d = world.clone_data()
-    return TableModel(
-        d.geom_xpos[g, :2].copy(), m.geom_size[g, :2].copy(), float(world.table_height_m())
-    )
+    if not world.scene_spec.surfaces:
+        raise PerceptionError("no_table", f"scene {world.scene!r} has no support surface")
+    s = world.surface()
+    return TableModel(np.array(s.center_xy_m), np.array(s.half_xy_m), s.top_z_m)
 
 
 def robot_geom_boxes(world: World) -> list[tuple[FloatArray, FloatArray, FloatArray]]:
@@ -128,12 +124,11 @@ def robot_geom_boxes(world: World) -> list[tuple[FloatArray, FloatArray, FloatAr
     m = world.mj_model
     d = world.clone_data()
     s = world.state()
-    d.qpos[world.robot_qpos_addresses] = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+    d.qpos[world.robot_qpos_addresses] = s.q_rad
     mujoco.mj_kinematics(m, d)
     roots = set()
-    for j in ROBOT_JOINTS:
-        jid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)
-        roots.add(int(m.body_rootid[m.jnt_bodyid[jid]]))
+    for j in world.robot_spec.joints:
+        roots.add(int(m.body_rootid[m.jnt_bodyid[joint_id(m, j)]]))
     out = []
     for g in range(m.ngeom):
         if int(m.body_rootid[m.geom_bodyid[g]]) not in roots:

@@ -14,9 +14,11 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from .._assets import TABLE_GEOM
+from .._names import geom_id
 from .._scene import compile_scene, scene_objects
 from .._spatial import FloatArray, quat_wxyz_to_matrix
+from .._spec import SceneSpec
+from ..scenes import scene_spec
 from ._errors import PerceptionError
 
 SPACING_M = 0.003  # model surface sampling; finer than any depth camera's footprint
@@ -225,14 +227,15 @@ def build_model(
 
 
 @functools.lru_cache(maxsize=4)
-def object_models(scene: str = "bench") -> dict[str, ObjectModel]:
+def object_models(scene: str | SceneSpec = "bench") -> dict[str, ObjectModel]:
     """Models of every object the scene file defines (cached per process)."""
-    m = compile_scene(scene, None)
+    spec = scene_spec(scene)
+    m = compile_scene(spec, None)
     d = mujoco.MjData(m)
     mujoco.mj_forward(m, d)
-    g = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, TABLE_GEOM)
+    g = geom_id(m, spec.surfaces[0])
     table_h = float(d.geom_xpos[g, 2] + m.geom_size[g, 2])
-    return {name: build_model(m, name, table_h) for name in scene_objects(scene)}
+    return {name: build_model(m, name, table_h) for name in scene_objects(spec)}
 
 
 def check_names(names: object, models: dict[str, ObjectModel]) -> list[str]:

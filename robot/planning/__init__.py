@@ -78,4 +78,10 @@ __all__ = [
 
 def arm_chain(world: object) -> ArmChain:
     """The batched arm chain of a World's current state (hand frozen as it is now)."""
-    return ArmChain(world.mj_model, world.clone_data())  # type: ignore[attr-defined]
+    w = world
+    return ArmChain(
+        w.mj_model,  # type: ignore[attr-defined]
+        w.clone_data(),  # type: ignore[attr-defined]
+        w.robot_spec.arm.joints,  # type: ignore[attr-defined]
+        w.robot_spec.ee_site,  # type: ignore[attr-defined]
+    )

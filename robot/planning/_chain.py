@@ -14,12 +14,10 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from .._assets import ARM_JOINTS, EE_SITE
 from .._errors import ConfigurationError
+from .._names import joint_id, site_id
 from .._spatial import FloatArray
 from ._errors import PlanningError
-
-N_ARM = len(ARM_JOINTS)
 
 
 def _pose(pos: FloatArray, quat_wxyz: FloatArray) -> FloatArray:
@@ -43,12 +41,17 @@ class ChainFrames:
 class ArmChain:
     """The arm's kinematic chain (hinge joints) with a rigid tool and hand on the last link."""
 
-    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData) -> None:
-        jids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in ARM_JOINTS]
-        if min(jids) < 0:
-            raise ConfigurationError("model lacks the arm joints " + ", ".join(ARM_JOINTS))
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        arm_joints: tuple[str, ...],
+        ee_site: str,
+    ) -> None:
+        jids = [joint_id(model, j) for j in arm_joints]
+        self.n = len(jids)
         bodies = [int(model.jnt_bodyid[j]) for j in jids]
-        for i in range(1, N_ARM):
+        for i in range(1, self.n):
             if model.body_parentid[bodies[i]] != bodies[i - 1]:
                 raise ConfigurationError("arm joints must form a serial chain, one per body")
         for j in jids:
@@ -76,7 +79,7 @@ class ArmChain:
         # The tool frame relative to the last link, from the same state (rigid from here on).
         last = bodies[-1]
         self._T_last_world = np.linalg.inv(_pose(data.xpos[last], data.xquat[last]))
-        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, EE_SITE)
+        sid = site_id(model, ee_site)
         T_world_site = np.eye(4)
         T_world_site[:3, :3] = data.site_xmat[sid].reshape(3, 3)
         T_world_site[:3, 3] = data.site_xpos[sid]
@@ -90,22 +93,24 @@ class ArmChain:
         Q = np.asarray(Q, dtype=float)
         if Q.ndim == 1:
             Q = Q[None]
-        if Q.ndim != 2 or Q.shape[1] != N_ARM:
-            raise PlanningError(f"expected arm configurations of shape (B, {N_ARM}), got {Q.shape}")
+        if Q.ndim != 2 or Q.shape[1] != self.n:
+            raise PlanningError(
+                f"expected arm configurations of shape (B, {self.n}), got {Q.shape}"
+            )
         return Q
 
     def frames(self, Q: FloatArray) -> ChainFrames:
         """Link frames, joint axes and anchors in the world for configurations Q (B, 7)."""
         Q = self.check_batch(Q)
         B = Q.shape[0]
-        Ts = np.empty((B, N_ARM, 4, 4))
+        Ts = np.empty((B, self.n, 4, 4))
         Ts[:, :, 3, :] = (0.0, 0.0, 0.0, 1.0)
-        axes = np.empty((B, N_ARM, 3))
-        origins = np.empty((B, N_ARM, 3))
+        axes = np.empty((B, self.n, 3))
+        origins = np.empty((B, self.n, 3))
         R = np.broadcast_to(self.T_world_base[:3, :3], (B, 3, 3))
         p = np.broadcast_to(self.T_world_base[:3, 3], (B, 3))
         c_all, s_all = np.cos(Q), np.sin(Q)
-        for i in range(N_ARM):
+        for i in range(self.n):
             p = p + R @ self._T_parent_link[i, :3, 3]
             M = R @ self._T_parent_link[i, :3, :3]  # (B, 3, 3) link frame at q_i = 0
             c, s = c_all[:, i, None], s_all[:, i, None]
@@ -143,7 +148,7 @@ class ArmChain:
         P = points_world_m  # (B, S, 3)
         r = P[:, :, None, :] - fr.origin_world_m[:, None, :, :]  # (B, S, 7, 3)
         cols = np.cross(fr.axis_world[:, None, :, :], r)  # (B, S, 7, 3)
-        mask = np.arange(N_ARM)[None, :] <= np.asarray(link)[:, None]  # (S, 7)
+        mask = np.arange(self.n)[None, :] <= np.asarray(link)[:, None]  # (S, 7)
         cols = cols * mask[None, :, :, None]
         return np.swapaxes(cols, 2, 3)
 

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .._spatial import FloatArray
-from ._chain import N_ARM, ChainFrames
+from ._chain import ChainFrames
 from ._collision import PlanningScene, obstacle_cost
 from ._errors import PlanningError
 
@@ -98,7 +98,7 @@ class ChompProblem:
         self.dt = 1.0 / (n + 1)
         # K: (n+1) × n first differences; e holds the fixed ends (eq. 2).
         K = np.eye(n + 1, n) - np.eye(n + 1, n, -1)
-        e = np.zeros((n + 1, N_ARM))
+        e = np.zeros((n + 1, scene.chain.n))
         e[0] = -self.q_start
         e[n] = self.q_goal
         self.K, self.e = K, e

@@ -426,10 +426,14 @@ class PlanningScene:
         arm_qpos_adr: FloatArray,
         ignore: Iterable[str] = (),
         clearance_m: float = 0.0,
+        *,
+        arm_joints: tuple[str, ...],
+        ee_site: str,
     ) -> PlanningScene:
-        """From a scene model and a private copy of its data (`World.clone_data()`)."""
+        """From a scene model and a private copy of its data (`World.clone_data()`), for the
+        arm of those joints (the robot spec's) with its tool at `ee_site`."""
         ignore = tuple(ignore)
-        chain = ArmChain(model, data)
+        chain = ArmChain(model, data, arm_joints, ee_site)
         spheres, _ = fit_robot_spheres(model, data, chain)
         checker = CollisionChecker(model, data, arm_qpos_adr, chain, ignore, clearance_m)
         env_skip = [g for g in range(model.ngeom) if g not in set(checker.env_geoms.tolist())]

@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from .._spatial import FloatArray
+from .._spec import RobotSpec
 from ._chomp import ChompParams, ChompProblem, WorkspaceBound, resample
 from ._collision import PlanningScene
 from ._constraints import AxisConstraint
@@ -69,6 +70,7 @@ class Planner:
         data: mujoco.MjData,
         arm_qpos_adr: FloatArray,
         *,
+        robot: RobotSpec,
         ignore: Iterable[str] = (),
         config: PlannerConfig | None = None,
         q_home: FloatArray | None = None,
@@ -83,7 +85,15 @@ class Planner:
         bad = [s for s in self.config.chomp_seeds if s not in SEED_NAMES]
         if bad or not self.config.chomp_seeds:
             raise PlanningError(f"unknown CHOMP seed(s) {bad}; known: {', '.join(SEED_NAMES)}")
-        self.scene = PlanningScene.build(model, data, arm_qpos_adr, ignore, self.config.clearance_m)
+        self.scene = PlanningScene.build(
+            model,
+            data,
+            arm_qpos_adr,
+            ignore,
+            self.config.clearance_m,
+            arm_joints=robot.arm.joints,
+            ee_site=robot.ee_site,
+        )
         self.q_home = None if q_home is None else np.asarray(q_home, dtype=float)
         self.ranking = (
             seed_ranking if isinstance(seed_ranking, SeedRanking) else SeedRanking(seed_ranking)
@@ -98,7 +108,8 @@ class Planner:
         return Planner(
             w.mj_model,  # type: ignore[attr-defined]
             w.clone_data(),  # type: ignore[attr-defined]
-            w.robot_qpos_addresses[:7],  # type: ignore[attr-defined]
+            w.robot_qpos_addresses[w.robot_spec.arm_slice],  # type: ignore[attr-defined]
+            robot=w.robot_spec,  # type: ignore[attr-defined]
             q_home=w.home_configuration(),  # type: ignore[attr-defined]
             **kw,  # type: ignore[arg-type]
         )
@@ -116,7 +127,7 @@ class Planner:
     ) -> PlanResult:
         """Plan from arm configuration `start_q` (7,) to a goal: a 7-vector configuration or a
         4×4 tool pose T_world_ee. Never raises for unplannable goals: see `reason`."""
-        res = PlanResult(False, None, np.zeros((0, 7)))
+        res = PlanResult(False, None, np.zeros((0, self.scene.chain.n)))
         q0 = np.asarray(start_q, dtype=float)
         g = np.asarray(goal, dtype=float)
         sc = self.scene
@@ -247,6 +258,6 @@ class Planner:
         self.ranking.record(context, outcomes)
         return (
             False,
-            np.zeros((0, 7)),
+            np.zeros((0, self.scene.chain.n)),
             (f"{len(outcomes)} seed(s) ({', '.join(outcomes)}) stayed in collision or out of time"),
         )

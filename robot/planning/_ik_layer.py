@@ -106,7 +106,9 @@ def ik_solutions(
 ) -> tuple[list[IKCandidate], int]:
     """Collision-free IK solutions ranked best first, and how many solutions IK found at all."""
     w = weights or UtilityWeights()
-    seeds = np.vstack([q_start, rng.uniform(scene.q_lower, scene.q_upper, (n_seeds - 1, 7))])
+    seeds = np.vstack(
+        [q_start, rng.uniform(scene.q_lower, scene.q_upper, (n_seeds - 1, scene.chain.n))]
+    )
     Q, ok = batch_ik(scene, T_world_target, seeds)
     if not np.all(ok):
         # Near the workspace edge or a wrist limit the damped step crawls: seeds that ended

@@ -43,7 +43,7 @@ class ResolvedRate:
         q = np.asarray(q_arm, dtype=float)
         xd = np.asarray(xd, dtype=float)
         if (
-            q.shape != (7,)
+            q.shape != (self.chain.n,)
             or xd.shape != (6,)
             or not (np.all(np.isfinite(q)) and np.all(np.isfinite(xd)))
         ):
@@ -54,7 +54,7 @@ class ResolvedRate:
         J = J[0]
         Jp = damped_pinv(J, self.damping)
         _, gH = joint_limit_utility(q, self.chain.q_lower, self.chain.q_upper)
-        qd = Jp @ xd + self.null_gain * (np.eye(7) - Jp @ J) @ gH
+        qd = Jp @ xd + self.null_gain * (np.eye(J.shape[1]) - Jp @ J) @ gH
         big = np.max(np.abs(qd))
         return qd * (self.v_max_rad_s / big) if big > self.v_max_rad_s else qd
 
@@ -84,7 +84,7 @@ class PoseServo:
         e = pose_error(T, self.T_world_goal)
         if np.linalg.norm(e[:3]) < self.pos_tol_m and np.linalg.norm(e[3:]) < self.rot_tol_rad:
             self.done = True
-            return np.zeros(7)
+            return np.zeros(self.rr.chain.n)
         v = self.k_pos_1_s * e[:3]
         w = self.k_rot_1_s * e[3:]
         v *= min(1.0, self.v_max_m_s / max(float(np.linalg.norm(v)), 1e-12))
@@ -138,6 +138,6 @@ class GuardedMove:
         elif self.travelled_m >= self.max_distance_m:
             self.stopped = True
         if self.stopped:
-            return np.zeros(7)
+            return np.zeros(self.rr.chain.n)
         w = self.k_rot_1_s * pose_error(T, self._T0)[3:]
         return self.rr.joint_velocity(q, np.concatenate([self.speed_m_s * self.direction, w]))

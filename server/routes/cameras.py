@@ -9,10 +9,11 @@ import numpy as np
 from fastapi import APIRouter, HTTPException, Path, Response
 from PIL import Image
 
-from robot import CAMERAS
+from robot import CameraSpec
 
 from ..auth import CurrentViewer
 from ..models import AUTH_RESPONSES, CameraInfo, ErrorBody
+from ..runtime import Runtime
 from ._deps import RuntimeDep
 
 router = APIRouter(tags=["cameras"], responses=AUTH_RESPONSES)
@@ -22,12 +23,20 @@ NOT_FOUND: dict[int | str, dict[str, Any]] = {
 }
 
 
-def _camera(name: str, kind: Literal["rgb", "depth"] | None = None) -> None:
-    if name not in CAMERAS:
-        raise HTTPException(404, f"unknown camera {name!r}; known: {', '.join(CAMERAS)}")
-    if kind == "depth" and CAMERAS[name].kind != "depth":
-        depth = [c for c, s in CAMERAS.items() if s.kind == "depth"]
+def _camera(
+    cameras: dict[str, CameraSpec], name: str, kind: Literal["rgb", "depth"] | None = None
+) -> CameraSpec:
+    """The scene robot's camera of that name (404 naming the ones it has)."""
+    if name not in cameras:
+        raise HTTPException(404, f"unknown camera {name!r}; known: {', '.join(cameras)}")
+    if kind == "depth" and cameras[name].kind != "depth":
+        depth = [c for c, s in cameras.items() if s.kind == "depth"]
         raise HTTPException(404, f"camera {name!r} has no depth; depth cameras: {', '.join(depth)}")
+    return cameras[name]
+
+
+def _cameras(rt: Runtime) -> dict[str, CameraSpec]:
+    return {c.name: c for c in rt.world.robot_spec.cameras}
 
 
 def colour_map_depth(depth_m: np.ndarray, near_m: float = 0.3, far_m: float = 2.0) -> np.ndarray:
@@ -39,10 +48,10 @@ def colour_map_depth(depth_m: np.ndarray, near_m: float = 0.3, far_m: float = 2.
 
 
 @router.get("/api/cameras", response_model=list[CameraInfo])
-def list_cameras(_: CurrentViewer) -> list[CameraInfo]:
+def list_cameras(rt: RuntimeDep, _: CurrentViewer) -> list[CameraInfo]:
     return [
         CameraInfo(name=c.name, width=c.width, height=c.height, kind=c.kind)
-        for c in CAMERAS.values()
+        for c in rt.world.robot_spec.cameras
     ]
 
 
@@ -52,8 +61,7 @@ def list_cameras(_: CurrentViewer) -> list[CameraInfo]:
     responses={**NOT_FOUND, 200: {"content": {"image/jpeg": {}}}},
 )
 def image(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
-    _camera(name)
-    if CAMERAS[name].kind == "depth":
+    if _camera(_cameras(rt), name).kind == "depth":
         pixels = colour_map_depth(rt.world.depth_image(name, noisy=True))
     else:
         pixels = rt.world.render_rgb(name)
@@ -69,7 +77,7 @@ def image(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
 )
 def depth(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
     """16-bit PNG of z-depth in millimetres; 0 means no return."""
-    _camera(name, "depth")
+    _camera(_cameras(rt), name, "depth")
     d = rt.world.depth_image(name, noisy=True)
     mm = np.where(np.isfinite(d), np.clip(d * 1000.0, 0, 65535), 0).astype(np.uint16)
     buf = io.BytesIO()

@@ -7,7 +7,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from robot import ROBOT_JOINTS, ROBOT_XML, RobotModel, World
+from robot import ARMS, RobotModel, World
 from robot.grasping import (
     DistanceTask,
     EnvelopeTask,
@@ -220,9 +220,9 @@ def test_capsule_is_a_rounded_segment_box() -> None:
 def test_robot_capsules_follow_mujoco_geoms(world: World, robot: RobotModel) -> None:
     """Capsule axes sit on MuJoCo's geoms at random configurations (independent kinematics)."""
     caps = robot_capsules(robot)
-    m = mujoco.MjModel.from_xml_path(str(ROBOT_XML))
+    m = mujoco.MjModel.from_xml_path(str(ARMS.mjcf))
     d = mujoco.MjData(m)
-    adr = [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in ROBOT_JOINTS]
+    adr = [m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in ARMS.joints]
     for q in _configs(world, 3, seed=11):
         d.qpos[adr] = q
         mujoco.mj_forward(m, d)

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from behaviors.tasks import execute_in_world
-from robot import BENCH_OBJECTS, EE_SITE, World
+from robot import BENCH_OBJECTS, World
 
 
 @pytest.mark.parametrize("obj", BENCH_OBJECTS)
@@ -75,7 +75,7 @@ def test_natural_ik_keeps_the_shoulder_forward() -> None:
         T[:3, :3], T[:3, 3] = top_hand_rotation(0.0), [*xy, z]
         q = natural_ik(world, T)
         assert q is not None and q[1] > 0.0, xy  # shoulder forward, not bent back
-        T_q = world.robot.frame_pose(np.concatenate([q, np.zeros(world.robot.nv - 7)]), EE_SITE)
+        T_q = world.robot.frame_pose(np.concatenate([q, np.zeros(world.robot.nv - 7)]))
         assert np.linalg.norm(T_q[:3, 3] - T[:3, 3]) < 1e-3
     T[:3, 3] = [2.0, 0.0, z]
     assert natural_ik(world, T) is None

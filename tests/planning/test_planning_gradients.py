@@ -31,7 +31,13 @@ def world() -> World:
 
 @pytest.fixture(scope="module")
 def scene(world: World) -> PlanningScene:
-    return PlanningScene.build(world.mj_model, world.clone_data(), world.robot_qpos_addresses[:7])
+    return PlanningScene.build(
+        world.mj_model,
+        world.clone_data(),
+        world.robot_qpos_addresses[:7],
+        arm_joints=world.robot_spec.arm.joints,
+        ee_site=world.robot_spec.ee_site,
+    )
 
 
 def _fd(f, x: np.ndarray, h: float = H) -> np.ndarray:

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot import ConfigurationError, JointTrajectory, LimitError, World, limit_torques
-from robot._control import ARM
+from robot import ARMS, ConfigurationError, JointTrajectory, LimitError, World, limit_torques
+
+ARM = ARMS.arm_slice
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +85,7 @@ def test_lowest_layer_clamps_torque_and_speed() -> None:
     from robot import JointLimits
 
     lim = JointLimits(
+        names=("a", "b"),
         q_lower=-np.ones(2),
         q_upper=np.ones(2),
         v_max=np.array([1.0, 1.0]),

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot import CAMERAS, UnknownNameError, World, depth_to_points
+from robot import ARMS, UnknownNameError, World, depth_to_points
 
 
 def _table_points(world: World, pts: np.ndarray, band_m: float = 0.02) -> np.ndarray:
@@ -85,7 +85,7 @@ def test_gl_depth_agrees_with_ray_casting() -> None:
     assert both.mean() > 0.5
     assert np.median(np.abs(a[both] - b[both])) < 1e-4
     rgb = gl.render_rgb("head_rgb")
-    spec = CAMERAS["head_rgb"]
+    spec = ARMS.camera("head_rgb")
     assert rgb.shape == (spec.height, spec.width, 3) and rgb.std() > 5
 
 

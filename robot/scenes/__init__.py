@@ -1,0 +1,21 @@
+"""The scenes a World can be built in, by name (each names the robot it hosts)."""
+
+from __future__ import annotations
+
+from .._errors import UnknownNameError
+from .._spec import SceneSpec
+from .bench import BENCH, BENCH_OBJECTS, BenchObject
+
+SCENES: dict[str, SceneSpec] = {s.name: s for s in (BENCH,)}
+
+
+def scene_spec(scene: str | SceneSpec) -> SceneSpec:
+    """A scene by name (or the value itself), or an UnknownNameError listing the scenes."""
+    if isinstance(scene, SceneSpec):
+        return scene
+    if not isinstance(scene, str) or scene not in SCENES:
+        raise UnknownNameError("scene", scene, SCENES)
+    return SCENES[scene]
+
+
+__all__ = ["BENCH", "BENCH_OBJECTS", "SCENES", "BenchObject", "SceneSpec", "scene_spec"]
