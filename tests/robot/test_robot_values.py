@@ -73,11 +73,11 @@ def test_planner_plans_for_the_small_arm(mini_scene: SceneSpec) -> None:
     q0 = np.array([-1.0, -0.5, 0.8])  # arm raised to one side; the goal on the other
     goal = np.array([1.2, -0.3, 0.6])
     home = w.state().q_arm_rad  # reaching flat over the table: the box is in the way
-    assert planner.scene.checker.in_collision(home + [0.0, -0.6, 1.2])
+    assert planner.scene.checker.in_collision(home + np.array([0.0, -0.6, 1.2]))
     out = RRTConnect(planner.scene, rng=np.random.default_rng(0)).plan(q0, [goal])
     assert out.success, out.reason
     assert np.allclose(out.path[0], q0) and np.allclose(out.path[-1], goal)
-    dense = np.vstack([np.linspace(a, b, 10) for a, b in zip(out.path[:-1], out.path[1:])])
+    dense = np.vstack([np.linspace(a, b, 10) for a, b in zip(out.path[:-1], out.path[1:], strict=True)])
     assert not any(planner.scene.checker.in_collision(q) for q in dense)
 
 
@@ -97,5 +97,5 @@ def test_a_spec_naming_a_missing_joint_fails_loudly(mini_robot: RobotSpec) -> No
     from robot import JointGroup, RobotModel
 
     bad = replace(mini_robot, arm=JointGroup(("mini_j1", "mini_j9", "mini_j3"), (1,) * 3, (1,) * 3))
-    with pytest.raises(UnknownNameError, match="mini_j9.*known:.*mini_j2"):
+    with pytest.raises(UnknownNameError, match=r"mini_j9.*known:.*mini_j2"):
         RobotModel(bad)
