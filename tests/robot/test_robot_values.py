@@ -35,9 +35,7 @@ def test_two_robots_in_one_process(mini_scene: SceneSpec) -> None:
     for w in (arms, mini):
         w.run_for(3.0)
     assert np.allclose(mini.true_joint_positions()[:3], goal, atol=2e-3)
-    assert np.allclose(
-        arms.true_joint_positions()[:7], arms.home_configuration() + 0.05, atol=2e-3
-    )
+    assert np.allclose(arms.true_joint_positions()[:7], arms.home_configuration() + 0.05, atol=2e-3)
     # The planar base holds its pose while the arm moves.
     assert np.abs(mini.true_joint_positions()[5:]).max() < 2e-3
 
@@ -77,7 +75,8 @@ def test_planner_plans_for_the_small_arm(mini_scene: SceneSpec) -> None:
     out = RRTConnect(planner.scene, rng=np.random.default_rng(0)).plan(q0, [goal])
     assert out.success, out.reason
     assert np.allclose(out.path[0], q0) and np.allclose(out.path[-1], goal)
-    dense = np.vstack([np.linspace(a, b, 10) for a, b in zip(out.path[:-1], out.path[1:], strict=True)])
+    edges = zip(out.path[:-1], out.path[1:], strict=True)
+    dense = np.vstack([np.linspace(a, b, 10) for a, b in edges])
     assert not any(planner.scene.checker.in_collision(q) for q in dense)
 
 
