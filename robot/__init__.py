@@ -20,7 +20,7 @@ from ._neck import LookAtResult, look_at
 from ._pacing import PACING_MODES, Pacer
 from ._realism import IDEAL, PRESETS, REALISTIC, EpisodeErrors, Realism, realism_preset
 from ._sensor_set import EncoderSample, Sensor, SensorSet, WrenchSample
-from ._sensors import Intrinsics, apply_depth_noise, depth_to_points
+from ._sensors import CameraSensor, ImageSample, Intrinsics, apply_depth_noise, depth_to_points
 from ._spatial import (
     invert_transform,
     make_transform,
@@ -63,6 +63,7 @@ __all__ = [
     "BarrettHand",
     "BaseSpec",
     "BenchObject",
+    "CameraSensor",
     "CameraSpec",
     "ConfigurationError",
     "EncoderSample",
@@ -74,6 +75,7 @@ __all__ = [
     "GripperSpec",
     "GripperState",
     "IKResult",
+    "ImageSample",
     "Intrinsics",
     "JointGroup",
     "JointLimits",

@@ -11,7 +11,7 @@ import mujoco
 import numpy as np
 
 from ._errors import ConfigurationError, UnknownNameError
-from ._names import body_id
+from ._names import body_id, geom_id, joint_id
 from ._spatial import (
     FloatArray,
     invert_transform,
@@ -173,16 +173,10 @@ def place_objects(
     """
     if not scene.surfaces:
         raise ConfigurationError(f"scene {scene.name!r} has no surface to place objects on")
-    table = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, scene.surfaces[0])
-    if table < 0:
-        raise ConfigurationError(f"scene has no {scene.surfaces[0]!r} geom to place objects on")
+    table = geom_id(model, scene.surfaces[0])
     t_c = data.geom_xpos[table, :2]
     t_h = model.geom_size[table, :2] - PLACEMENT_MARGIN_M
-    shoulder = data.xpos[
-        model.jnt_bodyid[
-            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, scene.robot.arm.joints[0])
-        ]
-    ][:2]
+    shoulder = data.xpos[model.jnt_bodyid[joint_id(model, scene.robot.arm.joints[0])]][:2]
     keepout: list[tuple[FloatArray, FloatArray, FloatArray]] = []
     for fixture in scene.fixtures:
         fid = body_id(model, fixture)
@@ -192,7 +186,7 @@ def place_objects(
         )
     nominal = {}
     for name in objects:
-        bid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
+        bid = body_id(model, name)
         nominal[name] = (
             data.xpos[bid].copy(),
             data.xquat[bid].copy(),

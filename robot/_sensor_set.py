@@ -9,6 +9,7 @@ sensor's filter, a camera's exposure-to-host latency). Rates of 0 mean every con
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any, Protocol
@@ -16,7 +17,7 @@ from typing import Any, Protocol
 import mujoco
 import numpy as np
 
-from ._errors import UnknownNameError
+from ._errors import ConfigurationError, UnknownNameError
 from ._names import sensor_id
 from ._realism import EpisodeErrors, Realism
 from ._spatial import FloatArray
@@ -133,10 +134,20 @@ class SensorSet:
     """A robot's sensors by name, sampled at their rates and answered with their delays."""
 
     def __init__(self, sensors: list[Sensor]) -> None:
-        self._sensors = {s.name: s for s in sensors}
-        self._history: dict[str, deque[tuple[float, Any]]] = {
-            s.name: deque(maxlen=256) for s in sensors
-        }
+        self._sensors: dict[str, Sensor] = {}
+        self._history: dict[str, deque[tuple[float, Any]]] = {}
+        for s in sensors:
+            self.add(s)
+
+    def add(self, sensor: Sensor) -> None:
+        if sensor.name in self._sensors:
+            raise ConfigurationError(f"a sensor named {sensor.name!r} exists already")
+        self._sensors[sensor.name] = sensor
+        # Keep just enough samples to answer with the delay (one without a delay); a sensor
+        # of rate 0 samples every control period (at most 500 Hz at dt 2 ms).
+        rate = sensor.rate_hz if sensor.rate_hz > 0 else 500.0
+        n = 1 if sensor.delay_s <= 0 else math.ceil(sensor.delay_s * rate) + 2
+        self._history[sensor.name] = deque(maxlen=n)
 
     def names(self) -> list[str]:
         return list(self._sensors)

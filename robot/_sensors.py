@@ -212,3 +212,32 @@ def depth_to_points(
     z = depth[v, u].astype(float)
     pts_cam = np.stack([(u - K.cx) / K.f_px * z, -(v - K.cy) / K.f_px * z, -z], axis=1)
     return pts_cam @ T_world_cam[:3, :3].T + T_world_cam[:3, 3]
+
+
+@dataclass(frozen=True)
+class ImageSample:
+    """One camera frame: RGB (H×W×3 uint8) or z-depth [m] (H×W float32, NaN: no return)."""
+
+    t_s: float
+    camera: str
+    kind: str
+    image: NDArray[Any]
+
+
+class CameraSensor:
+    """A camera as a `Sensor`: frames at `rate_hz` of simulated time, depth with the realism
+    preset's noise. (Perception grabs frames on demand through `World.depth_image`; the rate
+    matters to streaming consumers such as a recorder.)"""
+
+    def __init__(self, rig: CameraRig, spec: CameraSpec, rate_hz: float, delay_s: float = 0.0):
+        self.name = spec.name
+        self.rate_hz, self.delay_s = rate_hz, delay_s
+        self._rig, self._spec = rig, spec
+
+    def read(self, ctx: Any) -> ImageSample:
+        if self._spec.kind == "depth":
+            depth = self._rig.render_depth(ctx.data, self.name)
+            img: NDArray[Any] = apply_depth_noise(depth, ctx.realism, ctx.rng)
+        else:
+            img = self._rig.render_rgb(ctx.data, self.name)
+        return ImageSample(float(ctx.data.time), self.name, self._spec.kind, img)

@@ -33,12 +33,15 @@ from ._sensor_set import (
     TactilePads,
     WrenchSample,
 )
-from ._sensors import CameraRig, apply_depth_noise, depth_to_points
+from ._sensors import CameraRig, CameraSensor, apply_depth_noise, depth_to_points
 from ._spatial import FloatArray, make_transform, matrix_to_quat_wxyz
 from ._spec import RobotSpec, SceneSpec, SupportSurface
 from ._state import RobotState
 from ._trajectory import JointTrajectory
 from .scenes import scene_spec as _scene_spec
+
+# Frame rates of simulated time a streaming consumer sees (the SR4000-like ToF runs at 20 Hz).
+CAMERA_RATE_HZ = {"rgb": 15.0, "depth": 20.0}
 
 
 def check_seed(seed: object) -> int:
@@ -193,6 +196,8 @@ class World:
             self._estop = False
             self.cameras = CameraRig(model, robot.cameras, use_gl=self._use_gl)
             self._use_gl = self.cameras.use_gl
+            for cam in robot.cameras:
+                sensors.add(CameraSensor(self.cameras, cam, CAMERA_RATE_HZ[cam.kind]))
             self.gripper: Gripper | None = (
                 None
                 if robot.gripper is None

@@ -20,7 +20,7 @@ import numpy as np
 import pinocchio as pin
 
 from .._kinematics import RobotModel
-from .._names import joint_id, site_id
+from .._names import body_id, joint_id, site_id
 from .._spatial import FloatArray
 from ._errors import GraspingError
 from ._primitives import capsule_box, capsule_plane, cross, cross3, norms
@@ -211,7 +211,7 @@ def scene_from_world(world: object, exclude: tuple[str, ...] = ()) -> Scene:
     for obj in world.objects:
         if obj in exclude:
             continue
-        bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, obj)
+        bid = body_id(m, obj)
         for g in np.nonzero(m.geom_bodyid == bid)[0]:
             if m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0:
                 continue

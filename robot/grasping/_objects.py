@@ -9,6 +9,7 @@ from typing import Literal
 import mujoco
 import numpy as np
 
+from .._names import body_id
 from .._spatial import FloatArray, make_transform
 from ._collision import robot_capsules
 from ._envelopes import (
@@ -38,7 +39,7 @@ def object_box(world: object, name: str) -> tuple[FloatArray, FloatArray]:
 
         raise UnknownNameError("object", name, world.objects)
     m, d = world.mj_model, world.clone_data()
-    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+    bid = body_id(m, name)
     R_b, p_b = d.xmat[bid].reshape(3, 3), d.xpos[bid]
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     for g in np.nonzero(m.geom_bodyid == bid)[0]:
