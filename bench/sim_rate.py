@@ -1,7 +1,11 @@
 """Simulation speed: physics + control steps per second, real-time factor, camera frame times.
 
-Prints one JSON object per repeat and a summary line with keys steps_per_s, rtf, rgb_ms and
-depth_ms (medians). Run: `python bench/sim_rate.py [--seconds 5] [--repeats 3]`.
+Two workloads per repeat: the arm tracking trajectories back and forth (`steps_per_s`, `rtf`),
+and the scene at rest, the arm held at home and the objects resting (`rest_steps_per_s`,
+`rest_rtf`: a robot waiting between tasks, with the product's controller running). Prints one
+JSON object per repeat and a summary line with keys steps_per_s, rtf, rest_steps_per_s,
+rest_rtf, rgb_ms and depth_ms (medians).
+Run: `python bench/sim_rate.py [--seconds 5] [--repeats 3]`.
 """
 
 from __future__ import annotations
@@ -37,6 +41,19 @@ def time_stepping(world: World, sim_seconds: float) -> dict[str, float]:
     return {"steps_per_s": physics_steps / wall, "rtf": sim_seconds / wall}
 
 
+def time_resting(world: World, sim_seconds: float, settle_s: float = 1.0) -> dict[str, float]:
+    """Wall time to simulate `sim_seconds` of the arm held at home with the objects at rest
+    (after `settle_s` for them to land)."""
+    world.hold()
+    world.run_for(settle_s)
+    n_periods = round(sim_seconds / world.control_period_s)
+    t0 = time.perf_counter()
+    world.step(n_periods)
+    wall = time.perf_counter() - t0
+    physics_steps = n_periods * round(world.control_period_s / world.dt_s)
+    return {"rest_steps_per_s": physics_steps / wall, "rest_rtf": sim_seconds / wall}
+
+
 def time_camera(world: World, camera: str, depth: bool, frames: int) -> float:
     """Median milliseconds per frame."""
     times = []
@@ -62,6 +79,8 @@ def main() -> None:
     for r in range(args.repeats):
         world.reset(seed=r)
         res = time_stepping(world, args.seconds)
+        world.reset(seed=r)
+        res |= time_resting(world, args.seconds)
         runs.append(res)
         print(json.dumps({"repeat": r, **{k: round(v, 2) for k, v in res.items()}}), flush=True)
     rgb_cam, depth_cam = "stereo_left", "tof"
@@ -71,6 +90,8 @@ def main() -> None:
         "summary": True,
         "steps_per_s": round(statistics.median(r["steps_per_s"] for r in runs), 1),
         "rtf": round(statistics.median(r["rtf"] for r in runs), 2),
+        "rest_steps_per_s": round(statistics.median(r["rest_steps_per_s"] for r in runs), 1),
+        "rest_rtf": round(statistics.median(r["rest_rtf"] for r in runs), 2),
         "rgb_ms": None if rgb_ms is None else round(rgb_ms, 2),
         "depth_ms": round(depth_ms, 2),
         "rgb_resolution": [ARMS.camera(rgb_cam).width, ARMS.camera(rgb_cam).height],
