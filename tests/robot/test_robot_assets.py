@@ -57,12 +57,15 @@ def scene(request: pytest.FixtureRequest) -> SceneSpec:
 # -- helpers ---------------------------------------------------------------------------------
 @cache
 def _robot_model(mjcf: Path) -> mujoco.MjModel:
+    """A robot's own MJCF compiled once per session; tests only read it (each makes its MjData)."""
     return mujoco.MjModel.from_xml_path(str(mjcf))
 
 
 def _id(m: mujoco.MjModel, obj: mujoco.mjtObj, name: str) -> int:
     i = mujoco.mj_name2id(m, obj, name)
-    assert i >= 0, f"no {obj.name[6:].lower()} named {name!r} in model {m.names[:20]!r}..."
+    kind = obj.name.removeprefix("mjOBJ_").lower()
+    model = m.names[: m.names.index(b"\0")].decode()
+    assert i >= 0, f"model {model!r} has no {kind} named {name!r}"
     return i
 
 
@@ -82,20 +85,19 @@ def _addresses(m: mujoco.MjModel, joints: tuple[str, ...]) -> tuple[np.ndarray, 
     return np.array(qadr), np.array(vadr)
 
 
-def _home_qpos(spec: RobotSpec) -> np.ndarray:
-    """The robot's home pose (its keyframe), in the spec's joint order."""
-    m = _robot_model(spec.mjcf)
-    d = mujoco.MjData(m)
-    mujoco.mj_resetDataKeyframe(m, d, _id(m, OBJ.mjOBJ_KEY, spec.home_key))
-    return d.qpos[_addresses(m, spec.joints)[0]].copy()
-
-
 def _robot_at_home(spec: RobotSpec) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """The robot alone at its home keyframe."""
     m = _robot_model(spec.mjcf)
     d = mujoco.MjData(m)
     mujoco.mj_resetDataKeyframe(m, d, _id(m, OBJ.mjOBJ_KEY, spec.home_key))
     mujoco.mj_forward(m, d)
     return m, d
+
+
+def _home_qpos(spec: RobotSpec) -> np.ndarray:
+    """The robot's home pose in the spec's joint order."""
+    m, d = _robot_at_home(spec)
+    return d.qpos[_addresses(m, spec.joints)[0]].copy()
 
 
 def _scene_at_home(
@@ -118,11 +120,11 @@ def _robot_bodies(m: mujoco.MjModel, spec: RobotSpec) -> set[int]:
 
 
 def _ancestors(m: mujoco.MjModel, body: int) -> set[int]:
+    """The bodies a body hangs from, up to (not including) the world."""
     out = set()
-    while body > 0:
-        body = int(m.body_parentid[body])
+    while (body := int(m.body_parentid[body])) > 0:
         out.add(body)
-    return out - {0}
+    return out
 
 
 def _hold(
@@ -415,8 +417,8 @@ def test_robot_holds_still_under_gravity_compensation(spec: RobotSpec) -> None:
 
 
 def test_cameras_do_not_see_their_own_neck(spec: RobotSpec) -> None:
-    """Rays through a grid of each camera's pixels (cast as the depth fallback casts them, past
-    the camera's own body) hit no body the camera hangs from."""
+    """Rays through a grid of each camera's pixels hit neither the camera's own body (the head)
+    nor any body it hangs from (the neck), at home."""
     if not spec.cameras:
         pytest.skip(f"{spec.name} has no cameras")
     m, d = _robot_at_home(spec)
@@ -432,16 +434,17 @@ def test_cameras_do_not_see_their_own_neck(spec: RobotSpec) -> None:
             rays.ravel(),
             VISIBLE_GROUPS,
             1,
-            int(m.cam_bodyid[c]),
+            -1,
             geom,
             dist,
             None,
             len(rays),
             10.0,
         )
-        neck = _ancestors(m, int(m.cam_bodyid[c]))
-        hits = [int(m.geom_bodyid[g]) for g in geom if g >= 0]
-        assert not [b for b in hits if b in neck], (cam.name, _names(m, OBJ.mjOBJ_BODY, m.nbody))
+        neck = _ancestors(m, int(m.cam_bodyid[c])) | {int(m.cam_bodyid[c])}
+        body = _names(m, OBJ.mjOBJ_BODY, m.nbody)
+        seen = [body[m.geom_bodyid[g]] for g in geom if g >= 0 and m.geom_bodyid[g] in neck]
+        assert not seen, f"{cam.name}: {len(seen)} of {len(rays)} rays hit {sorted(set(seen))}"
 
 
 def test_stereo_pair_is_rectified_with_the_arms_baseline(spec: RobotSpec) -> None:
@@ -607,7 +610,7 @@ def test_cameras_see_the_work_surface_at_home(
             centre - d.cam_xpos[c],
             VISIBLE_GROUPS,
             1,
-            int(m.cam_bodyid[c]),
+            -1,
             geom,
         )
         assert geom[0] >= 0 and m.geom_bodyid[geom[0]] not in robot, f"{cam.name}: robot in the way"
