@@ -8,7 +8,8 @@
       pinocchio never does), so both engines see exactly the same mass properties;
     * joint armature is set on the joints (both engines add it to the mass matrix); damping is a
       MuJoCo passive force only (qfrc_passive), pinocchio's RNEA does not use it.
-  tools/check_assets.py verifies FK, Jacobians, mass matrix and bias forces agree to < 1e-9.
+  tests/robot/test_robot_kinematics.py checks FK, Jacobians, mass matrix and bias forces agree to
+  < 1e-9; tests/robot/test_robot_assets.py checks the rest of what this file promises.
 
   Units SI, angles radian, world z up. The robot faces +x: the table is in front (+x), y is left.
 
@@ -408,8 +409,8 @@
   </worldbody>
 
   <!-- Motor (torque) actuators, gear 1: ctrl is joint torque [N m] (force [N] for the slide).
-       Arm limits hold arm + hand + a 2 kg object in any pose (tools/check_assets.py checks the
-       worst static gravity torque). Finger 3 opposes two fingers, so it gets twice the torque. -->
+       Arm limits hold arm + hand + a 2 kg object in any pose (tests/robot/test_robot_assets.py
+       checks the worst static gravity torque). Finger 3 opposes two fingers, so it gets twice the torque. -->
   <actuator>
     <motor name="act_wam_j1" joint="wam_j1" gear="1" ctrllimited="true" ctrlrange="-80 80"/>
     <motor name="act_wam_j2" joint="wam_j2" gear="1" ctrllimited="true" ctrlrange="-80 80"/>

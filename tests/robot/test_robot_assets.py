@@ -462,25 +462,6 @@ def test_stereo_pair_is_rectified_with_the_arms_baseline(spec: RobotSpec) -> Non
 
 
 # -- scenes ----------------------------------------------------------------------------------
-# Defects these checks found in an asset, by (scene, test): strict, so a fixed asset fails the
-# test until its entry goes. The mini arm's home pose reaches over the mini table's near edge:
-# link3 sinks 17.7 mm into it and hides the table's centre from mini_cam (the table and box at
-# x = 0.85 instead of 0.7 pass both checks).
-KNOWN_DEFECTS = {
-    ("mini", name): "mini arm's home pose sinks link3 into the mini table's near edge"
-    for name in (
-        "test_nothing_interpenetrates_and_the_robot_touches_nothing_at_home",
-        "test_cameras_see_the_work_surface_at_home",
-    )
-}
-
-
-def _known_defect(request: pytest.FixtureRequest, scene: SceneSpec) -> None:
-    reason = KNOWN_DEFECTS.get((scene.name, request.function.__name__))
-    if reason is not None:
-        request.applymarker(pytest.mark.xfail(strict=True, reason=reason))
-
-
 def test_scene_composes_with_its_robot_and_names_what_it_holds(scene: SceneSpec) -> None:
     """The spec's objects are the scene MJCF's free bodies in file order; surfaces are box geoms,
     fixtures bodies; the robot's joints come first, at the same addresses as in its own model."""
@@ -501,12 +482,9 @@ def test_scene_composes_with_its_robot_and_names_what_it_holds(scene: SceneSpec)
     assert heaviest <= PAYLOAD_KG, f"an object of {heaviest:.2f} kg outweighs the payload"
 
 
-def test_nothing_interpenetrates_and_the_robot_touches_nothing_at_home(
-    scene: SceneSpec, request: pytest.FixtureRequest
-) -> None:
+def test_nothing_interpenetrates_and_the_robot_touches_nothing_at_home(scene: SceneSpec) -> None:
     """At home, with the objects at their nominal poses, no two geoms overlap, and nothing of the
     robot but its base (which stands on the floor) is in contact."""
-    _known_defect(request, scene)
     m, d = _scene_at_home(scene)
     geom = _names(m, OBJ.mjOBJ_GEOM, m.ngeom)
     contacts = [
@@ -576,12 +554,9 @@ def test_pushed_objects_come_to_rest_on_the_surface(scene: SceneSpec) -> None:
         assert d.xpos[b][2] > _surface_top_m(m, d, scene), f"{o} left the surface"
 
 
-def test_cameras_see_the_work_surface_at_home(
-    scene: SceneSpec, request: pytest.FixtureRequest
-) -> None:
+def test_cameras_see_the_work_surface_at_home(scene: SceneSpec) -> None:
     """Every camera sees the main surface's centre past the robot; a depth camera's image holds
     at least MIN_SURFACE_IN_VIEW of the surface within the arm's reach (a 2 cm grid)."""
-    _known_defect(request, scene)
     if not scene.robot.cameras or not scene.surfaces:
         pytest.skip(f"scene {scene.name!r} has no camera or no surface")
     m, d = _scene_at_home(scene, objects=())

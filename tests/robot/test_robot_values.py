@@ -70,8 +70,8 @@ def test_planner_plans_for_the_small_arm(mini_scene: SceneSpec) -> None:
     assert planner.scene.chain.n == 3
     q0 = np.array([-1.0, -0.5, 0.8])  # arm raised to one side; the goal on the other
     goal = np.array([1.2, -0.3, 0.6])
-    home = w.state().q_arm_rad  # reaching flat over the table: the box is in the way
-    assert planner.scene.checker.in_collision(home + np.array([0.0, -0.6, 1.2]))
+    assert not planner.scene.checker.in_collision(w.state().q_arm_rad)  # home is free
+    assert planner.scene.checker.in_collision(np.array([0.0, 0.6, 0.3]))  # hand in the table
     out = RRTConnect(planner.scene, rng=np.random.default_rng(0)).plan(q0, [goal])
     assert out.success, out.reason
     assert np.allclose(out.path[0], q0) and np.allclose(out.path[-1], goal)

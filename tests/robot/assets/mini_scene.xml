@@ -7,10 +7,10 @@
   <worldbody>
     <light name="mini_light" pos="0 0 3" dir="0 0 -1" directional="true"/>
     <geom name="mini_floor" type="plane" size="4 4 0.1" rgba="0.5 0.5 0.5 1"/>
-    <body name="mini_table" pos="0.7 0 0">
+    <body name="mini_table" pos="0.85 0 0">
       <geom name="mini_table_top" type="box" pos="0 0 0.2" size="0.25 0.4 0.02"/>
     </body>
-    <body name="mini_box" pos="0.7 0 0.251">
+    <body name="mini_box" pos="0.85 0 0.251">
       <freejoint name="mini_box_joint"/>
       <geom name="mini_box_geom" type="box" size="0.03 0.03 0.03" mass="0.2"/>
     </body>
