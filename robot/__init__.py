@@ -13,7 +13,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 from ._control import ArmMode, Gains, JointLimits, RobotController, limit_torques
 from ._errors import ConfigurationError, LimitError, RobotError, UnknownNameError
 from ._geometry import GeomSpec, scene_geoms
-from ._gripper import BarrettHand, Gripper, GripperState, ParallelGripper
+from ._gripper import BarrettHand, BeltGripper, Gripper, GripperState, ParallelGripper
 from ._ik import IKResult, pose_error, solve_ik
 from ._kinematics import RobotModel, robot_joint_limits
 from ._neck import LookAtResult, look_at
@@ -44,12 +44,13 @@ from ._spec import (
 from ._state import RobotState
 from ._trajectory import JointTrajectory, TrajectorySample
 from ._world import ObjectInfo, World, check_seed
-from .robots import ARMS, ROBOTS, robot_spec
+from .robots import APPLE, ARMS, ROBOTS, robot_spec
 from .scenes import BENCH, BENCH_OBJECTS, SCENES, BenchObject, scene_spec
 
 __version__ = "0.1.0"
 
 __all__ = [
+    "APPLE",
     "ARMS",
     "BENCH",
     "BENCH_OBJECTS",
@@ -61,6 +62,7 @@ __all__ = [
     "SCENES",
     "ArmMode",
     "BarrettHand",
+    "BeltGripper",
     "BaseSpec",
     "BenchObject",
     "CameraSensor",

@@ -20,11 +20,15 @@ from ._spec import GripperSpec
 
 
 class GripperCommands(Protocol):
-    """What a gripper needs from its World: a way to command joint targets, and a reading."""
+    """What a gripper needs from its World: ways to command it, and readings."""
 
     def command_gripper(self, target: FloatArray, max_torque_scale: float) -> None: ...
 
+    def command_gripper_actuators(self, controls: FloatArray) -> None: ...
+
     def gripper_joint_state(self) -> tuple[FloatArray, FloatArray]: ...
+
+    def gripper_actuator_forces(self) -> FloatArray: ...
 
 
 @dataclass(frozen=True)
@@ -129,6 +133,95 @@ class ParallelGripper(_RangeGripper):
         self._world.command_gripper(self._upper.copy(), max_torque_scale)
 
 
+class BeltGripper(_RangeGripper):
+    """APPLE's underactuated two-finger gripper with belts on the inner faces (Fig. 4).
+
+    One motor closes all four finger joints through a tendon: its control is the motor current
+    as a fraction of the maximum (the grip force); a blocked proximal phalanx lets the distal one
+    wrap on. Four belt drives (finger 1 proximal, distal; finger 2 proximal, distal) take speeds
+    in rad/s of their rollers; positive pulls an item in toward the palm. The spec's `actuators`
+    are, in order: the grip motor, then the four belt drives.
+    """
+
+    FINGER_JOINTS = ("belt_f1_prox", "belt_f1_dist", "belt_f2_prox", "belt_f2_dist")
+    OPEN_CURRENT = -0.5  # a gentle opening push [fraction of the maximum current]
+
+    def __init__(
+        self, spec: GripperSpec, world: GripperCommands, lower: FloatArray, upper: FloatArray
+    ) -> None:
+        if len(spec.actuators) != 5:
+            raise ConfigurationError(
+                "a belt gripper needs 5 actuators (grip motor, 4 belt drives), "
+                f"got {list(spec.actuators)}"
+            )
+        names = spec.group.joints
+        try:
+            self._fingers = np.array([names.index(j) for j in self.FINGER_JOINTS])
+        except ValueError as e:
+            raise ConfigurationError(f"a belt gripper needs joints {self.FINGER_JOINTS}: {e}") from e
+        super().__init__(spec, world, np.asarray(lower)[self._fingers], np.asarray(upper)[self._fingers])
+        self._u = np.zeros(5)  # grip current fraction, then the four belt speeds [rad/s]
+        self.max_current = 1.0
+
+    def _send(self) -> None:
+        self._world.command_gripper_actuators(self._u.copy())
+
+    def open(self) -> None:
+        self._u[0] = self.OPEN_CURRENT
+        self._send()
+
+    def close(self, max_torque_scale: float = 1.0) -> None:
+        """Close on a current: `max_torque_scale` of the motor's maximum (low to feel contact,
+        high to hold)."""
+        if not 0.0 < max_torque_scale <= 1.0:
+            raise LimitError(f"max_torque_scale must be in (0, 1], got {max_torque_scale}")
+        self._u[0] = max_torque_scale * self._grip_max()
+        self._send()
+
+    def _grip_max(self) -> float:
+        return 2.0  # the grip motor's ctrlrange upper bound [N·m of tendon force]
+
+    def set_belts(self, speeds_rad_s: FloatArray) -> None:
+        """Roller speeds of the four belts (f1 proximal, f1 distal, f2 proximal, f2 distal)."""
+        v = np.asarray(speeds_rad_s, dtype=float)
+        if v.shape != (4,) or not np.all(np.isfinite(v)):
+            raise LimitError(f"expected 4 finite belt speeds [rad/s], got {v.tolist()}")
+        self._u[1:] = v
+        self._send()
+
+    def pull_in(self, speed_rad_s: float = 20.0) -> None:
+        """All belts toward the palm."""
+        self.set_belts(np.full(4, speed_rad_s))
+
+    def separate(self, speed_rad_s: float = 20.0) -> None:
+        """Finger 1's belts in, finger 2's out: two items between the fingers are sheared
+        apart, the one on finger 2's side pushed out (APPLE's separation step)."""
+        self.set_belts(np.array([speed_rad_s, speed_rad_s, -speed_rad_s, -speed_rad_s]))
+
+    def stop_belts(self) -> None:
+        self.set_belts(np.zeros(4))
+
+    def state(self) -> GripperState:
+        q, _ = self._world.gripper_joint_state()
+        forces = self._world.gripper_actuator_forces()
+        tau = np.zeros(len(q))
+        tau[self._fingers] = forces[0]  # the tendon force acts on every finger joint alike
+        qf = q[self._fingers]
+        span = np.maximum(self._upper - self._lower, 1e-9)
+        closure = float(np.clip(np.mean((qf - self._lower) / span), 0.0, 1.0))
+        return GripperState(q, tau, closure)
+
+    def opening_rad(self) -> float:
+        """Sum of the two proximal angles: the paper's opening angle reading (a wide value
+        with a high closure command means more than one item between the fingers)."""
+        q, _ = self._world.gripper_joint_state()
+        return float(q[self._fingers[0]] + q[self._fingers[2]])
+
+    def motor_current(self) -> float:
+        """The grip motor's output as a fraction of its maximum (the current sensor)."""
+        return float(self._world.gripper_actuator_forces()[0] / self._grip_max())
+
+
 def make_gripper(
     spec: GripperSpec, world: GripperCommands, lower: FloatArray, upper: FloatArray
 ) -> Gripper:
@@ -137,6 +230,8 @@ def make_gripper(
         return BarrettHand(spec, world, lower, upper)
     if spec.kind == "parallel":
         return ParallelGripper(spec, world, lower, upper)
+    if spec.kind == "belt":
+        return BeltGripper(spec, world, lower, upper)
     raise ConfigurationError(
-        f"no gripper implementation for kind {spec.kind!r}; known: barrett_hand, parallel"
+        f"no gripper implementation for kind {spec.kind!r}; known: barrett_hand, parallel, belt"
     )

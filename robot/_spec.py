@@ -52,10 +52,17 @@ class CameraSpec:
 
 @dataclass(frozen=True)
 class GripperSpec:
-    """A gripper's joints (a `JointGroup`) and what kind it is (which `Gripper` drives it)."""
+    """A gripper's joints (a `JointGroup`) and what kind it is (which `Gripper` drives it).
+
+    With `actuators` empty, every gripper joint has its own joint actuator and the controller's
+    torque-limited servo drives it (the BarrettHand-like hand). Otherwise these MJCF actuators
+    drive the gripper (a tendon motor through a current limit, belt motors) and its joints are
+    passive: the `Gripper` sets the actuators' controls itself.
+    """
 
     kind: GripperKind
     group: JointGroup
+    actuators: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -182,11 +182,19 @@ class World:
             self.sensors = sensors
             self._all_actuated = bool(np.all(act >= 0))
             # Actuated dofs (our v order) and their actuators; a free base's dofs have none.
-            dof_act = np.concatenate(
-                [[a] if a >= 0 else [-1] * 6 for a in act]  # a free joint: 6 dofs, no actuator
-            ).astype(int)
-            self._tau_idx = np.nonzero(dof_act >= 0)[0]
-            self._ctrl_idx = dof_act[self._tau_idx]
+            dof_act: list[int] = []
+            for a, j in zip(act, jid, strict=True):
+                free = model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE
+                dof_act += [-1] * 6 if free else [int(a)]  # a free joint: 6 dofs, no actuator
+            gripper_act = robot.gripper.actuators if robot.gripper is not None else ()
+            self._gripper_act = np.array([model_id(model, "actuator", a) for a in gripper_act], int)
+            self._gripper_ctrl = np.zeros(len(gripper_act))
+            # Velocity servos among them (belt drives: a bias of -kv times velocity) stop on an
+            # e-stop; a grip motor keeps its force so a held item is not dropped.
+            self._gripper_stops = model.actuator_biasprm[self._gripper_act, 2] < 0
+            dofs = np.array(dof_act, dtype=int)
+            self._tau_idx = np.nonzero(dofs >= 0)[0]
+            self._ctrl_idx = dofs[self._tau_idx]
             self._joint_names = {k: g.joints for k, g in robot.groups.items()}
             base = robot.base_slice
             # q indices of the base (a free base's 7 qpos numbers end the q vector).
@@ -217,14 +225,20 @@ class World:
 
     @staticmethod
     def _actuators(model: mujoco.MjModel, robot: RobotSpec, jid: list[int]) -> NDArray[np.int_]:
-        """The actuator of each 1-DOF robot joint (a free base has none: -1)."""
+        """The joint actuator of each robot joint: -1 for a free base and for the passive joints
+        of a gripper driven by its own actuators (`GripperSpec.actuators`)."""
         act = np.full(len(jid), -1)
         for a in range(model.nu):
+            if model.actuator_trntype[a] != mujoco.mjtTrn.mjTRN_JOINT:
+                continue
             j = model.actuator_trnid[a, 0]
             if j in jid:
                 act[jid.index(j)] = a
-        free = model.jnt_type[jid] == mujoco.mjtJoint.mjJNT_FREE
-        missing = [robot.joints[i] for i in np.nonzero((act < 0) & ~free)[0]]
+        passive = model.jnt_type[jid] == mujoco.mjtJoint.mjJNT_FREE
+        if robot.gripper is not None and robot.gripper.actuators:
+            passive[robot.gripper_slice] = True
+            act[robot.gripper_slice] = -1  # the gripper's own actuators drive these
+        missing = [robot.joints[i] for i in np.nonzero((act < 0) & ~passive)[0]]
         if missing:
             raise ConfigurationError(f"no actuator drives joints {missing}")
         return act
@@ -239,9 +253,13 @@ class World:
                 lo += [-np.inf] * 6
                 hi += [np.inf] * 6
                 tau += [0.0] * 6
+                continue
+            limited = bool(model.jnt_limited[j])  # a belt roller turns freely
+            lo.append(model.jnt_range[j, 0] if limited else -np.inf)
+            hi.append(model.jnt_range[j, 1] if limited else np.inf)
+            if a < 0:  # passive: no servo torque at all
+                tau.append(0.0)
             else:
-                lo.append(model.jnt_range[j, 0])
-                hi.append(model.jnt_range[j, 1])
                 tau.append(abs(model.actuator_ctrlrange[a, 1]) * abs(model.actuator_gear[a, 0]))
         free_v = self.robot.nv - len(robot.v_max)  # a free base adds 6 dofs for 1 joint entry
         return JointLimits(
@@ -351,6 +369,11 @@ class World:
                     d.ctrl[self._act] = tau
                 else:
                     d.ctrl[self._ctrl_idx] = tau[self._tau_idx]
+                    if self._gripper_act.size:  # held between the gripper's commands
+                        u = self._gripper_ctrl
+                        d.ctrl[self._gripper_act] = (
+                            np.where(self._gripper_stops, 0.0, u) if self._estop else u
+                        )
                 mujoco.mj_step(m, d, self._substeps)
             self._latest = None
 
@@ -487,6 +510,25 @@ class World:
     def gripper_joint_state(self) -> tuple[FloatArray, FloatArray]:
         s = self.state()
         return s.q_hand_rad.copy(), s.tau_hand_Nm.copy()
+
+    def command_gripper_actuators(self, controls: FloatArray) -> None:
+        """Controls of the gripper's own actuators (`GripperSpec.actuators` order), held until
+        the next command; each is clipped to its MJCF ctrlrange."""
+        self._refuse_when_stopped()
+        u = np.asarray(controls, dtype=float)
+        if u.shape != self._gripper_ctrl.shape or not np.all(np.isfinite(u)):
+            raise RobotError(
+                f"expected {self._gripper_ctrl.size} finite gripper actuator controls, got {u.tolist()}"
+            )
+        lo, hi = self._m.actuator_ctrlrange[self._gripper_act].T
+        with self.lock:
+            self._gripper_ctrl = np.clip(u, lo, hi)
+
+    def gripper_actuator_forces(self) -> FloatArray:
+        """What the gripper's own actuators exert now [N·m | N]: motor current times the torque
+        constant for a motor, the belt drives' torques."""
+        with self.lock:
+            return self._d.actuator_force[self._gripper_act].copy()
 
     def set_neck(self, q_neck: list[float] | FloatArray) -> None:
         self._refuse_when_stopped()

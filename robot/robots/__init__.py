@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from .._errors import UnknownNameError
 from .._spec import RobotSpec
+from .apple import APPLE
 from .arms import ARMS
 
-ROBOTS: dict[str, RobotSpec] = {r.name: r for r in (ARMS,)}
+ROBOTS: dict[str, RobotSpec] = {r.name: r for r in (ARMS, APPLE)}
 
 
 def robot_spec(robot: str | RobotSpec) -> RobotSpec:
@@ -18,4 +19,4 @@ def robot_spec(robot: str | RobotSpec) -> RobotSpec:
     return ROBOTS[robot]
 
 
-__all__ = ["ARMS", "ROBOTS", "RobotSpec", "robot_spec"]
+__all__ = ["APPLE", "ARMS", "ROBOTS", "RobotSpec", "robot_spec"]

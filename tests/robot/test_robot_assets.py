@@ -178,18 +178,31 @@ def test_mjcf_parses_in_mujoco_and_pinocchio_alike(spec: RobotSpec) -> None:
 
 def test_every_name_the_spec_gives_exists_in_the_mjcf(spec: RobotSpec) -> None:
     m = _robot_model(spec.mjcf)
-    # The spec's joint groups are all of the MJCF's joints, each driven by one actuator but a
-    # free base.
+    # The spec's joint groups are all of the MJCF's joints, each driven by one joint actuator
+    # but a free base and a gripper that names its own actuators (then those exist).
     assert sorted(spec.joints) == sorted(_names(m, OBJ.mjOBJ_JOINT, m.njnt))
+    own = spec.gripper is not None and bool(spec.gripper.actuators)
+    passive = set(spec.gripper.group.joints) if own and spec.gripper else set()
     for name in spec.joints:
         j = _id(m, OBJ.mjOBJ_JOINT, name)
-        drives = [a for a in range(m.nu) if m.actuator_trnid[a, 0] == j]
-        assert len(drives) == (0 if m.jnt_type[j] == FREE else 1), (name, drives)
+        drives = [
+            a
+            for a in range(m.nu)
+            if m.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT and m.actuator_trnid[a, 0] == j
+        ]
+        if name in passive:
+            assert len(drives) <= 1, (name, drives)
+        else:
+            assert len(drives) == (0 if m.jnt_type[j] == FREE else 1), (name, drives)
+    if own and spec.gripper is not None:
+        for a in spec.gripper.actuators:
+            _id(m, OBJ.mjOBJ_ACTUATOR, a)
     if spec.base is not None:
         kinds = [int(m.jnt_type[_id(m, OBJ.mjOBJ_JOINT, j)]) for j in spec.base.group.joints]
         T = mujoco.mjtJoint
         expected = {"planar": [T.mjJNT_SLIDE, T.mjJNT_SLIDE, T.mjJNT_HINGE], "free": [FREE]}
-        assert kinds == [int(k) for k in expected[spec.base.kind]], spec.base
+        n = len(expected[spec.base.kind])  # a planar base may carry more axes (a fork lift)
+        assert kinds[:n] == [int(k) for k in expected[spec.base.kind]], spec.base
     sites = [spec.ee_site, spec.grasp_site, *spec.microphones]
     sites += [spec.ft.site] if spec.ft is not None else []
     for name in (s for s in sites if s is not None):
@@ -250,7 +263,9 @@ def _worst_static_torque_nm(spec: RobotSpec, payload_kg: float) -> np.ndarray:
     g = float(np.linalg.norm(_robot_model(spec.mjcf).opt.gravity))
     arm = model.arm_idx
     movable = np.arange(spec.base_slice.start)  # q indices before the base (the base is last)
-    lo, hi = model.q_lower[movable], model.q_upper[movable]
+    # Freely turning joints (belt rollers) have no range: a turn either way covers them.
+    lo = np.maximum(model.q_lower[movable], -np.pi)
+    hi = np.minimum(model.q_upper[movable], np.pi)
     home = _home_qpos(spec)
 
     def torque(q_movable: np.ndarray) -> np.ndarray:
@@ -418,7 +433,7 @@ def test_robot_holds_still_under_gravity_compensation(spec: RobotSpec) -> None:
 
 def test_cameras_do_not_see_their_own_neck(spec: RobotSpec) -> None:
     """Rays through a grid of each camera's pixels hit neither the camera's own body (the head)
-    nor any body it hangs from (the neck), at home."""
+    nor any body it hangs from (the neck) short of what the arm stands on, at home."""
     if not spec.cameras:
         pytest.skip(f"{spec.name} has no cameras")
     m, d = _robot_at_home(spec)
@@ -442,6 +457,9 @@ def test_cameras_do_not_see_their_own_neck(spec: RobotSpec) -> None:
             10.0,
         )
         neck = _ancestors(m, int(m.cam_bodyid[c])) | {int(m.cam_bodyid[c])}
+        # What the arm stands on (a torso, an AGV's chassis) may be in view: a palm camera
+        # looking down past the arm sees it.
+        neck -= _ancestors(m, int(m.jnt_bodyid[_id(m, OBJ.mjOBJ_JOINT, spec.arm.joints[0])]))
         body = _names(m, OBJ.mjOBJ_BODY, m.nbody)
         seen = [body[m.geom_bodyid[g]] for g in geom if g >= 0 and m.geom_bodyid[g] in neck]
         assert not seen, f"{cam.name}: {len(seen)} of {len(rays)} rays hit {sorted(set(seen))}"

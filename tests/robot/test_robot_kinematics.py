@@ -1,5 +1,6 @@
-"""pinocchio's RobotModel against MuJoCo on the same MJCF, for every robot spec (ARM-S, a
-planar-base 3-DOF arm with a parallel gripper, and the same arm on a free base, nq != nv);
+"""pinocchio's RobotModel against MuJoCo on the same MJCF, for every robot spec (ARM-S, APPLE's
+iiwa-like arm on its forklift, a planar-base 3-DOF arm with a parallel gripper, and the same arm
+on a free base, nq != nv);
 Jacobians against finite differences."""
 
 from __future__ import annotations
@@ -8,17 +9,18 @@ import mujoco
 import numpy as np
 import pytest
 
-from robot import ARMS, RobotModel, RobotSpec, quat_wxyz_to_matrix
+import robot
+from robot import RobotModel, RobotSpec, quat_wxyz_to_matrix
 
 N_CONFIGS = 60
 TOL = 1e-9
-ROBOTS = ["arms", "mini_arm", "mini_arm_free"]
+ROBOTS = [*robot.ROBOTS, "mini_arm", "mini_arm_free"]
 
 
 @pytest.fixture(scope="module", params=ROBOTS)
 def spec(request: pytest.FixtureRequest) -> RobotSpec:
-    if request.param == "arms":
-        return ARMS
+    if request.param in robot.ROBOTS:
+        return robot.ROBOTS[request.param]
     return request.getfixturevalue(
         "mini_robot" if request.param == "mini_arm" else "mini_free_robot"
     )
