@@ -134,7 +134,7 @@ class Microphones:
         self._p_rest = -1.0
         self._gain = 1.0
         self._hist = np.zeros((0, 2), dtype=np.int16)
-        self._hist_max = int(round(history_s * fs))
+        self._hist_max = round(history_s * fs)
         self.last_components: Components | None = None
 
     @property
@@ -181,7 +181,7 @@ class Microphones:
 
     def recent(self, duration_s: float) -> AudioBlock:
         """The last `duration_s` of output (AudioError if fewer samples were heard yet)."""
-        n = int(round(duration_s * self.rate_hz))
+        n = round(duration_s * self.rate_hz)
         if not 0 < n <= self._hist_max:
             raise AudioError(
                 "bad_input",

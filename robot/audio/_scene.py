@@ -100,7 +100,11 @@ class AudioScene:
         if not (isinstance(seed, int | np.integer) and 0 <= int(seed) < 2**63):
             raise AudioError("bad_input", f"seed must be an integer in [0, 2**63), got {seed!r}")
         rng = np.random.default_rng([int(seed), 0x5011D])
-        drill_p, motors, room = DrillParams.draw(rng), JointMotorParams.draw(rng), RoomParams.draw(rng)
+        drill_p, motors, room = (
+            DrillParams.draw(rng),
+            JointMotorParams.draw(rng),
+            RoomParams.draw(rng),
+        )
         drill = None
         if drill_position_m is not None:
             drill = DrillSource(drill_p, _position(drill_position_m, "drill position"))

@@ -47,7 +47,7 @@ JOINT_GROUPS: tuple[tuple[str, slice], ...] = (
 
 
 def _one_pole_unit_gain(a: float) -> float:
-    """Scale making a one-pole low-pass y[n] = a y[n-1] + (1-a) x[n] of unit white noise unit-rms."""
+    """Gain making y[n] = a y[n-1] + (1-a) x[n] of unit white noise x unit-rms."""
     return float(np.sqrt((1.0 + a) / (1.0 - a)))
 
 
@@ -194,7 +194,7 @@ class JointMotorVoice:
         self.qd_rad_s: FloatArray | None = None
 
     def render(self, n: int, qd_rad_s: FloatArray) -> FloatArray:
-        """(len(JOINT_GROUPS), n) pressure; joint speeds ramp from the last block's to `qd_rad_s`."""
+        """(len(JOINT_GROUPS), n) pressure; speeds ramp from the last block's to `qd_rad_s`."""
         p, fs = self.p, self.fs
         start = qd_rad_s if self.qd_rad_s is None else self.qd_rad_s
         self.qd_rad_s = qd_rad_s.copy()
