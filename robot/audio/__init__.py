@@ -39,6 +39,7 @@ from ._classifier import (
 )
 from ._errors import AudioError
 from ._features import FEATURE_NAMES, N_FFT, features, harmonic_peak_hz
+from ._listen import MIC_SITES, WorldMicrophones, audio_event, listen
 from ._microphones import (
     COUNTS_PER_PA,
     SAMPLE_RATE_HZ,
@@ -60,6 +61,7 @@ __all__ = [
     "FEATURE_NAMES",
     "GEAR_RATIO",
     "JOINT_GROUPS",
+    "MIC_SITES",
     "MIN_RUN_RPM",
     "MODEL_FILE",
     "MODEL_FORMAT",
@@ -83,11 +85,14 @@ __all__ = [
     "OvoDecision",
     "RoomParams",
     "Trial",
+    "WorldMicrophones",
+    "audio_event",
     "band_rpm_range",
     "classify",
     "default_model",
     "features",
     "harmonic_peak_hz",
+    "listen",
     "load_model",
     "parse_model",
     "render_trial",

@@ -179,6 +179,11 @@ class Microphones:
         self._hist = np.concatenate([self._hist, samples])[-self._hist_max :]
         return AudioBlock(t_first, samples, fs)
 
+    @property
+    def heard_s(self) -> float:
+        """Seconds of output held for `recent` (at most history_s)."""
+        return self._hist.shape[0] / self.rate_hz
+
     def recent(self, duration_s: float) -> AudioBlock:
         """The last `duration_s` of output (AudioError if fewer samples were heard yet)."""
         n = round(duration_s * self.rate_hz)

@@ -101,6 +101,7 @@ class DrillVoice:
         self.rpm: float | None = None  # actual chuck speed; None until the first block
         self.phase_cyc = 0.0  # motor shaft phase in revolutions, mod 1
         self.chuck_cyc = 0.0
+        self.mesh_cyc = 0.0  # own accumulator: a non-integer order of a mod-1 phase would jump
         w0 = 2 * np.pi * p.brush_centre_hz / fs  # RBJ band-pass biquad (0 dB peak)
         alpha = np.sin(w0) / (2 * p.brush_q)
         a0 = 1 + alpha
@@ -122,7 +123,7 @@ class DrillVoice:
         decay = np.exp(-np.arange(1, n + 1) / (p.tau_s * fs))
         rpm = goal + (self.rpm - goal) * decay
         self.rpm = float(rpm[-1])
-        white = self.rng.standard_normal((3, n))
+        white = self.rng.standard_normal((n, 3)).T  # sample-major: blocks can split anywhere
         chat, self._chat_zi = lfilter(
             [1 - self._chat_a], [1, -self._chat_a], white[0], zi=self._chat_zi
         )
@@ -132,8 +133,10 @@ class DrillVoice:
         f_m = rpm * (GEAR_RATIO / 60.0)
         phase = self.phase_cyc + np.cumsum(f_m) / fs
         chuck = self.chuck_cyc + np.cumsum(rpm / 60.0) / fs
+        mesh = self.mesh_cyc + np.cumsum(p.mesh_order * f_m) / fs
         self.phase_cyc = float(phase[-1] % 1.0)
         self.chuck_cyc = float(chuck[-1] % 1.0)
+        self.mesh_cyc = float(mesh[-1] % 1.0)
         speed = np.maximum(rpm, 0.0) / p.max_rpm
         # Motor orders by Horner's rule in z = e^{i2πφ}: one complex exp instead of 16 sines.
         z = np.exp(2j * np.pi * (phase % 1.0))
@@ -142,7 +145,7 @@ class DrillVoice:
         for ck in c[-2::-1]:
             acc = acc * z + ck
         orders = np.sqrt(2.0) * np.imag(acc * z)
-        whine = np.sqrt(2.0) * np.sin(2 * np.pi * ((p.mesh_order * phase) % 1.0))
+        whine = np.sqrt(2.0) * np.sin(2 * np.pi * (mesh % 1.0))
         brush, self._bp_zi = lfilter(self._bp_b, self._bp_a, white[1], zi=self._bp_zi)
         brush *= self._bp_gain * (1.0 + 0.6 * np.sin(2 * np.pi * ((p.slots * phase) % 1.0)))
         cut, self._cut_zi = lfilter([1 - self._cut_a], [1, -self._cut_a], white[2], zi=self._cut_zi)
@@ -248,7 +251,7 @@ class RoomVoice:
 
     def render(self, n: int) -> FloatArray:
         p = self.p
-        white = self.rng.standard_normal((3, n))  # common, left, right
+        white = self.rng.standard_normal((n, 3)).T  # common, left, right; sample-major
         low, self._zi = lfilter([1 - p.pole], [1, -p.pole], white, axis=1, zi=self._zi)
         coloured = (1 - p.white_mix) * low * _one_pole_unit_gain(p.pole) + p.white_mix * white
         coloured /= np.hypot(1 - p.white_mix, p.white_mix)
