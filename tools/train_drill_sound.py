@@ -4,7 +4,8 @@
     python tools/train_drill_sound.py --check         # retrain and confirm it is byte-identical
 
 Labelled simulated trials (robot.audio.trials: per-episode motors and rooms, random drill and
-head placement, loads, robot motion) across SNRs 20, 10, 0, -5 dB and physical levels.
+head placement, loads, robot motion) across SNRs 20, 10, 0, -5 dB and physical levels; the
+settings live in robot/audio/_training.py so bench/sound.py retrains the same way.
 """
 
 from __future__ import annotations
@@ -14,38 +15,22 @@ import sys
 import time
 from pathlib import Path
 
-from robot.audio import MODEL_FILE, trials
-from robot.audio._training import DEFAULT_C, feature_matrix, fit_model
+from robot.audio import MODEL_FILE
+from robot.audio._training import DEFAULT_C, TRAIN_SEED, TRAIN_TRIALS, train_model_text
 
 SHIPPED = Path(__file__).resolve().parents[1] / "robot" / "audio" / "model" / MODEL_FILE
-SEED = 16  # issue 16
-N_TRIALS = 900
-SNRS_DB: tuple[float | None, ...] = (20.0, 10.0, 0.0, -5.0, None)
-
-
-def train(seed: int = SEED, n: int = N_TRIALS, c: float = DEFAULT_C) -> str:
-    """The model file's text for a seed."""
-    x, y = feature_matrix(trials(seed, n, SNRS_DB))
-    info = {
-        "seed": seed,
-        "n_trials": n,
-        "snrs_db": list(SNRS_DB),
-        "C": c,
-        "script": "tools/train_drill_sound.py",
-    }
-    return fit_model(x, y, c, info).to_json()
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--seed", type=int, default=SEED)
-    ap.add_argument("--n", type=int, default=N_TRIALS, help="labelled trials")
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    ap.add_argument("--seed", type=int, default=TRAIN_SEED)
+    ap.add_argument("--n", type=int, default=TRAIN_TRIALS, help="labelled trials")
     ap.add_argument("--c", type=float, default=DEFAULT_C, help="SVM soft-margin C")
     ap.add_argument("--out", type=Path, default=SHIPPED)
     ap.add_argument("--check", action="store_true", help="compare with --out instead of writing")
     args = ap.parse_args(argv)
     t0 = time.perf_counter()
-    text = train(args.seed, args.n, args.c)
+    text = train_model_text(args.seed, args.n, args.c)
     print(f"trained in {time.perf_counter() - t0:.1f} s", file=sys.stderr)
     if args.check:
         same = args.out.read_text() == text

@@ -13,9 +13,17 @@ import numpy as np
 from ._bands import CLASSES
 from ._classifier import BinarySVM, DrillSpeedModel
 from ._features import FEATURE_NAMES, FloatArray, features
-from ._trials import Trial
+from ._trials import Trial, trials
 
+TRAIN_SEED = 16  # issue 16
+TRAIN_TRIALS = 600
+TRAIN_SNRS_DB: tuple[float | None, ...] = (20.0, 10.0, 0.0, -5.0, None)  # None: physical levels
 DEFAULT_C = 10.0
+DEFAULT_GAMMA = 0.025  # RBF width on scaled features (≈ 0.5 / d)
+# Scaled-unit stretch per feature: the speed class *is* a range of motor fundamentals, so the
+# harmonic peak gets 10× the resolution of the spectral-shape features, which mostly carry
+# the episode's motor and room (measured on held-out trials: 0 dB accuracy 0.98 → 1.0).
+FEATURE_WEIGHTS: dict[str, float] = {"f0_log2_hz": 10.0}
 
 
 def feature_matrix(batch: Sequence[Trial]) -> tuple[FloatArray, np.ndarray]:
@@ -26,17 +34,22 @@ def feature_matrix(batch: Sequence[Trial]) -> tuple[FloatArray, np.ndarray]:
 
 
 def fit_model(
-    x: FloatArray, y: np.ndarray, c: float = DEFAULT_C, training: dict[str, Any] | None = None
+    x: FloatArray,
+    y: np.ndarray,
+    c: float = DEFAULT_C,
+    gamma: float = DEFAULT_GAMMA,
+    training: dict[str, Any] | None = None,
 ) -> DrillSpeedModel:
-    """Standardise, then one RBF SVC per class pair (gamma 1 / d: sklearn's 'scale' rule on
-    unit-variance features)."""
+    """Standardise (then stretch by FEATURE_WEIGHTS, folded into the stored scale), then one
+    RBF SVC per class pair."""
     from sklearn.svm import SVC  # training only: the runtime evaluates the SVMs in numpy
 
     mean = x.mean(axis=0)
     scale = x.std(axis=0)
     scale[scale < 1e-9] = 1.0
+    for name, w in FEATURE_WEIGHTS.items():
+        scale[FEATURE_NAMES.index(name)] /= w
     xs = (x - mean) / scale
-    gamma = 1.0 / xs.shape[1]
     svms = {}
     for i in range(len(CLASSES)):
         for j in range(i + 1, len(CLASSES)):
@@ -52,3 +65,18 @@ def fit_model(
                 gamma,
             )
     return DrillSpeedModel(CLASSES, FEATURE_NAMES, mean, scale, svms, dict(training or {}))
+
+
+def train_model_text(seed: int = TRAIN_SEED, n: int = TRAIN_TRIALS, c: float = DEFAULT_C) -> str:
+    """The model file's text for a seed (what tools/train_drill_sound.py writes)."""
+    x, y = feature_matrix(trials(seed, n, TRAIN_SNRS_DB))
+    info = {
+        "seed": seed,
+        "n_trials": n,
+        "snrs_db": list(TRAIN_SNRS_DB),
+        "C": c,
+        "gamma": DEFAULT_GAMMA,
+        "feature_weights": FEATURE_WEIGHTS,
+        "script": "tools/train_drill_sound.py",
+    }
+    return fit_model(x, y, c, DEFAULT_GAMMA, info).to_json()
