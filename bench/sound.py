@@ -4,10 +4,10 @@ Held-out trials (robot.audio.trials from a master seed the shipped model never s
 motors, rooms, placements, loads, robot motion) at 20, 10, 0 and −5 dB SNR, classified by the
 shipped model's decision DAG. ddag_vs_ovo is the fraction of those windows where the DAG and
 one-vs-one voting give the same class. ms_per_window is the median CPU time
-(time.process_time) of features + DAG for one 0.5 s int16 stereo window; ms_per_window_wall
-the same in wall-clock time. train_s is the wall time of retraining the shipped model from its
-seed (trial synthesis + features + SVMs); reproducible says the retrained file is
-byte-identical to the shipped one. One JSON line per SNR, the summary last.
+(time.process_time) of features + DAG for one N_FFT-sample (0.46 s) int16 stereo window;
+ms_per_window_wall the same in wall-clock time. train_s is the wall time of retraining the
+shipped model from its seed (trial synthesis + features + SVMs); reproducible says the
+retrained file is byte-identical to the shipped one. One JSON line per SNR, the summary last.
 
     .venv/bin/python bench/sound.py                 # 150 windows per SNR, with retraining
     .venv/bin/python bench/sound.py --per-snr 30 --no-train

@@ -1,16 +1,16 @@
 """Drill speed bands and the trigger-travel → chuck-speed map the drill fixture drives.
 
 Speeds are chuck (output shaft) speeds in rpm. The motor turns `GEAR_RATIO` times faster, so
-its fundamental is ``rpm * GEAR_RATIO / 60`` Hz (60–430 Hz over the running range).
+its fundamental is ``rpm * GEAR_RATIO / 60`` Hz (65–470 Hz over the running range).
 
-======  ===================  ========================  ==========================
+======  ===================  =========================  ==========================
 band    chuck speed [rpm]    trigger travel (nominal)   motor fundamental [Hz]
-======  ===================  ========================  ==========================
+======  ===================  =========================  ==========================
 off     < 150                < 0.10 (switch dead zone)  —
-low     150 – 900            0.10 – 0.38                30 – 180
-medium  900 – 1600           0.38 – 0.64                180 – 320
-high    ≥ 1600               ≥ 0.64 (full: ≥ 0.90)      320 – 430
-======  ===================  ========================  ==========================
+low     150 – 900            0.10 – 0.38                32 – 195
+medium  900 – 1600           0.38 – 0.71                195 – 347
+high    ≥ 1600               ≥ 0.71 (full: ≥ 0.90)      347 – 470
+======  ===================  =========================  ==========================
 
 The classifier knows three classes (low, medium, high), as the paper discretises; "off" is
 what `speed_band` calls a stopped drill. The band is that of the *actual* speed, so a bit that

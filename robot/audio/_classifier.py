@@ -236,7 +236,7 @@ class Hearing(NamedTuple):
 
 
 def classify(samples: object, model: DrillSpeedModel | None = None) -> Hearing:
-    """Classify the last 0.5 s (N_FFT samples) of an (n, 2) block with the DAG."""
+    """Classify the last N_FFT samples (0.46 s) of an (n, 2) block with the DAG."""
     m = model or default_model()
     dec = m.ddag(features(samples))
     return Hearing(m.classes[dec.label], dec.margin)

@@ -117,8 +117,8 @@ def listen(
 ) -> Hearing:
     """The drill's speed class (band, DAG margin) over the last `window_s` heard.
 
-    `window_s` must hold at least one FFT window (0.5 s); longer windows average the features
-    of their whole 0.5 s windows. Raises AudioError ``short_window`` for a shorter window and
+    `window_s` must hold at least one FFT window (0.46 s); longer ones average the features
+    of their whole N_FFT windows. Raises AudioError ``short_window`` for a shorter window and
     ``not_enough_audio`` until the world has run for `window_s` since the microphones started.
     """
     if not np.isfinite(window_s) or window_s * SAMPLE_RATE_HZ < N_FFT - 0.5:
@@ -132,7 +132,7 @@ def listen(
 
 
 def audio_event(block: AudioBlock, model: DrillSpeedModel | None = None) -> dict[str, Any]:
-    """The console's ``audio`` event payload for the last 0.5 s of a block (publish at ~4 Hz).
+    """The console's ``audio`` event payload for the last N_FFT samples of a block (send ~4 Hz).
 
     ``{"t": s, "band": str, "margin": float, "level_dbfs": float,
     "spectrum_db": [64 floats, dB re full scale, L/R averaged], "spectrum_edges_hz": [65]}``:

@@ -119,6 +119,7 @@ class Microphones:
         self.scene = scene
         self.rate_hz = SAMPLE_RATE_HZ
         self.delay_s = float(delay_s)
+        self.noise_pa = SELF_NOISE_PA  # each microphone's equivalent input noise (rms)
         fs = self.rate_hz
         seq = np.random.SeedSequence([scene.seed, 0xA0D10])
         r_drill, r_room, r_self = (np.random.default_rng(s) for s in seq.spawn(3))

@@ -1,4 +1,4 @@
-"""Stereo drill-sound synthesis: pitch follows speed, geometry sets the delay, the SNR knob holds."""
+"""Drill-sound synthesis: the pitch follows speed, geometry sets the delay, the SNR knob holds."""
 
 from __future__ import annotations
 
