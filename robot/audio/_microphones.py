@@ -99,7 +99,8 @@ class Microphones:
     """The stereo pair as a sensor: `rate_hz` (sample rate), `delay_s` (capture latency), `read`.
 
     Phase-continuous across reads: each read continues the sources' oscillators, filters and
-    delay lines. `history_s` of output is kept for `recent` (what `listen` classifies).
+    delay lines. `history_s` of output is kept for `recent` (what `listen` classifies); a read
+    more than `history_s` after the last one returns only the last `history_s`.
     """
 
     SNR_TAU_S = 0.1  # time constant of the running powers behind the SNR knob
@@ -130,6 +131,7 @@ class Microphones:
         self._lines = [_DelayLine() for _ in range(1 + len(JOINT_GROUPS))]
         self._last_geom: tuple[FloatArray, FloatArray] | None = None  # mics, sources
         self._t0_s = float(t0_s)
+        self._last_read_t_s = float(t0_s)
         self._n_done = 0  # samples rendered so far
         self._p_drill = -1.0  # running powers for the SNR knob (−1: not started)
         self._p_rest = -1.0
@@ -167,10 +169,20 @@ class Microphones:
             motors = _positions(motor_positions_m, (len(JOINT_GROUPS), 3), "motor_positions_m")
         if not np.isfinite(t_s):
             raise AudioError("bad_input", f"t_s must be finite, got {t_s!r}")
+        if t_s < self._last_read_t_s:
+            raise AudioError(
+                "bad_input",
+                f"read at t {t_s} s after a read at {self._last_read_t_s} s: the clock went "
+                "back (a world reset?); a new episode needs new Microphones",
+            )
         drill = self.scene.drill
         sources = np.vstack([drill.position_m if drill else np.zeros(3), motors])
         fs = self.rate_hz
         n_end = int(np.floor((t_s - self.delay_s - self._t0_s) * fs + 1e-9))
+        self._last_read_t_s = float(t_s)
+        if n_end - self._n_done > self._hist_max:
+            # fell more than history_s behind: that older audio is lost, as from a ring buffer
+            self._n_done = n_end - self._hist_max
         n = n_end - self._n_done
         if n <= 0:
             return AudioBlock(self.t_next_s, np.zeros((0, 2), dtype=np.int16), fs)

@@ -162,7 +162,7 @@ class DrillVoice:
 
 @dataclass(frozen=True)
 class JointMotorParams:
-    """One episode's joint motors: gear ratios, pole pairs and loudness at full speed."""
+    """One episode's joint motors: gear ratios, pole pairs and loudness per joint speed."""
 
     ratio: FloatArray  # motor revolutions per joint revolution, per joint
     pole_pairs: FloatArray

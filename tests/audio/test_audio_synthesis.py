@@ -139,6 +139,10 @@ def test_bad_geometry_and_settings_are_refused_without_state_change() -> None:
     with pytest.raises(AudioError, match=r"mic_positions_m must be finite with shape \(2, 3\)"):
         mics.read(0.5, np.full((2, 3), np.nan))
     assert mics.t_next_s == 0.0
+    mics.read(0.5, MICS_M)
+    with pytest.raises(AudioError, match="clock went back"):
+        mics.read(0.2, MICS_M)
+    assert mics.t_next_s == pytest.approx(0.48)
     with pytest.raises(AudioError, match="snr_db"):
         scene.set_snr_db(float("nan"))
     assert scene.drill is not None
@@ -146,3 +150,11 @@ def test_bad_geometry_and_settings_are_refused_without_state_change() -> None:
         scene.drill.set_load(2.0)
     with pytest.raises(AudioError, match="seed"):
         AudioScene.episode(-1)
+
+
+def test_a_late_reader_gets_only_the_history() -> None:
+    scene = AudioScene.episode(2, drill_position_m=DRILL_M)
+    mics = Microphones(scene, delay_s=0.0, history_s=1.0)
+    block = mics.read(30.0, MICS_M)  # 30 s unread: only the last second is rendered
+    assert block.t_s == pytest.approx(29.0) and block.samples.shape == (44100, 2)
+    assert mics.heard_s == pytest.approx(1.0)
