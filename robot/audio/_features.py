@@ -1,7 +1,7 @@
 """The feature vector of one stereo window (paper II-D: frequency and time domain, L/R averaged).
 
-One window is the last ``N_FFT`` samples (0.46 s at 44.1 kHz) of a block, Hann-weighted, numpy
-rfft (2.15 Hz bins). Features are computed per channel and the two vectors averaged:
+One window is the last ``N_FFT`` samples (0.46 s at 44.1 kHz) of a block, Hann-weighted, real
+FFT (2.15 Hz bins). Features are computed per channel and the two vectors averaged:
 
 ==========================  =================================================================
 ``band_XX_db``              energy share of 12 log-spaced bands 30 Hz–16 kHz [dB re total]
@@ -28,6 +28,7 @@ frequency neither heard.
 from __future__ import annotations
 
 import numpy as np
+import scipy.fft
 from numpy.typing import NDArray
 
 from ._errors import AudioError
@@ -86,8 +87,12 @@ def window_of(samples: object) -> FloatArray:
 
 
 def spectra(window: FloatArray) -> FloatArray:
-    """Power spectra (2, N_FFT/2 + 1) of a (2, N_FFT) window."""
-    X = np.fft.rfft(window * _HANN, axis=1)
+    """Power spectra (2, N_FFT/2 + 1) of a (2, N_FFT) window.
+
+    scipy.fft's rfft, not numpy's: the same pocketfft transform, measured 4× faster here on
+    (2, 20480) rows (0.25 vs 1.0 ms under load), which is most of the 1 ms window budget.
+    """
+    X = scipy.fft.rfft(window * _HANN, axis=1)
     return X.real**2 + X.imag**2
 
 
