@@ -51,9 +51,11 @@ class WorldMicrophones:
         *,
         delay_s: float = 0.02,
         history_s: float = 2.0,
+        mic_sites: tuple[str, str] = MIC_SITES,
     ) -> None:
         self.world = world
         self.scene = scene
+        self.mic_sites = mic_sites  # (left, right): a RobotSpec's microphones
         self.mics = Microphones(scene, delay_s=delay_s, history_s=history_s, t0_s=world.now())
         self._geometry()  # fail now, not at the first read, if the robot lacks the sites
 
@@ -67,7 +69,7 @@ class WorldMicrophones:
 
     def _geometry(self) -> tuple[FloatArray, FloatArray, FloatArray]:
         w = self.world
-        mics = np.stack([w.site_pose(s)[:3, 3] for s in MIC_SITES])
+        mics = np.stack([w.site_pose(s)[:3, 3] for s in self.mic_sites])
         neck = mics.mean(axis=0) - np.array([0.0, 0.0, NECK_BELOW_MICS_M])
         motors = np.stack(
             [
