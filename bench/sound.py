@@ -5,7 +5,8 @@ motors, rooms, placements, loads, robot motion) at 20, 10, 0 and −5 dB SNR, cl
 shipped model's decision DAG. ddag_vs_ovo is the fraction of those windows where the DAG and
 one-vs-one voting give the same class. ms_per_window is the median CPU time
 (time.process_time) of features + DAG for one N_FFT-sample (0.46 s) int16 stereo window;
-ms_per_window_wall the same in wall-clock time. train_s is the wall time of retraining the
+ms_per_window_min the fastest window (closest to an uncontended core on a shared machine),
+ms_per_window_wall the median in wall-clock time. train_s is the wall time of retraining the
 shipped model from its seed (trial synthesis + features + SVMs); reproducible says the
 retrained file is byte-identical to the shipped one. One JSON line per SNR, the summary last.
 
@@ -74,6 +75,7 @@ def main() -> None:
         "accuracy_by_snr_db": accuracy,
         "ddag_vs_ovo": float(np.mean(agree_all)),
         "ms_per_window": round(float(np.median(cpu_ms)), 3),
+        "ms_per_window_min": round(float(np.min(cpu_ms)), 3),
         "ms_per_window_wall": round(float(np.median(wall_ms)), 3),
         "train_s": train_s,
         "reproducible": reproducible,
