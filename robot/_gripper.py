@@ -158,8 +158,12 @@ class BeltGripper(_RangeGripper):
         try:
             self._fingers = np.array([names.index(j) for j in self.FINGER_JOINTS])
         except ValueError as e:
-            raise ConfigurationError(f"a belt gripper needs joints {self.FINGER_JOINTS}: {e}") from e
-        super().__init__(spec, world, np.asarray(lower)[self._fingers], np.asarray(upper)[self._fingers])
+            raise ConfigurationError(
+                f"a belt gripper needs joints {self.FINGER_JOINTS}: {e}"
+            ) from e
+        super().__init__(
+            spec, world, np.asarray(lower)[self._fingers], np.asarray(upper)[self._fingers]
+        )
         self._u = np.zeros(5)  # grip current fraction, then the four belt speeds [rad/s]
         self.max_current = 1.0
 

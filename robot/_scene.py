@@ -171,6 +171,16 @@ def place_objects(
 
     `data` must hold the scene's nominal poses (after mj_forward at qpos0).
     """
+    nominal = {}
+    for name in objects:
+        bid = body_id(model, name)
+        nominal[name] = (
+            data.xpos[bid].copy(),
+            data.xquat[bid].copy(),
+            object_footprint(model, data, bid),
+        )
+    if not randomize or not objects:
+        return [Placement(n, nominal[n][0], nominal[n][1]) for n in objects]
     if not scene.surfaces:
         raise ConfigurationError(f"scene {scene.name!r} has no surface to place objects on")
     table = geom_id(model, scene.surfaces[0])
@@ -184,16 +194,6 @@ def place_objects(
         keepout.append(
             (data.xpos[fid, :2] + fp.center_xy_m, np.eye(2), fp.half_xy_m + TARGET_CLEARANCE_M)
         )
-    nominal = {}
-    for name in objects:
-        bid = body_id(model, name)
-        nominal[name] = (
-            data.xpos[bid].copy(),
-            data.xquat[bid].copy(),
-            object_footprint(model, data, bid),
-        )
-    if not randomize:
-        return [Placement(n, nominal[n][0], nominal[n][1]) for n in objects]
     # Largest footprints first, and whole layouts re-drawn when one gets stuck: a crowded table
     # fills far more reliably than with greedy placement in file order.
     order = sorted(objects, key=lambda n: -float(np.prod(nominal[n][2].half_xy_m)))

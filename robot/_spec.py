@@ -199,6 +199,8 @@ class SceneSpec:
     description: str = ""
     # Horizontal reach [m] from the arm's shoulder within which objects are placed.
     reach_m: float = field(default=0.80)
+    # False keeps every object where the MJCF puts it (a test rig, a staged cluster).
+    randomize_layout: bool = True
 
 
 @dataclass(frozen=True)

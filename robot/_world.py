@@ -143,7 +143,12 @@ class World:
         for o, b in zip(objects, obj_bodies, strict=True):
             sizes[o] = self._body_extent(model, data, b)
         placements = place_objects(
-            model, data, objects, rng, self._realism.randomize_objects, scene
+            model,
+            data,
+            objects,
+            rng,
+            self._realism.randomize_objects and scene.randomize_layout,
+            scene,
         )
         for p, b in zip(placements, obj_bodies, strict=True):
             j = model.body_jntadr[b]
@@ -518,7 +523,8 @@ class World:
         u = np.asarray(controls, dtype=float)
         if u.shape != self._gripper_ctrl.shape or not np.all(np.isfinite(u)):
             raise RobotError(
-                f"expected {self._gripper_ctrl.size} finite gripper actuator controls, got {u.tolist()}"
+                f"expected {self._gripper_ctrl.size} finite gripper actuator controls, "
+                f"got {u.tolist()}"
             )
         lo, hi = self._m.actuator_ctrlrange[self._gripper_act].T
         with self.lock:

@@ -267,6 +267,6 @@
   </sensor>
   <keyframe>
     <!-- Arm folded forward over the loading zone, gripper pointing down. -->
-    <key name="home" qpos="0 0 0 0 0 0.6 0 -1.4 0 1.1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0"/>
+    <key name="home" qpos="0 0 0 0 0 0.6 0 -1.4 0 1.141593 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0"/>
   </keyframe>
 </mujoco>
