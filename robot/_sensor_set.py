@@ -5,6 +5,8 @@ the tactile pads; cameras and microphones are instances too) and publishes their
 RobotState. A sensor with `rate_hz` samples at most that often and holds its last sample in
 between; one with `delay_s` answers with the newest sample at least that old (a real F/T
 sensor's filter, a camera's exposure-to-host latency). Rates of 0 mean every control period.
+A streaming sensor (`streaming = True`, the microphones) delays its own stream and answers each
+read with what arrived since the last one, so the set passes its reads straight through.
 """
 
 from __future__ import annotations
@@ -38,9 +40,14 @@ class SensorContext:
 
 
 class Sensor(Protocol):
-    name: str
-    rate_hz: float
-    delay_s: float
+    @property
+    def name(self) -> str: ...
+
+    @property
+    def rate_hz(self) -> float: ...
+
+    @property
+    def delay_s(self) -> float: ...
 
     def read(self, ctx: SensorContext) -> Any: ...
 
@@ -163,6 +170,8 @@ class SensorSet:
     def read(self, name: str, ctx: SensorContext) -> Any:
         """The sample this sensor reports at the simulation's current time."""
         s = self.get(name)
+        if getattr(s, "streaming", False):
+            return s.read(ctx)
         hist = self._history[name]
         t = float(ctx.data.time)
         if hist and hist[-1][0] > t:  # the world was reset: time went back

@@ -38,6 +38,7 @@ from ._spatial import FloatArray, make_transform, matrix_to_quat_wxyz
 from ._spec import RobotSpec, SceneSpec, SupportSurface
 from ._state import RobotState
 from ._trajectory import JointTrajectory
+from .audio import AudioScene, WorldMicrophones
 from .scenes import scene_spec as _scene_spec
 
 # Frame rates of simulated time a streaming consumer sees (the SR4000-like ToF runs at 20 Hz).
@@ -226,6 +227,16 @@ class World:
                     self._home_q[robot.gripper_slice][[1, 4, 6]],
                     float(self._home_q[robot.gripper_slice][0]),
                 )
+            # The robot's ears: this episode's sound sources (room, its own motors; a scene's
+            # drill adds itself) heard by its microphones, a streaming sensor like the others.
+            self.audio: AudioScene | None = None
+            self.microphones: WorldMicrophones | None = None
+            if robot.microphones:
+                self.audio = AudioScene.episode(seed)
+                self.microphones = WorldMicrophones(
+                    self, self.audio, mic_sites=(robot.microphones[0], robot.microphones[1])
+                )
+                sensors.add(self.microphones)
             self._latest: RobotState | None = self._make_state()
 
     @staticmethod

@@ -42,7 +42,11 @@ class _WorldLike(Protocol):
 
 
 class WorldMicrophones:
-    """The neck's stereo pair listening to `scene` in `world` (a sensor: rate_hz, delay_s, read)."""
+    """The neck's stereo pair listening to `scene` in `world` (a `Sensor`: name, rate_hz,
+    delay_s, read). The World builds one for a robot with microphones (`World.microphones`)."""
+
+    name = "microphones"
+    streaming = True  # each read returns the audio since the last one (see SensorSet)
 
     def __init__(
         self,
@@ -81,8 +85,9 @@ class WorldMicrophones:
         )
         return mics, np.asarray(w.joint_velocities(), dtype=float), motors
 
-    def read(self) -> AudioBlock:
-        """Everything heard since the last read, up to world.now() − delay_s."""
+    def read(self, ctx: object = None) -> AudioBlock:
+        """Everything heard since the last read, up to world.now() − delay_s (a sensor context
+        is accepted and not needed: the geometry comes through the world's public methods)."""
         mics, qd, motors = self._geometry()
         return self.mics.read(self.world.now(), mics, qd, motors)
 

@@ -65,3 +65,16 @@ def test_arms_sensors_are_instances_of_the_protocol() -> None:
     assert isinstance(depth, ImageSample) and depth.kind == "depth"
     assert depth.image.shape == (ARMS.camera("tof").height, ARMS.camera("tof").width)
     assert np.isfinite(depth.image).mean() > 0.5
+
+
+def test_the_microphones_stream_through_the_sensor_set() -> None:
+    w = World("bench", seed=2, objects=["rock"], use_gl=False)
+    assert w.microphones is not None and "microphones" in w.sensor_names()
+    w.run_for(0.5)
+    first = w.read_sensor("microphones")
+    w.run_for(0.1)
+    second = w.read_sensor("microphones")
+    assert first.samples.shape[1] == 2 and first.samples.dtype.name == "int16"
+    # Blocks join: the second starts where the first ended, 0.1 s of 44.1 kHz audio later.
+    assert np.isclose(second.t_s, first.t_s + first.samples.shape[0] / 44100.0)
+    assert second.samples.shape[0] == 4410
