@@ -23,8 +23,8 @@ from typing import Any
 import numpy as np
 
 from behaviors import Executor, Status
-from behaviors.tasks import TaskContext
-from behaviors.tasks._reactive_skills import reach_envelope
+from tasks import TaskContext
+from tasks.skills import reach_envelope
 from robot import EE_SITE, JointTrajectory, World, solve_ik
 from robot.grasping import (
     Envelope,

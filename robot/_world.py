@@ -428,6 +428,27 @@ class World:
             self.hold()
             self._latest = None
 
+    def set_arm_velocity(
+        self,
+        qd_arm_rad_s: FloatArray,
+        q_arm_rad: FloatArray | None = None,
+        stiffness_scale: FloatArray | None = None,
+    ) -> None:
+        """Servo the arm to a joint velocity (resolved-rate leaves), from `q_arm_rad` when it
+        enters velocity mode; `stiffness_scale` softens the servo (reactive reaching)."""
+        with self.lock:
+            self.controller.set_arm_velocity(qd_arm_rad_s, q_arm_rad, stiffness_scale)
+
+    def hold_arm_at(self, q_arm_rad: FloatArray) -> None:
+        """Hold the arm stiffly at a given configuration."""
+        with self.lock:
+            self.controller.hold_arm(q_arm_rad)
+
+    @property
+    def arm_mode(self) -> str:
+        """The arm controller's mode: "hold", "impedance", "track", "velocity" or "brake"."""
+        return str(self.controller.mode.value)
+
     # -- ground truth and sensors ------------------------------------------------------------------
     def object_pose(self, name: str) -> tuple[FloatArray, FloatArray]:
         """True position [m] and orientation (w, x, y, z) of a scene object."""

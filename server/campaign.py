@@ -99,7 +99,7 @@ def trial_seed(base_seed: int, obj: str, trial: int) -> int:
 
 def run_trial(spec: TrialSpec) -> dict[str, Any]:
     """One trial in a fresh world (runs in a worker process)."""
-    from behaviors.tasks import execute_in_world
+    from tasks import execute_in_world
     from robot import World
 
     wall0 = time.perf_counter()

@@ -52,7 +52,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from behaviors.tasks import CATALOG, TaskError, run_task
+    from tasks import CATALOG, TaskError, run_task
     from robot import RobotError
 
     try:
@@ -89,7 +89,7 @@ def _validation(exc: ValidationError) -> str:
 
 
 def _tasks(args: argparse.Namespace) -> int:
-    from behaviors.tasks import CATALOG
+    from tasks import CATALOG
 
     if args.json:
         print(

@@ -18,7 +18,7 @@ from typing import Any
 from pydantic import ValidationError
 
 from behaviors import BehaviorError, Executor, Status, Subscription
-from behaviors.tasks import CATALOG, TaskCatalog, TaskContext, TaskError
+from tasks import CATALOG, TaskCatalog, TaskContext, TaskError
 from robot import World
 
 from .store import JobRow, Store

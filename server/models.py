@@ -14,7 +14,7 @@ class Strict(BaseModel):
 
 
 def _catalog_names() -> Any:  # a JSON value for the schema
-    from behaviors.tasks import CATALOG
+    from tasks import CATALOG
 
     return CATALOG.names()
 
@@ -27,7 +27,7 @@ def _scene_names() -> Any:
 
 def _per_task_variants(schema: dict[str, Any]) -> None:
     """Document which params each task takes: one `oneOf` variant per catalog task."""
-    from behaviors.tasks import CATALOG
+    from tasks import CATALOG
 
     schema["oneOf"] = [
         {

@@ -12,7 +12,6 @@ fingers close in the x-z plane), y = the axis the fingers wrap around.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
@@ -545,7 +544,3 @@ def cluster_envelope(
         AxisCone(1, UP.copy(), _cone(axis_cone_deg, "axis cone"), symmetric=True, name="axis_cone"),
     )
     return Envelope("cluster", terms, pull_dir=v, meta={"lateral": w})
-
-
-def envelope_terms_summary(env: Envelope) -> Sequence[str]:
-    return [f"{t.name}: [{t.lo:.3f}, {t.hi:.3f}] {t.unit}" for t in env.terms]

@@ -1,14 +1,17 @@
 """Compliant manipulation (ARM-S II-F.2): grasp primitives, per-object strategies, outcomes.
 
-Primitives are controller objects stepped every tick by leaf skills (behaviors/tasks/
-_grasp_tasks.py): `CompliantPlacement` (fingertips brought onto the support, the hand
-compliant to their force), `CompliantGrasp` (fingers close while the tips keep touching the
-support; per-finger stop on contact, then a torque-limited squeeze), `CompliantRelease`
-(guarded lowering until the support takes the object, then a gentle opening), `LinearMove`.
+Primitives are controller objects stepped every tick by a leaf skill (tasks.skills'
+`controller_leaf`; composed in tasks/grasp/): `CompliantPlacement` (fingertips brought onto
+the support, the hand compliant to their force), `CompliantGrasp` (fingers close while the
+tips keep touching the support; per-finger stop on contact, then a torque-limited squeeze),
+`CompliantRelease` (guarded lowering until the support takes the object, then a gentle
+opening), `LinearMove`.
 `STRATEGIES` holds one `GraspStrategy` per bench object; `grasp_frame` turns a localised pose
-into pre-grasp and grasp tool poses. `TrialMonitor` classifies a trial on ground truth.
+into pre-grasp and grasp tool poses; `grasp_candidates` ranks them by how the arm reaches them
+(`natural_ik`: the shoulder-forward branch).
 """
 
+from ._candidates import grasp_candidates, natural_ik, reachable_above
 from ._compliant import (
     PROX_CLOSED_RAD,
     PROX_OPEN_RAD,
@@ -46,8 +49,11 @@ __all__ = [
     "HandCommand",
     "LinearMove",
     "finger_pressure",
+    "grasp_candidates",
     "grasp_frame",
+    "natural_ik",
     "object_mass_kg",
+    "reachable_above",
     "strategy_for",
     "tool_force_world",
     "top_hand_rotation",

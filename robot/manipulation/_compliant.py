@@ -24,7 +24,6 @@ from ..planning import ResolvedRate
 
 PROX_OPEN_RAD = 0.0
 PROX_CLOSED_RAD = 2.44
-HAND_KP_NM_RAD = 6.0  # the hand servo's stiffness (robot/_control.py Gains.hand_kp_Nm_rad)
 DOWN = np.array([0.0, 0.0, -1.0])
 BASELINE_TICKS = 6  # CompliantPlacement: ticks 3..6 give the force baseline
 HOOK_CHECK_M = 0.04  # CompliantRetreat: lift before a load on the wrist means a hooked object
@@ -43,11 +42,13 @@ class HandCommand:
 
 @dataclass
 class Command:
-    """What a primitive wants this tick: arm joint velocities (None: hold) and finger targets
-    (None: leave the hand as it is)."""
+    """What a controller wants this tick: arm joint velocities (None: hold), finger targets
+    (None: leave the hand as it is) and the velocity servo's compliance (`stiffness_scale`, see
+    RobotController.set_arm_velocity; None: stiff)."""
 
     qd_arm: FloatArray | None
     hand: HandCommand | None = None
+    stiffness_scale: FloatArray | None = None
 
 
 def tool_force_world(state: RobotState) -> FloatArray:

@@ -13,12 +13,17 @@ the bar; the distal links tuck under the bar against the shell, so the case stay
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
+from .._scene import compile_scene
 from .._spatial import FloatArray, make_transform
+
+if TYPE_CHECKING:
+    from .._world import World
 
 FINGER_REACH_M = 0.135  # palm face to the open fingertips' ends
 Landing = Literal["table", "object", "none"]
@@ -184,10 +189,14 @@ def grasp_frame(
     return T_pre, T_grasp
 
 
-def object_mass_kg(world: object, name: str, default: float = 0.5) -> float:
-    """The nominal mass of a scene body [kg] (what the robot is told about its objects)."""
-    import mujoco
+@functools.cache
+def _nominal_masses_kg(scene: str) -> dict[str, float]:
+    model = compile_scene(scene, None)
+    return {model.body(i).name: float(model.body_mass[i]) for i in range(model.nbody)}
 
-    m = world.mj_model  # type: ignore[attr-defined]
-    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
-    return float(m.body_mass[bid]) if bid >= 0 else default
+
+def object_mass_kg(world: World, name: str, default: float = 0.5) -> float:
+    """The nominal mass of a scene body [kg], from the scene's MJCF: what the robot is told
+    about its objects. Never this episode's mass (the realism preset perturbs it by ±10 %):
+    strategies see nominal values only."""
+    return _nominal_masses_kg(world.scene).get(name, default)

@@ -21,7 +21,7 @@ Functions over world-frame point clouds, composed into the paper's three layers:
 Bad input raises `PerceptionError` (a RobotError) with a `reason`: ``unknown_object``,
 ``no_depth``, ``no_table``, ``bad_input``, ``not_detected``.
 
-Blackboard entries written by the perception leaves (behaviors/tasks/_perception_tasks.py),
+Blackboard entries written by the perception leaves (tasks/skills/_perception.py),
 JSON-able, for the console's 3-D layers (world frame, metres)::
 
     "candidates": [ {"centroid": [x, y, z], "extent": [long, short, height],

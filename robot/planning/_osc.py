@@ -7,7 +7,7 @@ skill calls it every tick and hands the result to the computed-torque velocity s
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -112,7 +112,6 @@ class GuardedMove:
     _T0: FloatArray | None = None
     travelled_m: float = 0.0
     force_change_N: float = 0.0
-    _last_p: FloatArray | None = field(default=None, repr=False)
 
     def __post_init__(self) -> None:
         d = np.asarray(self.direction, dtype=float)
@@ -129,8 +128,8 @@ class GuardedMove:
         f = np.asarray(state.ft_force_N, dtype=float)
         T = self.rr.chain.ee_pose(q)[0]
         if self._f0 is None:
-            self._f0, self._T0, self._last_p = f.copy(), T.copy(), T[:3, 3].copy()
-        assert self._T0 is not None and self._last_p is not None
+            self._f0, self._T0 = f.copy(), T.copy()
+        assert self._T0 is not None
         self.travelled_m = float((T[:3, 3] - self._T0[:3, 3]) @ self.direction)
         self.force_change_N = float(np.linalg.norm(f - self._f0))
         if self.force_change_N > self.max_force_N:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from behaviors.tasks import CATALOG
+from tasks import CATALOG
 
 from ..auth import CurrentViewer
 from ..models import AUTH_RESPONSES, TaskInfo

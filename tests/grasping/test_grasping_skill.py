@@ -8,8 +8,8 @@ import pytest
 from pydantic import ValidationError
 
 from behaviors import Executor, Status
-from behaviors.tasks import CATALOG, TaskContext, execute_in_world
-from behaviors.tasks._reactive_skills import reach_envelope
+from tasks import CATALOG, TaskContext, execute_in_world
+from tasks.skills import reach_envelope
 from robot import World
 from robot.grasping import Envelope, RadialBand, top_envelope
 

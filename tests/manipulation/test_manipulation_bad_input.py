@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from pydantic import ValidationError
 
-from behaviors.tasks import CATALOG, execute_in_world
+from tasks import CATALOG, execute_in_world
 from robot import BENCH_OBJECTS, World
 from server.campaign import CampaignError, parse_objects, run_campaign
 from server.cli import main

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from behaviors.tasks import execute_in_world
+from tasks import execute_in_world
 from robot import BENCH_OBJECTS, EE_SITE, World
 
 
@@ -25,7 +25,7 @@ def test_grasp_and_place_succeeds(obj: str) -> None:
 @pytest.mark.parametrize("approach", ["planned", "reactive"])
 def test_grasp_task_writes_console_keys(approach: str) -> None:
     from behaviors import Executor
-    from behaviors.tasks import CATALOG, TaskContext
+    from tasks import CATALOG, TaskContext
 
     world = World(scene="bench", seed=2, realism="ideal", objects=["radio"], use_gl=False)
     spec = CATALOG.get("grasp")
@@ -65,7 +65,7 @@ def test_grasp_and_place_reactive_succeeds(obj: str) -> None:
 
 
 def test_natural_ik_keeps_the_shoulder_forward() -> None:
-    from behaviors.tasks._grasp_tasks import natural_ik
+    from robot.manipulation import natural_ik
     from robot.manipulation import top_hand_rotation
 
     world = World(scene="bench", seed=0, realism="ideal", use_gl=False)

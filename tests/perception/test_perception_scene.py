@@ -7,8 +7,8 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from behaviors.tasks import CATALOG, TaskContext, execute_in_world
-from behaviors.tasks._perception_tasks import localize_skill
+from tasks import CATALOG, TaskContext, execute_in_world
+from tasks.skills import localize_skill
 from robot import (
     BENCH_OBJECTS,
     REALISTIC,

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 
 from behaviors import Executor, Status
-from behaviors.tasks import TaskContext
-from behaviors.tasks._planning_skills import execute, guarded_move, plan_to, servo_to
+from tasks import TaskContext
+from tasks.skills import execute, guarded_move, plan_to, servo_to
 from robot import World, make_transform
 
 R_DOWN = np.diag([1.0, -1.0, -1.0])

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from behaviors.tasks import execute_in_world
+from tasks import execute_in_world
 from robot import World
 
 POINT = np.array([0.6, -0.2, 0.75])

@@ -1,8 +1,8 @@
-"""The task catalog: named, parameterised tree builders with strict params models."""
+"""Tasks and the catalog type: named, parameterised tree builders with strict params models."""
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from typing import Any
 
@@ -11,23 +11,25 @@ from pydantic import BaseModel
 from behaviors import Node
 
 from ._context import TaskContext
+from ._errors import TaskError
 
 Builder = Callable[[Any, TaskContext], Node]
 
 
-class TaskError(ValueError):
-    """Unknown task names and invalid task parameters."""
-
-
 @dataclass(frozen=True)
 class Task:
-    """A task: `build(params, ctx)` returns the behavior tree that does it."""
+    """A task: `build(params, ctx)` returns the behavior tree that does it.
+
+    `requires` names the robot capabilities its tree uses ("arm", "hand", "neck",
+    "depth_camera", ...; see `robot_capabilities`): a scene whose robot lacks one can't run it.
+    """
 
     name: str
     title: str
     description: str
     params: type[BaseModel]
     build: Builder
+    requires: frozenset[str] = frozenset({"arm"})
 
     def params_schema(self) -> dict[str, Any]:
         return self.params.model_json_schema()
@@ -38,10 +40,12 @@ class Task:
 
 
 class TaskCatalog:
-    """Registry of tasks by snake_case name, in registration order."""
+    """Tasks by snake_case name, in the order given."""
 
-    def __init__(self) -> None:
+    def __init__(self, tasks: Iterable[Task] = ()) -> None:
         self._tasks: dict[str, Task] = {}
+        for task in tasks:
+            self.register(task)
 
     def register(self, task: Task) -> Task:
         if task.name in self._tasks:
@@ -62,6 +66,3 @@ class TaskCatalog:
 
     def __contains__(self, name: object) -> bool:
         return name in self._tasks
-
-
-CATALOG = TaskCatalog()

@@ -9,8 +9,8 @@ from typing import Any
 from behaviors import Executor, Status, render_text
 from robot import World
 
-from ._catalog import CATALOG
 from ._context import TaskContext
+from .catalog import CATALOG
 
 TICK_PERIOD_S = 0.02
 

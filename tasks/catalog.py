@@ -1,0 +1,22 @@
+"""The task catalog: every task module's `TASK`, registered here and nowhere else.
+
+Importing a task module registers nothing; this list is the one place a task is added.
+"""
+
+from __future__ import annotations
+
+from . import detect_objects, grasp, home, look_at, move_joints, move_to_pose, reach_envelope
+from ._catalog import TaskCatalog
+
+CATALOG = TaskCatalog(
+    [
+        home.TASK,
+        move_joints.TASK,
+        move_to_pose.TASK,
+        look_at.TASK,
+        detect_objects.TASK,
+        reach_envelope.TASK,
+        grasp.GRASP,
+        grasp.GRASP_AND_PLACE,
+    ]
+)

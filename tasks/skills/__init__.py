@@ -1,0 +1,43 @@
+"""Leaf skills bound to the robot, for composing task trees (and for benches and tests).
+
+Every skill returns a `Behavior` built against a `TaskContext`. Controllers stepped every tick
+(resolved-rate servos, compliant primitives, the reactive envelope reach) run in the one
+`controller_leaf`; joint trajectories settle in the one `follow_trajectory`.
+"""
+
+from ._controller import LeafController, controller_leaf
+from ._motion import check_pose_skill, follow_trajectory, hand_skill, move_joints_skill
+from ._neck import aim_neck_skill, look_at_skill
+from ._perception import (
+    MAX_CANDIDATES,
+    capture_skill,
+    detect_objects_skill,
+    localize_skill,
+    verify_skill,
+)
+from ._planning import execute, guarded_move, plan_to, servo_to
+from ._reactive import REACH_TIMEOUT_S, EnvelopeReach, check_in_envelope_skill, reach_envelope
+
+__all__ = [
+    "MAX_CANDIDATES",
+    "REACH_TIMEOUT_S",
+    "EnvelopeReach",
+    "LeafController",
+    "aim_neck_skill",
+    "capture_skill",
+    "check_in_envelope_skill",
+    "check_pose_skill",
+    "controller_leaf",
+    "detect_objects_skill",
+    "execute",
+    "follow_trajectory",
+    "guarded_move",
+    "hand_skill",
+    "localize_skill",
+    "look_at_skill",
+    "move_joints_skill",
+    "plan_to",
+    "reach_envelope",
+    "servo_to",
+    "verify_skill",
+]
