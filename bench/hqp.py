@@ -23,8 +23,6 @@ from typing import Any
 import numpy as np
 
 from behaviors import Executor, Status
-from tasks import TaskContext
-from tasks.skills import reach_envelope
 from robot import EE_SITE, JointTrajectory, World, solve_ik
 from robot.grasping import (
     Envelope,
@@ -35,6 +33,8 @@ from robot.grasping import (
     rollout,
     solve_hierarchy,
 )
+from tasks import TaskContext
+from tasks.skills import reach_envelope
 
 OBJECTS = ("maglite", "ball", "radio", "floodlight", "hammer")
 TICK_S = 0.02

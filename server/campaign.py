@@ -99,8 +99,8 @@ def trial_seed(base_seed: int, obj: str, trial: int) -> int:
 
 def run_trial(spec: TrialSpec) -> dict[str, Any]:
     """One trial in a fresh world (runs in a worker process)."""
-    from tasks import execute_in_world
     from robot import World
+    from tasks import execute_in_world
 
     wall0 = time.perf_counter()
     world = World(scene="bench", seed=spec.seed, realism=spec.realism, objects=[spec.object])

@@ -52,8 +52,8 @@ def _parse_param(text: str) -> tuple[str, Any]:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from tasks import CATALOG, TaskError, run_task
     from robot import RobotError
+    from tasks import CATALOG, TaskError, run_task
 
     try:
         params = dict(_parse_param(p) for p in args.param)

@@ -18,8 +18,8 @@ from typing import Any
 from pydantic import ValidationError
 
 from behaviors import BehaviorError, Executor, Status, Subscription
-from tasks import CATALOG, TaskCatalog, TaskContext, TaskError
 from robot import World
+from tasks import CATALOG, TaskCatalog, TaskContext, TaskError
 
 from .store import JobRow, Store
 

@@ -8,10 +8,10 @@ import pytest
 from pydantic import ValidationError
 
 from behaviors import Executor, Status
-from tasks import CATALOG, TaskContext, execute_in_world
-from tasks.skills import reach_envelope
 from robot import World
 from robot.grasping import Envelope, RadialBand, top_envelope
+from tasks import CATALOG, TaskContext, execute_in_world
+from tasks.skills import reach_envelope
 
 
 def _tick(world: World, ctx: TaskContext, tree: object, max_s: float = 12.0) -> Status:

@@ -5,10 +5,10 @@ from __future__ import annotations
 import pytest
 from pydantic import ValidationError
 
-from tasks import CATALOG, execute_in_world
 from robot import BENCH_OBJECTS, World
 from server.campaign import CampaignError, parse_objects, run_campaign
 from server.cli import main
+from tasks import CATALOG, execute_in_world
 
 
 def test_unknown_object_lists_the_nine() -> None:

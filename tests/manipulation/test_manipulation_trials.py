@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tasks import execute_in_world
 from robot import BENCH_OBJECTS, EE_SITE, World
+from tasks import execute_in_world
 
 
 @pytest.mark.parametrize("obj", BENCH_OBJECTS)
@@ -23,22 +23,14 @@ def test_grasp_and_place_succeeds(obj: str) -> None:
 
 
 @pytest.mark.parametrize("approach", ["planned", "reactive"])
-def test_grasp_task_writes_console_keys(approach: str) -> None:
-    from behaviors import Executor
+def test_grasp_task_writes_console_keys(approach: str, run_tree) -> None:
     from tasks import CATALOG, TaskContext
 
     world = World(scene="bench", seed=2, realism="ideal", objects=["radio"], use_gl=False)
     spec = CATALOG.get("grasp")
     ctx = TaskContext(world)
     params = {"object": "radio", "localize": "ground_truth", "approach": approach}
-    tree = spec.build(spec.parse(params), ctx)
-    with Executor(tree, clock=world, blackboard=ctx.blackboard) as ex:
-        while not ex.done:
-            if ex.waiting_on_workers:
-                ex.wait_for_workers(0.05)
-                continue
-            world.run_for(0.02)
-            ex.step(world.now())
+    run_tree(world, spec.build(spec.parse(params), ctx), ctx)
     assert np.asarray(ctx.blackboard["grasp_pose"]).shape == (4, 4)
     if approach == "planned":
         path = np.asarray(ctx.blackboard["planned_path_world"])
@@ -65,8 +57,7 @@ def test_grasp_and_place_reactive_succeeds(obj: str) -> None:
 
 
 def test_natural_ik_keeps_the_shoulder_forward() -> None:
-    from robot.manipulation import natural_ik
-    from robot.manipulation import top_hand_rotation
+    from robot.manipulation import natural_ik, top_hand_rotation
 
     world = World(scene="bench", seed=0, realism="ideal", use_gl=False)
     z = world.table_height_m() + 0.25

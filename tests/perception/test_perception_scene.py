@@ -7,8 +7,6 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from tasks import CATALOG, TaskContext, execute_in_world
-from tasks.skills import localize_skill
 from robot import (
     BENCH_OBJECTS,
     REALISTIC,
@@ -35,6 +33,8 @@ from robot.perception import (
     verify,
 )
 from robot.perception._pipeline import score_of
+from tasks import CATALOG, TaskContext, execute_in_world
+from tasks.skills import localize_skill
 
 
 def _aim(w: World, p: np.ndarray) -> None:

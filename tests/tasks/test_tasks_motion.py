@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from tasks import execute_in_world
 from robot import World
+from tasks import execute_in_world
 
 POINT = np.array([0.6, -0.2, 0.75])
 
