@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from behaviors import Executor, Status
-from robot import EE_SITE, JointTrajectory, World, solve_ik
+from robot import ARMS, JointTrajectory, World, solve_ik
 from robot.grasping import (
     Envelope,
     EnvelopeTask,
@@ -35,6 +35,8 @@ from robot.grasping import (
 )
 from tasks import TaskContext
 from tasks.skills import reach_envelope
+
+EE_SITE = ARMS.ee_site
 
 OBJECTS = ("maglite", "ball", "radio", "floodlight", "hammer")
 TICK_S = 0.02

@@ -100,6 +100,7 @@ class JobManager:
         try:
             spec = self.catalog.get(task)
             spec.parse(params)
+            self.catalog.check_scene(task, self.world.scene_spec)
         except TaskError as exc:
             raise JobError(422, str(exc)) from None
         except ValidationError as exc:

@@ -55,6 +55,7 @@ def execute_in_world(
     `max_sim_s` of simulated time fails the task with reason `timeout`.
     """
     spec = CATALOG.get(task)
+    CATALOG.check_scene(task, world.scene_spec)
     ctx = TaskContext(world)
     tree = spec.build(spec.parse(params), ctx)
     sim0, wall0 = world.now(), time.perf_counter()

@@ -6,7 +6,7 @@ import numpy as np
 from pydantic import Field, field_validator
 
 from behaviors import Node
-from robot import ARM_JOINTS, robot_joint_limits
+from robot import ARMS, robot_joint_limits
 
 from ._catalog import Task
 from ._context import TaskContext
@@ -25,10 +25,12 @@ class MoveJointsParams(Params):
     @field_validator("q")
     @classmethod
     def _within_limits(cls, q: list[float]) -> list[float]:
-        limits = robot_joint_limits()
+        # Checked against ARM-S (the only robot with a 7-joint arm the task is offered for);
+        # the world's own limits are checked again when the leaf starts.
+        limits = robot_joint_limits(ARMS)
         bad = [
             f"{j}={v:.4f} not in [{limits[j][0]:.4f}, {limits[j][1]:.4f}]"
-            for j, v in zip(ARM_JOINTS, q, strict=True)
+            for j, v in zip(ARMS.arm.joints, q, strict=True)
             if not limits[j][0] <= v <= limits[j][1]
         ]
         if bad:

@@ -9,6 +9,7 @@ from typing import Literal
 import mujoco
 import numpy as np
 
+from .._names import body_id
 from .._spatial import FloatArray, make_transform
 from ._collision import robot_capsules
 from ._envelopes import (
@@ -38,7 +39,7 @@ def object_box(world: object, name: str) -> tuple[FloatArray, FloatArray]:
 
         raise UnknownNameError("object", name, world.objects)
     m, d = world.mj_model, world.clone_data()
-    bid = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)
+    bid = body_id(m, name)
     R_b, p_b = d.xmat[bid].reshape(3, 3), d.xpos[bid]
     lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
     for g in np.nonzero(m.geom_bodyid == bid)[0]:
@@ -63,19 +64,17 @@ def _table(table_z: float | None, clearance: float) -> tuple[PlaneBand, ...]:
 def finger_reach_m(world: object) -> float:
     """How far the fingers (at the hand's current joint angles) reach past the palm origin
     along the approach axis [m]: the height the palm must keep above a surface."""
-    from .._assets import EE_SITE
     from .._world import World
 
     if not isinstance(world, World):
         raise GraspingError(f"expected a robot.World, got {type(world).__name__}")
     s = world.state()
-    q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
-    kin = KinematicState(world.robot, q)
+    kin = KinematicState(world.robot, s.q_rad)
     caps = robot_capsules(world.robot)
     a, b = caps.world(kin)
-    R, o = kin.pose(kin.frame_id(EE_SITE))
+    R, o = kin.pose(kin.frame_id(world.robot_spec.ee_site))
     z = R[:, 2]
-    fingers = np.array([n.startswith("hand_f") for n in caps.names])
+    fingers = caps.finger
     reach = np.maximum((a[fingers] - o) @ z, (b[fingers] - o) @ z) + caps.radius[fingers]
     return float(max(reach.max(), 0.0))
 

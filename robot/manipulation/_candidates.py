@@ -11,7 +11,6 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .._assets import EE_SITE
 from .._ik import solve_ik
 from .._spatial import FloatArray, yaw_matrix
 from ._strategies import GraspStrategy, grasp_frame
@@ -34,7 +33,7 @@ def natural_ik(world: World, T_world_tool: FloatArray) -> FloatArray | None:
     s = world.state()
     q_home = world.home_configuration()
     q = np.concatenate([q_home, s.q_hand_rad, s.q_neck])
-    p_home = world.robot.frame_pose(q, EE_SITE)[:3, 3]
+    p_home = world.robot.frame_pose(q, world.robot_spec.ee_site)[:3, 3]
     p = np.asarray(T_world_tool)[:3, 3]
     seed = q.copy()
     seed[0] = q_home[0] + np.arctan2(p[1], p[0]) - np.arctan2(p_home[1], p_home[0])

@@ -21,6 +21,7 @@ import numpy as np
 
 from .._scene import compile_scene
 from .._spatial import FloatArray, make_transform
+from .._spec import SceneSpec
 
 if TYPE_CHECKING:
     from .._world import World
@@ -190,8 +191,8 @@ def grasp_frame(
 
 
 @functools.cache
-def _nominal_masses_kg(scene: str) -> dict[str, float]:
-    model = compile_scene(scene, None)
+def _nominal_masses_kg(scene: SceneSpec) -> dict[str, float]:
+    model = compile_scene(scene)
     return {model.body(i).name: float(model.body_mass[i]) for i in range(model.nbody)}
 
 
@@ -199,4 +200,4 @@ def object_mass_kg(world: World, name: str, default: float = 0.5) -> float:
     """The nominal mass of a scene body [kg], from the scene's MJCF: what the robot is told
     about its objects. Never this episode's mass (the realism preset perturbs it by ±10 %):
     strategies see nominal values only."""
-    return _nominal_masses_kg(world.scene).get(name, default)
+    return _nominal_masses_kg(world.scene_spec).get(name, default)

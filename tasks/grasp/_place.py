@@ -26,7 +26,7 @@ RETREAT_TIMEOUT_S = 8.0
 HOOK_FLOOR_N = 3.0  # the least wrist load the retreat takes for a hooked object
 NOT_RELEASED_M = 0.06  # the object carried this far up by the opened hand: not released
 PLACE_TOL_M = 0.1  # a target_xy placement: this close counts
-SHEET_HALF_M = (0.1397, 0.10795)  # half a US letter sheet: the target_paper fixture
+SHEET_SURFACE = "target_paper_geom"  # the target_paper fixture's sheet, a scene surface
 
 
 def place_phases(g: GraspRun, place: GraspAndPlaceParams) -> list[Node]:
@@ -120,17 +120,17 @@ def _judge(g: GraspRun, place: GraspAndPlaceParams) -> bool:
     ctx, world, obj = g.ctx, g.world, g.obj
     world.run_for(0.0)
     pos, _ = world.object_pose(obj)
-    paper = world.body_pose("target_paper") if place.target == "target_paper" else None
+    sheet = world.surface(SHEET_SURFACE) if place.target == "target_paper" else None
     xy = g.rec.target_xy
     assert xy is not None
     ctx.result["placed_xy"] = pos[:2].tolist()
     ctx.result["place_error_m"] = float(np.linalg.norm(pos[:2] - xy))
     if pos[2] - world.table_height_m() > g.object_height_m() + 0.02:
         return ctx.fail("dropped", f"{obj} is not resting on the table")
-    if paper is not None:
-        d = paper[:3, :3].T @ (pos - paper[:3, 3])
-        if abs(d[0]) > SHEET_HALF_M[0] or abs(d[1]) > SHEET_HALF_M[1]:
-            return ctx.fail("off_target", f"{obj} landed off the sheet ({d[:2].round(3)})")
+    if sheet is not None:
+        if not sheet.contains_xy(pos[:2]):
+            d = pos[:2] - np.asarray(sheet.center_xy_m)
+            return ctx.fail("off_target", f"{obj} landed off the sheet ({d.round(3)})")
     elif ctx.result["place_error_m"] > PLACE_TOL_M:
         return ctx.fail("off_target", f"{obj} is {ctx.result['place_error_m']:.2f} m off")
     return True

@@ -35,7 +35,7 @@ def check_request(g: GraspRun, place: GraspAndPlaceParams | None) -> Behavior:
             xy = _target_xy(g, place)
             if xy is None:
                 return ctx.fail("invalid_target", f"unknown target body {place.target!r}")
-            if not _on_table(xy):
+            if not world.surface().contains_xy(xy, TABLE_MARGIN_M):
                 return ctx.fail(
                     "invalid_target", f"target {np.round(xy, 3).tolist()} is off the table"
                 )
@@ -56,12 +56,6 @@ def _target_xy(g: GraspRun, p: GraspAndPlaceParams) -> np.ndarray | None:
         return np.asarray(g.world.body_pose(p.target), dtype=float)[:2, 3]
     except RobotError:
         return None
-
-
-def _on_table(xy: np.ndarray) -> bool:
-    return bool(
-        0.2 + TABLE_MARGIN_M <= xy[0] <= 1.0 - TABLE_MARGIN_M and abs(xy[1]) <= 0.6 - TABLE_MARGIN_M
-    )
 
 
 def find_object(g: GraspRun, localize: str) -> Node:
