@@ -18,8 +18,8 @@ from typing import Any
 from pydantic import ValidationError
 
 from behaviors import BehaviorError, Executor, Status, Subscription
-from behaviors.tasks import CATALOG, TaskCatalog, TaskContext, TaskError
 from robot import World
+from tasks import CATALOG, TaskCatalog, TaskContext, TaskError
 
 from .store import JobRow, Store
 
@@ -100,6 +100,7 @@ class JobManager:
         try:
             spec = self.catalog.get(task)
             spec.parse(params)
+            self.catalog.check_scene(task, self.world.scene_spec)
         except TaskError as exc:
             raise JobError(422, str(exc)) from None
         except ValidationError as exc:

@@ -1,0 +1,109 @@
+"""Tasks and the catalog type: named, parameterised tree builders with strict params models."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Iterator
+from dataclasses import dataclass
+from typing import Any
+
+from pydantic import BaseModel
+
+from behaviors import Node
+from robot import SCENES, RobotSpec, SceneSpec
+
+from ._context import TaskContext
+from ._errors import TaskError
+
+Builder = Callable[[Any, TaskContext], Node]
+
+
+def robot_capabilities(robot: RobotSpec) -> frozenset[str]:
+    """What a robot offers tasks: "arm"; "gripper" (any), "hand" (a BarrettHand-like hand:
+    the grasp strategies and tactile pads are made for it); "neck"; "camera", "depth_camera";
+    "base" (a mobile base)."""
+    caps = {"arm"}
+    if robot.gripper is not None:
+        caps.add("gripper")
+        if robot.gripper.kind == "barrett_hand":
+            caps.add("hand")
+    if robot.neck is not None:
+        caps.add("neck")
+    if robot.cameras:
+        caps.add("camera")
+    if any(c.kind == "depth" for c in robot.cameras):
+        caps.add("depth_camera")
+    if robot.base is not None:
+        caps.add("base")
+    return frozenset(caps)
+
+
+@dataclass(frozen=True)
+class Task:
+    """A task: `build(params, ctx)` returns the behavior tree that does it.
+
+    `requires` names the robot capabilities its tree uses ("arm", "hand", "neck",
+    "depth_camera", ...; see `robot_capabilities`): a scene whose robot lacks one can't run it.
+    """
+
+    name: str
+    title: str
+    description: str
+    params: type[BaseModel]
+    build: Builder
+    requires: frozenset[str] = frozenset({"arm"})
+
+    def runs_on(self, robot: RobotSpec) -> bool:
+        return self.requires <= robot_capabilities(robot)
+
+    def params_schema(self) -> dict[str, Any]:
+        return self.params.model_json_schema()
+
+    def parse(self, params: dict[str, Any] | None) -> BaseModel:
+        """Validated params (pydantic's ValidationError on bad input)."""
+        return self.params.model_validate(params or {})
+
+
+class TaskCatalog:
+    """Tasks by snake_case name, in the order given."""
+
+    def __init__(self, tasks: Iterable[Task] = ()) -> None:
+        self._tasks: dict[str, Task] = {}
+        for task in tasks:
+            self.register(task)
+
+    def register(self, task: Task) -> Task:
+        if task.name in self._tasks:
+            raise TaskError(f"task {task.name!r} is already registered")
+        self._tasks[task.name] = task
+        return task
+
+    def get(self, name: str) -> Task:
+        if name not in self._tasks:
+            raise TaskError(f"unknown task {name!r}; known: {', '.join(self._tasks)}")
+        return self._tasks[name]
+
+    def check_scene(
+        self, name: str, scene: SceneSpec, scenes: Iterable[SceneSpec] | None = None
+    ) -> None:
+        """Raise TaskError when the scene's robot can't run the task, naming what it lacks and
+        the scenes (of `scenes`, default robot.SCENES) whose robot can."""
+        task = self.get(name)
+        if task.runs_on(scene.robot):
+            return
+        missing = ", ".join(sorted(task.requires - robot_capabilities(scene.robot)))
+        candidates = list(SCENES.values()) if scenes is None else list(scenes)
+        able = [repr(s.name) for s in candidates if task.runs_on(s.robot)]
+        where = f"run it on scene {' or '.join(able)}" if able else "no scene offers that"
+        raise TaskError(
+            f"task {name!r} needs a robot with {missing}, which robot {scene.robot.name!r} of "
+            f"scene {scene.name!r} lacks: {where}"
+        )
+
+    def names(self) -> list[str]:
+        return list(self._tasks)
+
+    def __iter__(self) -> Iterator[Task]:
+        return iter(self._tasks.values())
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._tasks
