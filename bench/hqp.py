@@ -49,7 +49,7 @@ def emit(obj: dict[str, Any]) -> None:
 
 def _q(world: World) -> np.ndarray:
     s = world.state()
-    return np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+    return s.q_rad
 
 
 def time_steps(repeats: int) -> tuple[float, list[np.ndarray], dict[str, float]]:

@@ -33,7 +33,7 @@ from robot.perception import (
 
 def aim(w: World, p: np.ndarray) -> None:
     s = w.state()
-    q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+    q = s.q_rad
     w.set_neck(look_at(w.robot, q, np.asarray(p, dtype=float)).q_neck)
     w.run_for(0.8)
 

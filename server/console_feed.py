@@ -52,7 +52,7 @@ class ConsoleFeeder:
     def _tool_path(self, path_arm: np.ndarray) -> np.ndarray:
         """Tool positions along a joint-space plan (the rest of the robot as it is now)."""
         s = self.world.state()
-        q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+        q = s.q_rad
         out = []
         for q_arm in path_arm:
             q[:7] = q_arm

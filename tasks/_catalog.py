@@ -20,7 +20,7 @@ Builder = Callable[[Any, TaskContext], Node]
 def robot_capabilities(robot: RobotSpec) -> frozenset[str]:
     """What a robot offers tasks: "arm"; "gripper" (any), "hand" (a BarrettHand-like hand:
     the grasp strategies and tactile pads are made for it); "neck"; "camera", "depth_camera";
-    "base" (a mobile base)."""
+    "base" (a mobile base); "microphones"."""
     caps = {"arm"}
     if robot.gripper is not None:
         caps.add("gripper")
@@ -34,6 +34,8 @@ def robot_capabilities(robot: RobotSpec) -> frozenset[str]:
         caps.add("depth_camera")
     if robot.base is not None:
         caps.add("base")
+    if robot.microphones:
+        caps.add("microphones")
     return frozenset(caps)
 
 

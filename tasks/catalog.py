@@ -5,7 +5,16 @@ Importing a task module registers nothing; this list is the one place a task is 
 
 from __future__ import annotations
 
-from . import detect_objects, grasp, home, look_at, move_joints, move_to_pose, reach_envelope
+from . import (
+    detect_objects,
+    grasp,
+    hear_drill_speed,
+    home,
+    look_at,
+    move_joints,
+    move_to_pose,
+    reach_envelope,
+)
 from ._catalog import TaskCatalog
 
 CATALOG = TaskCatalog(
@@ -18,5 +27,6 @@ CATALOG = TaskCatalog(
         reach_envelope.TASK,
         grasp.GRASP,
         grasp.GRASP_AND_PLACE,
+        hear_drill_speed.TASK,
     ]
 )

@@ -124,7 +124,9 @@ class Microphones:
         fs = self.rate_hz
         seq = np.random.SeedSequence([scene.seed, 0xA0D10])
         r_drill, r_room, r_self = (np.random.default_rng(s) for s in seq.spawn(3))
-        self._drill = None if scene.drill is None else DrillVoice(scene.drill.params, fs, r_drill)
+        # The episode's drill has a voice even before it is placed (`AudioScene.place_drill`).
+        drill_params = scene.drill.params if scene.drill is not None else scene.drill_params
+        self._drill = None if drill_params is None else DrillVoice(drill_params, fs, r_drill)
         self._motors = JointMotorVoice(scene.motors, fs)
         self._room = RoomVoice(scene.room, fs, r_room)
         self._self_rng = r_self

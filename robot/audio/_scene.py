@@ -88,6 +88,17 @@ class AudioScene:
     motors: JointMotorParams
     room: RoomParams
     snr_db: float | None = None
+    drill_params: DrillParams | None = None  # this episode's drill, placed or not
+
+    def place_drill(self, position_m: object) -> DrillSource:
+        """Put this episode's drill (stopped) at a world position [m], or move it there."""
+        if self.drill is None:
+            if self.drill_params is None:
+                raise AudioError("bad_input", "this audio scene has no drill to place")
+            self.drill = DrillSource(self.drill_params, _position(position_m, "drill position"))
+        else:
+            self.drill.set_position(position_m)
+        return self.drill
 
     @classmethod
     def episode(
@@ -108,7 +119,7 @@ class AudioScene:
         drill = None
         if drill_position_m is not None:
             drill = DrillSource(drill_p, _position(drill_position_m, "drill position"))
-        scene = cls(int(seed), drill, motors, room)
+        scene = cls(int(seed), drill, motors, room, drill_params=drill_p)
         scene.set_snr_db(snr_db)
         return scene
 

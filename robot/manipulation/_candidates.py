@@ -85,6 +85,6 @@ def reachable_above(world: World, xy: FloatArray) -> bool:
     T[:3, :3] = np.diag([1.0, -1.0, -1.0])
     T[:3, 3] = [xy[0], xy[1], world.table_height_m() + ABOVE_M]
     s = world.state()
-    q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+    q = s.q_rad
     res = solve_ik(world.robot, T, q, rng=np.random.default_rng(0))
     return bool(res.success or res.pos_err_m < 0.01)

@@ -5,6 +5,7 @@ Every skill returns a `Behavior` built against a `TaskContext`. Controllers step
 `controller_leaf`; joint trajectories settle in the one `follow_trajectory`.
 """
 
+from ._audio import hear_drill_speed_skill
 from ._controller import LeafController, controller_leaf
 from ._motion import check_pose_skill, follow_trajectory, hand_skill, move_joints_skill
 from ._neck import aim_neck_skill, look_at_skill
@@ -33,6 +34,7 @@ __all__ = [
     "follow_trajectory",
     "guarded_move",
     "hand_skill",
+    "hear_drill_speed_skill",
     "localize_skill",
     "look_at_skill",
     "move_joints_skill",

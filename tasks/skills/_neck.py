@@ -32,7 +32,9 @@ def _moved_little(world: World, q_neck: np.ndarray, last: np.ndarray | None) -> 
 
 
 def _slow(world: World, q_neck: np.ndarray, last: np.ndarray | None) -> bool:
-    return bool(np.abs(world.joint_velocities()[-4:]).max() < NECK_STILL_RAD_S)
+    return bool(
+        np.abs(world.joint_velocities()[world.robot_spec.neck_slice]).max() < NECK_STILL_RAD_S
+    )
 
 
 def _neck_leaf(
@@ -50,7 +52,7 @@ def _neck_leaf(
             return ctx.fail("not_detected", "no point to look at")
         with ctx.phase("planning"):
             s = world.state()
-            q = np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+            q = s.q_rad
             try:
                 res = look_at(world.robot, q, np.asarray(p, dtype=float), camera)
             except LimitError as exc:

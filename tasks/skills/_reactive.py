@@ -52,7 +52,7 @@ class EnvelopeReach:
         if self.t_start_s is None:
             self.t_start_s = t
         s = state
-        cmd = self.last = self.ctl.step(np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck]))
+        cmd = self.last = self.ctl.step(s.q_rad)
         if not cmd.ok:
             return self._fail(cmd.status)
         self._inside = self._inside + 1 if cmd.contained else 0
