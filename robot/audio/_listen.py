@@ -11,6 +11,7 @@ it follow moving geometry; between reads it interpolates linearly.
 
 from __future__ import annotations
 
+import threading
 from typing import Any, Protocol
 
 import numpy as np
@@ -61,6 +62,8 @@ class WorldMicrophones:
         self.scene = scene
         self.mic_sites = mic_sites  # (left, right): a RobotSpec's microphones
         self.mics = Microphones(scene, delay_s=delay_s, history_s=history_s, t0_s=world.now())
+        # A tree's listening leaf and the console's audio event may read from two threads.
+        self._lock = threading.RLock()
         self._geometry()  # fail now, not at the first read, if the robot lacks the sites
 
     @property
@@ -88,18 +91,21 @@ class WorldMicrophones:
     def read(self, ctx: object = None) -> AudioBlock:
         """Everything heard since the last read, up to world.now() − delay_s (a sensor context
         is accepted and not needed: the geometry comes through the world's public methods)."""
-        mics, qd, motors = self._geometry()
-        return self.mics.read(self.world.now(), mics, qd, motors)
+        with self._lock:
+            mics, qd, motors = self._geometry()
+            return self.mics.read(self.world.now(), mics, qd, motors)
 
     def recent(self, duration_s: float) -> AudioBlock:
         """Catch up to now, then the last `duration_s` of audio."""
-        self.read()
-        return self.mics.recent(duration_s)
+        with self._lock:
+            self.read()
+            return self.mics.recent(duration_s)
 
     def heard_s(self) -> float:
         """Seconds of audio available to `recent` (after catching up)."""
-        self.read()
-        return self.mics.heard_s
+        with self._lock:
+            self.read()
+            return self.mics.heard_s
 
 
 def _hearing(samples: object, model: DrillSpeedModel) -> tuple[Hearing, FloatArray, FloatArray]:
