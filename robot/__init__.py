@@ -43,7 +43,8 @@ from ._spatial import (
 )
 from ._state import RobotState
 from ._trajectory import JointTrajectory, TrajectorySample
-from ._world import ObjectInfo, World, check_seed
+from ._seeds import SEED_LIMIT, check_seed, derive_seed
+from ._world import ObjectInfo, World
 
 __version__ = "0.1.0"
 
@@ -61,6 +62,7 @@ __all__ = [
     "REALISTIC",
     "ROBOT_JOINTS",
     "ROBOT_XML",
+    "SEED_LIMIT",
     "SCENES",
     "TACTILE_PADS",
     "ArmMode",
@@ -89,6 +91,7 @@ __all__ = [
     "apply_depth_noise",
     "check_seed",
     "depth_to_points",
+    "derive_seed",
     "invert_transform",
     "limit_torques",
     "look_at",

@@ -37,6 +37,7 @@ from ._scene import compile_scene, place_objects, scene_objects
 from ._sensors import CameraRig, apply_depth_noise, camera_spec, depth_to_points
 from ._spatial import FloatArray, make_transform, matrix_to_quat_wxyz
 from ._state import RobotState
+from ._seeds import check_seed
 from ._trajectory import JointTrajectory
 
 # Joint speed limits [rad/s | m/s] and trajectory accelerations, per ROBOT_JOINTS block.
@@ -44,13 +45,6 @@ ARM_V_MAX = np.array([2.0, 2.0, 2.5, 2.5, 3.0, 3.0, 3.0])
 ARM_A_MAX = np.array([4.0, 4.0, 6.0, 6.0, 8.0, 8.0, 8.0])
 HAND_V_MAX = np.full(len(HAND_JOINTS), 4.0)
 NECK_V_MAX = np.array([2.0, 2.0, 0.3, 2.0])
-
-
-def check_seed(seed: object) -> int:
-    """Seeds are non-negative integers (bool is not one)."""
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ConfigurationError(f"seed must be a non-negative integer, got {seed!r}")
-    return int(seed)
 
 
 @dataclass(frozen=True)

@@ -12,24 +12,31 @@ seconds; t_total_s the whole task in simulated seconds plus that compute; wall_s
 wall-clock time; t_lifted_s (after DESIGN.md's columns) from the start to the object lifted
 5 cm, on the same clock as t_total_s (empty when it never was): the acquisition time APPLE's
 Table I reports. failure_detail is the operator-readable sentence behind failure_reason.
+
+A trial whose code raised is an `error` (failure_reason "error", error_type / error_message /
+error_path filled in), never a failure: it is printed loudly as it happens, listed apart in
+summary.json and table.md, and left out of the success rate. When the first ABORT_AFTER
+trials of a run all raise the same error (a broken install or a bug, not a robot result),
+the campaign stops with CampaignAborted.
 """
 
 from __future__ import annotations
 
 import csv
 import json
+import re
 import sqlite3
 import struct
 import sys
 import time
 import zlib
 from collections.abc import Callable, Iterable
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from robot import BENCH_OBJECTS
+from robot import BENCH_OBJECTS, derive_seed
 
 OBJECTS = BENCH_OBJECTS  # the nine ARM-S Table I objects
 # ARM-S Table I (grasping row): number of trials and success rate on the real robot.
@@ -61,13 +68,36 @@ COLUMNS = (
     "wall_s",
     "t_lifted_s",
     "failure_detail",
+    "error_type",
+    "error_message",
+    "error_path",
 )
 TIME_COLUMNS = (*COLUMNS[6:12], "t_lifted_s")
-TEXT_COLUMNS = ("object", "approach", "failure_reason", "failure_detail")
+TEXT_COLUMNS = (
+    "object",
+    "approach",
+    "failure_reason",
+    "failure_detail",
+    "error_type",
+    "error_message",
+    "error_path",
+)
+INT_COLUMNS = ("trial", "seed", "success")  # seeds reach 2**63: a REAL column would round them
+ERROR = "error"  # failure_reason of a trial whose code raised
+ABORT_AFTER = 3  # the first this many trials all raising the same error stop the campaign
+TRIAL_MAX_SIM_S = 90.0
 
 
 class CampaignError(ValueError):
     """Bad campaign input (unknown object, bad counts, missing backend)."""
+
+
+class CampaignAborted(RuntimeError):
+    """The first trials all raised the same error; the outputs hold what ran."""
+
+    def __init__(self, message: str, summary: dict[str, Any]) -> None:
+        super().__init__(message)
+        self.summary = summary
 
 
 @dataclass(frozen=True)
@@ -93,8 +123,18 @@ def parse_objects(text: str) -> list[str]:
 
 
 def trial_seed(base_seed: int, obj: str, trial: int) -> int:
-    """Independent per-trial seeds, stable across runs and object subsets."""
-    return base_seed * 100_003 + OBJECTS.index(obj) * 1_009 + trial
+    """Independent per-trial seeds in [0, 2**63), stable across runs and object subsets.
+
+    Hashed (robot.derive_seed): an affine map of a large --seed leaves the seed range.
+    """
+    return derive_seed(base_seed, "grasp_trial", obj, trial, bits=63)
+
+
+def error_signature(row: dict[str, Any]) -> tuple[str, str, str]:
+    """What makes two errors "the same": type, node path, message with its numbers masked
+    (the issue's open3d error quoted each trial's own seed)."""
+    msg = re.sub(r"\d+", "#", str(row.get("error_message") or ""))
+    return (str(row.get("error_type") or ""), str(row.get("error_path") or ""), msg)
 
 
 def run_trial(spec: TrialSpec) -> dict[str, Any]:
@@ -103,19 +143,24 @@ def run_trial(spec: TrialSpec) -> dict[str, Any]:
     from robot import World
 
     wall0 = time.perf_counter()
-    world = World(scene="bench", seed=spec.seed, realism=spec.realism, objects=[spec.object])
     params = {"object": spec.object, "approach": spec.approach, "localize": spec.localize}
+    err: dict[str, Any] | None = None
     try:
-        out = execute_in_world(world, "grasp_and_place", params, max_sim_s=90.0)
+        world = World(scene="bench", seed=spec.seed, realism=spec.realism, objects=[spec.object])
+        out = execute_in_world(world, "grasp_and_place", params, max_sim_s=TRIAL_MAX_SIM_S)
         tm = out.timings
         success, reason = out.success, out.failure_reason
         lifted = out.result.get("t_lifted_s")
         detail = str(out.result.get("failure_detail", "")) if not success else ""
-    except Exception as exc:  # a crashed trial is a failed trial, recorded, not a dead campaign
+        err = out.error
+    except Exception as exc:  # raised outside the tree: an error trial, not a dead campaign
         tm = {k: {"sim_s": 0.0, "wall_s": 0.0} for k in ("perception", "planning", "motion")}
         tm |= {"grasp": {"sim_s": 0.0, "wall_s": 0.0}, "total": {"sim_s": 0.0, "wall_s": 0.0}}
-        success, reason = False, f"error: {type(exc).__name__}: {exc}"[:200]
-        lifted, detail = None, reason
+        success, lifted = False, None
+        err = {"type": type(exc).__name__, "message": str(exc), "path": _where(exc)}
+    if err is not None:
+        success, reason = False, ERROR
+        detail = f"{err['type']}: {err['message']} (in {err['path']})"
 
     def compute(p: str) -> float:
         return tm[p]["sim_s"] + tm[p]["wall_s"]
@@ -135,11 +180,29 @@ def run_trial(spec: TrialSpec) -> dict[str, Any]:
         "wall_s": time.perf_counter() - wall0,
         "t_lifted_s": None if lifted is None else float(lifted),
         "failure_detail": detail[:300],
+        "error_type": "" if err is None else str(err["type"]),
+        "error_message": "" if err is None else str(err["message"])[:500],
+        "error_path": "" if err is None else str(err["path"]),
     }
+
+
+def _where(exc: BaseException) -> str:
+    """Where code outside the tree raised: the innermost frame, as file:line in function."""
+    tb = exc.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    if tb is None:
+        return "run_trial"
+    code = tb.tb_frame.f_code
+    return f"{Path(code.co_filename).name}:{tb.tb_lineno} in {code.co_name}"
 
 
 def run_chunk(specs: list[TrialSpec]) -> list[dict[str, Any]]:
     return [run_trial(s) for s in specs]
+
+
+def _sql_type(column: str) -> str:
+    return "TEXT" if column in TEXT_COLUMNS else "INTEGER" if column in INT_COLUMNS else "REAL"
 
 
 class TrialStore:
@@ -149,25 +212,26 @@ class TrialStore:
         self.db = sqlite3.connect(str(path))
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=FULL")
-        cols = ", ".join(f"{c} {'TEXT' if c in TEXT_COLUMNS else 'REAL'}" for c in COLUMNS)
+        cols = ", ".join(f"{c} {_sql_type(c)}" for c in COLUMNS)
         self.db.execute(
             f"CREATE TABLE IF NOT EXISTS campaign_trials ({cols}, realism TEXT, "
             "PRIMARY KEY (object, trial, approach, realism))"
         )
-        # A store from before the t_lifted_s / failure_detail columns resumes with them empty.
+        # A store from before the t_lifted_s / failure_detail / error columns resumes with
+        # them empty.
         have = {r[1] for r in self.db.execute("PRAGMA table_info(campaign_trials)")}
         for c in COLUMNS:
             if c not in have:
-                kind = "TEXT" if c in TEXT_COLUMNS else "REAL"
-                self.db.execute(f"ALTER TABLE campaign_trials ADD COLUMN {c} {kind}")
+                self.db.execute(f"ALTER TABLE campaign_trials ADD COLUMN {c} {_sql_type(c)}")
         self.db.commit()
 
-    def done_keys(self, approach: str, realism: str) -> set[tuple[str, int]]:
+    def done_keys(self, approach: str, realism: str) -> set[tuple[str, int, int]]:
+        """(object, trial, seed) stored: a trial resumes only under the seed it ran with."""
         rows = self.db.execute(
-            "SELECT object, trial FROM campaign_trials WHERE approach=? AND realism=?",
+            "SELECT object, trial, seed FROM campaign_trials WHERE approach=? AND realism=?",
             (approach, realism),
         )
-        return {(o, int(t)) for o, t in rows}
+        return {(o, int(t), int(sd)) for o, t, sd in rows}
 
     def add(self, row: dict[str, Any], realism: str) -> None:
         vals = [row[c] for c in COLUMNS] + [realism]
@@ -177,7 +241,12 @@ class TrialStore:
         self.db.commit()
 
     def rows(
-        self, objects: Iterable[str], trials: int, approach: str, realism: str
+        self,
+        objects: Iterable[str],
+        trials: int,
+        approach: str,
+        realism: str,
+        seed_of: Callable[[str, int], int] | None = None,
     ) -> list[dict[str, Any]]:
         objs = list(objects)
         cur = self.db.execute(
@@ -193,7 +262,10 @@ class TrialStore:
                 int(d["seed"]),
                 bool(d["success"]),
             )
-            d["failure_detail"] = d["failure_detail"] or ""
+            for c in TEXT_COLUMNS[3:]:
+                d[c] = d[c] or ""
+            if seed_of is not None and d["seed"] != seed_of(d["object"], d["trial"]):
+                continue  # stored by a campaign with another --seed
             out.append(d)
         order = {o: i for i, o in enumerate(objs)}
         return sorted(out, key=lambda d: (order[d["object"]], d["trial"]))
@@ -232,19 +304,43 @@ def run_campaign(
         TrialSpec(o, t, trial_seed(seed, o, t), approach, realism, localize)
         for o in objects
         for t in range(trials)
-        if (o, t) not in done
+        if (o, t, trial_seed(seed, o, t)) not in done
     ]
     total, finished = len(objects) * trials, len(objects) * trials - len(todo)
     say = progress or (lambda s: print(s, file=sys.stderr, flush=True))
     t0 = time.perf_counter()
 
-    def record(row: dict[str, Any]) -> None:
+    first: list[dict[str, Any]] = []  # this run's first ABORT_AFTER trials, in finishing order
+    abort: list[str] = []
+
+    def record(row: dict[str, Any]) -> bool:
+        """Store one trial and report it; False once the campaign should stop."""
         nonlocal finished
         store.add(row, realism)
         finished += 1
-        ok = "ok" if row["success"] else row["failure_reason"]
         el = time.perf_counter() - t0
-        say(f"[{finished}/{total}] {row['object']} #{row['trial']}: {ok} ({el:.0f} s)")
+        head = f"[{finished}/{total}] {row['object']} #{row['trial']} (seed {row['seed']})"
+        if row["failure_reason"] == ERROR:
+            say(f"{head}: ERROR {row['failure_detail']} ({el:.0f} s)")
+        else:
+            ok = "ok" if row["success"] else row["failure_reason"]
+            say(f"{head}: {ok} ({el:.0f} s)")
+        if len(first) < ABORT_AFTER:
+            first.append(row)
+            sigs = {error_signature(r) for r in first if r["failure_reason"] == ERROR}
+            if (
+                len(first) == ABORT_AFTER
+                and len(sigs) == 1
+                and all(r["failure_reason"] == ERROR for r in first)
+            ):
+                abort.append(
+                    f"stopped: the first {ABORT_AFTER} trials all raised the same error "
+                    f"({first[0]['failure_detail']}); this is a bug or a broken install, "
+                    "not a robot result"
+                )
+                say(f"bartop bench: {abort[0]}")
+                return False
+        return True
 
     if finished:
         say(f"resuming: {finished}/{total} trials already stored")
@@ -253,23 +349,41 @@ def run_campaign(
             _run_ray(todo, workers, address, record)
         elif workers == 1:
             for spec in todo:
-                record(run_trial(spec))
+                if not record(run_trial(spec)):
+                    break
         else:
-            with ProcessPoolExecutor(max_workers=workers) as pool:
-                futures = [pool.submit(run_trial, s) for s in todo]
-                for f in as_completed(futures):
-                    record(f.result())
-    rows = store.rows(objects, trials, approach, realism)
+            _run_pool(todo, workers, record)
+    rows = store.rows(objects, trials, approach, realism, lambda o, t: trial_seed(seed, o, t))
     store.close()
     summary = write_outputs(rows, objects, approach, realism, out_dir)
+    if abort:
+        summary["aborted"] = abort[0]
+        raise CampaignAborted(abort[0], summary)
     return summary
+
+
+def _run_pool(
+    todo: list[TrialSpec], workers: int, record: Callable[[dict[str, Any]], bool]
+) -> None:
+    pool = ProcessPoolExecutor(max_workers=workers)
+    try:
+        pending = {pool.submit(run_trial, s) for s in todo}
+        while pending:
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for f in done:
+                if not record(f.result()):
+                    for p in pending:
+                        p.cancel()
+                    return
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _run_ray(
     todo: list[TrialSpec],
     workers: int,
     address: str | None,
-    record: Callable[[dict[str, Any]], None],
+    record: Callable[[dict[str, Any]], bool],
 ) -> None:
     try:
         import ray
@@ -287,7 +401,10 @@ def _run_ray(
     while pending:
         ready, pending = ray.wait(pending, num_returns=1)
         for row in ray.get(ready[0]):
-            record(row)
+            if not record(row):
+                for ref in pending:
+                    ray.cancel(ref)
+                return
 
 
 def _mean(xs: list[float | None]) -> float | None:
@@ -307,20 +424,28 @@ def write_outputs(
     per: dict[str, Any] = {}
     for o in objects:
         rs = [r for r in rows if r["object"] == o]
-        n, k = len(rs), sum(r["success"] for r in rs)
+        judged = [r for r in rs if r["failure_reason"] != ERROR]
+        n, k = len(judged), sum(r["success"] for r in judged)
         reasons: dict[str, int] = {}
-        for r in rs:
+        for r in judged:
             if not r["success"]:
                 reasons[r["failure_reason"]] = reasons.get(r["failure_reason"], 0) + 1
         per[o] = {
-            "trials": n,
+            "trials": n,  # judged trials: errors are not trials of the robot
             "successes": k,
+            "errors": len(rs) - n,
             "rate": k / n if n else None,
             "failures": reasons,
-            **{f"mean_{c}": _mean([r[c] for r in rs]) for c in TIME_COLUMNS},
+            **{f"mean_{c}": _mean([r[c] for r in judged]) for c in TIME_COLUMNS},
         }
-    n_all = len(rows)
-    k_all = sum(r["success"] for r in rows)
+    judged_all = [r for r in rows if r["failure_reason"] != ERROR]
+    n_all = len(judged_all)
+    k_all = sum(r["success"] for r in judged_all)
+    errors = [
+        {c: r[c] for c in ("object", "trial", "seed", "error_type", "error_message", "error_path")}
+        for r in rows
+        if r["failure_reason"] == ERROR
+    ]
     summary = {
         "approach": approach,
         "realism": realism,
@@ -328,9 +453,11 @@ def write_outputs(
         "total": {
             "trials": n_all,
             "successes": k_all,
+            "errors": len(errors),
             "rate": k_all / n_all if n_all else None,
-            **{f"mean_{c}": _mean([r[c] for r in rows]) for c in TIME_COLUMNS},
+            **{f"mean_{c}": _mean([r[c] for r in judged_all]) for c in TIME_COLUMNS},
         },
+        "errors": errors,
     }
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (out_dir / "table.md").write_text(_table_md(per, objects, approach, realism, summary))
@@ -359,6 +486,9 @@ def _table_md(
         "| Success Rate (paper) | " + " | ".join(_pct(PAPER_TABLE_I[o][1]) for o in objects) + " |",
         "| Num. Trials (bartop) | " + " | ".join(str(per[o]["trials"]) for o in objects) + " |",
         "| Success Rate (bartop) | " + " | ".join(_pct(per[o]["rate"]) for o in objects) + " |",
+        "| Errors, not counted (bartop) | "
+        + " | ".join(str(per[o]["errors"]) for o in objects)
+        + " |",
         "| Mean t_total_s (bartop) | "
         + " | ".join(
             "–" if per[o]["mean_t_total_s"] is None else f"{per[o]['mean_t_total_s']:.1f}"
@@ -379,6 +509,18 @@ def _table_md(
         f"{_secs(summary['total']['mean_t_lifted_s'])}.",
         "",
     ]
+    if summary["errors"]:
+        lines += [
+            f"**{len(summary['errors'])} trial(s) raised an error** (a bug or a broken install, "
+            "not a robot result; left out of the success rates above):",
+            "",
+        ]
+        lines += [
+            f"- {e['object']} #{e['trial']} (seed {e['seed']}): {e['error_type']}: "
+            f"{e['error_message']} (in {e['error_path']})"
+            for e in summary["errors"]
+        ]
+        lines.append("")
     return "\n".join(lines)
 
 

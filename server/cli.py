@@ -12,7 +12,21 @@ from typing import Any
 
 from pydantic import ValidationError
 
-EXIT_OK, EXIT_TASK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
+EXIT_OK, EXIT_TASK_FAILED, EXIT_BAD_INPUT, EXIT_ERROR = 0, 1, 2, 3
+SEED_LIMIT = 2**63  # robot.SEED_LIMIT; not imported so `bartop --help` stays fast
+
+
+def _seed(text: str) -> int:
+    """argparse type for --seed: an integer in [0, 2**63) (DESIGN.md "Robot and world")."""
+    try:
+        value = int(text, 10)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected an integer in [0, 2**63), got {text!r}"
+        ) from None
+    if not 0 <= value < SEED_LIMIT:
+        raise argparse.ArgumentTypeError(f"expected an integer in [0, 2**63), got {value}")
+    return value
 
 
 def _serve(args: argparse.Namespace) -> int:
@@ -81,6 +95,10 @@ def _run(args: argparse.Namespace) -> int:
         status = "succeeded" if outcome.success else f"failed ({outcome.failure_reason})"
         print(outcome.tree_text)
         print(f"{args.task} {status} in {outcome.timings['total']['sim_s']:.2f} s simulated")
+    if outcome.error is not None:  # a bug, not a robot result: say so on stderr too
+        e = outcome.error
+        print(f"bartop run: ERROR {e['type']}: {e['message']} (in {e['path']})", file=sys.stderr)
+        return EXIT_ERROR
     return EXIT_OK if outcome.success else EXIT_TASK_FAILED
 
 
@@ -124,7 +142,7 @@ def _token(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
-    from .campaign import CampaignError, parse_objects, run_campaign
+    from .campaign import CampaignAborted, CampaignError, parse_objects, run_campaign
 
     try:
         objects = parse_objects(args.objects)
@@ -143,7 +161,20 @@ def _bench(args: argparse.Namespace) -> int:
     except CampaignError as exc:
         print(f"bartop bench: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    print(json.dumps(summary["total"]))
+    except CampaignAborted as exc:
+        print(json.dumps(exc.summary["total"]))
+        print(f"bartop bench: {exc}", file=sys.stderr)
+        return EXIT_ERROR
+    total = summary["total"]
+    print(json.dumps(total))
+    if total["errors"]:
+        print(
+            f"bartop bench: {total['errors']} trial(s) raised an error, not counted in the "
+            f"success rate; see summary.json 'errors' and table.md in {args.out}",
+            file=sys.stderr,
+        )
+        if not total["trials"]:  # every trial raised: nothing about the robot was measured
+            return EXIT_ERROR
     return EXIT_OK
 
 
@@ -156,7 +187,7 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--port", type=int)
     serve.add_argument("--viser-port", dest="viser_port", type=int)
     serve.add_argument("--scene")
-    serve.add_argument("--seed", type=int)
+    serve.add_argument("--seed", type=_seed)
     serve.add_argument("--realism", choices=["realistic", "ideal"])
     serve.add_argument("--rtf", type=float)
     serve.add_argument("--pacing", choices=["realtime", "fast"])
@@ -172,7 +203,7 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="K=V",
         help="a task parameter; V is parsed as JSON when it can be",
     )
-    run.add_argument("--seed", type=int, default=0)
+    run.add_argument("--seed", type=_seed, default=0)
     run.add_argument("--scene", default="bench")
     run.add_argument("--realism", choices=["realistic", "ideal"], default="realistic")
     run.add_argument("--max-sim-s", dest="max_sim_s", type=float, default=120.0)
@@ -187,7 +218,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("campaign", choices=["grasp"])
     bench.add_argument("--objects", default="all", help="all, or a comma list of objects")
     bench.add_argument("--trials", type=int, default=25)
-    bench.add_argument("--seed", type=int, default=0)
+    bench.add_argument("--seed", type=_seed, default=0)
     bench.add_argument("--workers", type=int, default=2)
     bench.add_argument("--approach", choices=["planned", "reactive"], default="planned")
     bench.add_argument("--backend", choices=["process", "ray"], default="process")

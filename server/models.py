@@ -104,7 +104,7 @@ class SceneReset(Strict):
         max_length=64,
         json_schema_extra=lambda s: s.update(enum=_scene_names()),
     )
-    seed: int = Field(0, ge=0, le=2**31 - 1)
+    seed: int = Field(0, ge=0, lt=2**63, description="any integer in [0, 2**63)")
 
 
 class ObjectPose(BaseModel):

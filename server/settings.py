@@ -16,7 +16,7 @@ class Settings(BaseSettings):
     port: int = Field(8000, ge=1, le=65535)
     viser_port: int = Field(8081, ge=1, le=65535)
     scene: str = "bench"
-    seed: int = Field(0, ge=0)
+    seed: int = Field(0, ge=0, lt=2**63)
     realism: Literal["realistic", "ideal"] = "realistic"
     rtf: float = Field(1.0, gt=0.0, le=100.0)
     pacing: Literal["realtime", "fast"] = "realtime"

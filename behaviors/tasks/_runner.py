@@ -13,6 +13,7 @@ from ._catalog import CATALOG
 from ._context import TaskContext
 
 TICK_PERIOD_S = 0.02
+HISTORY = 1 << 16  # transitions kept; a grasp-and-place makes a few hundred
 
 
 @dataclass
@@ -25,6 +26,11 @@ class TaskOutcome:
     result: dict[str, Any]
     timings: dict[str, dict[str, float]]
     tree_text: str = field(default="", repr=False)
+    # The first exception a leaf raised ({path, type, message, t}); the outcome is then
+    # `error` (a bug, never a task failure: DESIGN.md "Tasks"), whatever the tree returned.
+    error: dict[str, Any] | None = None
+    # Every status change of the run, oldest first ({id, status, t}): equal runs, equal logs.
+    transitions: list[dict[str, Any]] = field(default_factory=list, repr=False)
 
     def to_dict(self) -> dict[str, Any]:
         """DESIGN.md "Output conventions" for `bartop run --json`."""
@@ -36,6 +42,7 @@ class TaskOutcome:
             "failure_reason": self.failure_reason,
             "result": self.result,
             "timings": self.timings,
+            "error": self.error,
         }
 
 
@@ -51,7 +58,8 @@ def execute_in_world(
     ctx = TaskContext(world)
     tree = spec.build(spec.parse(params), ctx)
     sim0, wall0 = world.now(), time.perf_counter()
-    with Executor(tree, clock=world, blackboard=ctx.blackboard) as ex:
+    with Executor(tree, clock=world, blackboard=ctx.blackboard, history=HISTORY) as ex:
+        events = ex.subscribe(maxsize=1024)  # error events, even from subtrees reset since
         while not ex.done:
             if ex.waiting_on_workers:
                 ex.wait_for_workers(0.05)
@@ -62,15 +70,25 @@ def execute_in_world(
                 break
             world.run_for(TICK_PERIOD_S)
             ex.step(world.now())
-        success = ex.done and ex.result is Status.SUCCESS
+        errors = [e["data"] for e in events.drain() if e["type"] == "error"]
+        success = ex.done and ex.result is Status.SUCCESS and not errors
         text = render_text(tree)
+        transitions = ex.history()
     timings = {k: dict(v) for k, v in ctx.timings.items()}
     timings["total"] = {"sim_s": world.now() - sim0, "wall_s": time.perf_counter() - wall0}
-    reason = None if success else (ctx.failure_reason or "failed")
+    error = None
+    if errors:
+        e = errors[0]
+        error = {k: e.get(k) for k in ("path", "type", "message", "t")}
+    reason = None if success else "error" if error else (ctx.failure_reason or "failed")
     result = dict(ctx.result)
-    if not success:
+    if error is not None:
+        result["failure_detail"] = f"{error['type']}: {error['message']} (in {error['path']})"
+    elif not success:
         result["failure_detail"] = ctx.failure_detail or result.get("failure_detail", "")
-    return TaskOutcome(task, params, world.seed, success, reason, result, timings, text)
+    return TaskOutcome(
+        task, params, world.seed, success, reason, result, timings, text, error, transitions
+    )
 
 
 def run_task(

@@ -116,7 +116,8 @@ def test_store_from_before_the_lift_time_columns_resumes(tmp_path: Path) -> None
     """A trials.db written before t_lifted_s / failure_detail existed gains the columns."""
     from server.campaign import TrialStore
 
-    old = [c for c in COLUMNS if c not in ("t_lifted_s", "failure_detail")]
+    new = ("t_lifted_s", "failure_detail", "error_type", "error_message", "error_path")
+    old = [c for c in COLUMNS if c not in new]
     con = sqlite3.connect(tmp_path / "trials.db")
     con.execute(
         f"CREATE TABLE campaign_trials ({', '.join(old)}, realism TEXT, "
@@ -127,7 +128,8 @@ def test_store_from_before_the_lift_time_columns_resumes(tmp_path: Path) -> None
     con.commit()
     con.close()
     store = TrialStore(tmp_path / "trials.db")
-    assert store.done_keys("planned", "ideal") == {("rock", 0)}
+    assert store.done_keys("planned", "ideal") == {("rock", 0, 0)}
     (row,) = store.rows(["rock"], 1, "planned", "ideal")
     assert row["t_lifted_s"] is None and row["failure_detail"] == "" and row["success"]
+    assert row["error_type"] == row["error_message"] == row["error_path"] == ""
     store.close()
