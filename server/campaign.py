@@ -138,13 +138,19 @@ def error_signature(row: dict[str, Any]) -> tuple[str, str, str]:
 
 
 def run_trial(spec: TrialSpec) -> dict[str, Any]:
-    """One trial in a fresh world (runs in a worker process)."""
+    """One trial in a fresh world (runs in a worker process): its results.csv row."""
+    return run_trial_logged(spec)[0]
+
+
+def run_trial_logged(spec: TrialSpec) -> tuple[dict[str, Any], list[dict[str, Any]]]:
+    """One trial: its row and its tree's status transitions ({id, status, t}, oldest first)."""
     from behaviors.tasks import execute_in_world
     from robot import World
 
     wall0 = time.perf_counter()
     params = {"object": spec.object, "approach": spec.approach, "localize": spec.localize}
     err: dict[str, Any] | None = None
+    transitions: list[dict[str, Any]] = []
     try:
         world = World(scene="bench", seed=spec.seed, realism=spec.realism, objects=[spec.object])
         out = execute_in_world(world, "grasp_and_place", params, max_sim_s=TRIAL_MAX_SIM_S)
@@ -153,6 +159,7 @@ def run_trial(spec: TrialSpec) -> dict[str, Any]:
         lifted = out.result.get("t_lifted_s")
         detail = str(out.result.get("failure_detail", "")) if not success else ""
         err = out.error
+        transitions = out.transitions
     except Exception as exc:  # raised outside the tree: an error trial, not a dead campaign
         tm = {k: {"sim_s": 0.0, "wall_s": 0.0} for k in ("perception", "planning", "motion")}
         tm |= {"grasp": {"sim_s": 0.0, "wall_s": 0.0}, "total": {"sim_s": 0.0, "wall_s": 0.0}}
@@ -165,7 +172,7 @@ def run_trial(spec: TrialSpec) -> dict[str, Any]:
     def compute(p: str) -> float:
         return tm[p]["sim_s"] + tm[p]["wall_s"]
 
-    return {
+    row = {
         "object": spec.object,
         "trial": spec.trial,
         "seed": spec.seed,
@@ -184,6 +191,7 @@ def run_trial(spec: TrialSpec) -> dict[str, Any]:
         "error_message": "" if err is None else str(err["message"])[:500],
         "error_path": "" if err is None else str(err["path"]),
     }
+    return row, transitions
 
 
 def _where(exc: BaseException) -> str:
@@ -355,9 +363,8 @@ def run_campaign(
             _run_pool(todo, workers, record)
     rows = store.rows(objects, trials, approach, realism, lambda o, t: trial_seed(seed, o, t))
     store.close()
-    summary = write_outputs(rows, objects, approach, realism, out_dir)
+    summary = write_outputs(rows, objects, approach, realism, out_dir, abort[0] if abort else None)
     if abort:
-        summary["aborted"] = abort[0]
         raise CampaignAborted(abort[0], summary)
     return summary
 
@@ -414,7 +421,12 @@ def _mean(xs: list[float | None]) -> float | None:
 
 
 def write_outputs(
-    rows: list[dict[str, Any]], objects: list[str], approach: str, realism: str, out_dir: Path
+    rows: list[dict[str, Any]],
+    objects: list[str],
+    approach: str,
+    realism: str,
+    out_dir: Path,
+    aborted: str | None = None,
 ) -> dict[str, Any]:
     with open(out_dir / "results.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=list(COLUMNS))
@@ -459,6 +471,8 @@ def write_outputs(
         },
         "errors": errors,
     }
+    if aborted is not None:
+        summary["aborted"] = aborted
     (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     (out_dir / "table.md").write_text(_table_md(per, objects, approach, realism, summary))
     _chart(per, objects, out_dir / "chart.png")
@@ -509,6 +523,8 @@ def _table_md(
         f"{_secs(summary['total']['mean_t_lifted_s'])}.",
         "",
     ]
+    if "aborted" in summary:
+        lines += [f"**Campaign {summary['aborted']}**", ""]
     if summary["errors"]:
         lines += [
             f"**{len(summary['errors'])} trial(s) raised an error** (a bug or a broken install, "

@@ -58,19 +58,28 @@ def execute_in_world(
     ctx = TaskContext(world)
     tree = spec.build(spec.parse(params), ctx)
     sim0, wall0 = world.now(), time.perf_counter()
-    with Executor(tree, clock=world, blackboard=ctx.blackboard, history=HISTORY) as ex:
-        events = ex.subscribe(maxsize=1024)  # error events, even from subtrees reset since
-        while not ex.done:
-            if ex.waiting_on_workers:
-                ex.wait_for_workers(0.05)
-                continue
-            if world.now() - sim0 > max_sim_s:
-                ex.halt()
-                ctx.fail("timeout", f"{task} did not finish within {max_sim_s} s simulated")
-                break
-            world.run_for(TICK_PERIOD_S)
-            ex.step(world.now())
+    # raise_errors: the first exception a leaf raises ends the run as an `error` (no retry
+    # loop re-runs a bug); its record (node path, type, message) arrives as an error event.
+    ex = Executor(tree, clock=world, blackboard=ctx.blackboard, history=HISTORY, raise_errors=True)
+    raised: Exception | None = None
+    with ex:
+        events = ex.subscribe(maxsize=1024)
+        try:
+            while not ex.done:
+                if ex.waiting_on_workers:
+                    ex.wait_for_workers(0.05)
+                    continue
+                if world.now() - sim0 > max_sim_s:
+                    ex.halt()
+                    ctx.fail("timeout", f"{task} did not finish within {max_sim_s} s simulated")
+                    break
+                world.run_for(TICK_PERIOD_S)
+                ex.step(world.now())
+        except Exception as exc:
+            raised = exc
         errors = [e["data"] for e in events.drain() if e["type"] == "error"]
+        if raised is not None and not errors:  # raised by the engine, not by a leaf
+            errors = [{"path": "executor", "type": type(raised).__name__, "message": str(raised)}]
         success = ex.done and ex.result is Status.SUCCESS and not errors
         text = render_text(tree)
         transitions = ex.history()
@@ -79,7 +88,8 @@ def execute_in_world(
     error = None
     if errors:
         e = errors[0]
-        error = {k: e.get(k) for k in ("path", "type", "message", "t")}
+        error = {"path": e.get("path"), "type": e.get("type"), "message": e.get("message")}
+        error["t"] = e.get("t", world.now())
     reason = None if success else "error" if error else (ctx.failure_reason or "failed")
     result = dict(ctx.result)
     if error is not None:

@@ -33,8 +33,10 @@ def test_run_json_prints_the_documented_object(capsys) -> None:
     )
     out = json.loads(capsys.readouterr().out)
     assert code == 0
-    assert set(out) == {"task", "params", "seed", "success", "failure_reason", "result", "timings"}
+    keys = {"task", "params", "seed", "success", "failure_reason", "result", "timings", "error"}
+    assert set(out) == keys
     assert out["success"] is True and out["seed"] == 3 and out["failure_reason"] is None
+    assert out["error"] is None
     assert set(out["timings"]) == {"perception", "planning", "motion", "grasp", "total"}
     assert all(set(v) == {"sim_s", "wall_s"} for v in out["timings"].values())
     assert out["result"]["pos_err_mm"] < 5.0
