@@ -19,6 +19,7 @@ from ._kinematics import RobotModel, robot_joint_limits
 from ._neck import LookAtResult, look_at
 from ._pacing import PACING_MODES, Pacer
 from ._realism import IDEAL, PRESETS, REALISTIC, EpisodeErrors, Realism, realism_preset
+from ._seeds import SEED_LIMIT, check_seed, derive_seed
 from ._sensor_set import EncoderSample, Sensor, SensorSet, WrenchSample
 from ._sensors import CameraSensor, ImageSample, Intrinsics, apply_depth_noise, depth_to_points
 from ._spatial import (
@@ -43,7 +44,7 @@ from ._spec import (
 )
 from ._state import RobotState
 from ._trajectory import JointTrajectory, TrajectorySample
-from ._world import ObjectInfo, World, check_seed
+from ._world import ObjectInfo, World
 from .robots import APPLE, ARMS, ROBOTS, robot_spec
 from .scenes import BENCH, BENCH_OBJECTS, SCENES, BenchObject, scene_spec
 
@@ -60,6 +61,7 @@ __all__ = [
     "REALISTIC",
     "ROBOTS",
     "SCENES",
+    "SEED_LIMIT",
     "ArmMode",
     "BarrettHand",
     "BaseSpec",
@@ -105,6 +107,7 @@ __all__ = [
     "apply_depth_noise",
     "check_seed",
     "depth_to_points",
+    "derive_seed",
     "invert_transform",
     "limit_torques",
     "look_at",

@@ -24,6 +24,7 @@ from ._kinematics import RobotModel
 from ._names import body_id, geom_id, joint_id, model_id, site_id
 from ._realism import EpisodeErrors, Realism, draw_episode_errors, realism_preset
 from ._scene import compile_scene, place_objects
+from ._seeds import check_seed
 from ._sensor_set import (
     ForceTorqueSensor,
     JointEncoders,
@@ -43,13 +44,6 @@ from .scenes import scene_spec as _scene_spec
 
 # Frame rates of simulated time a streaming consumer sees (the SR4000-like ToF runs at 20 Hz).
 CAMERA_RATE_HZ = {"rgb": 15.0, "depth": 20.0}
-
-
-def check_seed(seed: object) -> int:
-    """Seeds are non-negative integers (bool is not one)."""
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
-        raise ConfigurationError(f"seed must be a non-negative integer, got {seed!r}")
-    return int(seed)
 
 
 @dataclass(frozen=True)
