@@ -1,0 +1,81 @@
+"""Stereo model-based tracking of the robot's own hand (paper II-C), RAPiD-style.
+
+`track_hand(world)` renders the stereo pair and returns a `HandTrack`: the hand pose in the
+left stereo camera and in the world (through the believed extrinsics) and `T_fk_to_seen`, the
+correction from where forward kinematics puts the hand to where the cameras see it — or a
+clear ``not_visible`` / ``not_converged`` status and no pose. The pieces are public for tests,
+benchmarks and training: the hand's primitives (`hand_geometry`), its edge model
+(`edge_model`), image gradients and normal search, left/right consistency
+(`consistent_pairs`), the robust pose step (`irls_step`) and the convergence classifier.
+"""
+
+from ._classifier import (
+    CLASSIFIER_FILE,
+    FEATURES,
+    ConvergenceClassifier,
+    classifier_from_json,
+    classifier_path,
+    fit_logistic,
+    load_classifier,
+)
+from ._edges import CREASE, SILHOUETTE, EdgeModel, edge_model
+from ._errors import HandTrackingError
+from ._frame import STEREO_LEFT, STEREO_RIGHT, StereoFrame, believed_configuration, capture_frame
+from ._image import Gradients, Pinhole, image_gradients, project, search_normals
+from ._model import HandGeometry, Primitive, hand_bodies, hand_geometry
+from ._overlay import hand_outlines, overlay_payload
+from ._pose import irls_step, tukey_weights
+from ._skill import track_hand, tracker_for
+from ._stereo import consistent_pairs
+from ._tracker import (
+    NOT_CONVERGED,
+    NOT_VISIBLE,
+    TRACKED,
+    HandTrack,
+    HandTracker,
+    SeedRun,
+    TrackerConfig,
+)
+
+__all__ = [
+    "CLASSIFIER_FILE",
+    "CREASE",
+    "FEATURES",
+    "NOT_CONVERGED",
+    "NOT_VISIBLE",
+    "SILHOUETTE",
+    "STEREO_LEFT",
+    "STEREO_RIGHT",
+    "TRACKED",
+    "ConvergenceClassifier",
+    "EdgeModel",
+    "Gradients",
+    "HandGeometry",
+    "HandTrack",
+    "HandTracker",
+    "HandTrackingError",
+    "Pinhole",
+    "Primitive",
+    "SeedRun",
+    "StereoFrame",
+    "TrackerConfig",
+    "believed_configuration",
+    "capture_frame",
+    "classifier_from_json",
+    "classifier_path",
+    "consistent_pairs",
+    "edge_model",
+    "fit_logistic",
+    "hand_bodies",
+    "hand_geometry",
+    "hand_outlines",
+    "image_gradients",
+    "irls_step",
+    "load_classifier",
+    "overlay_payload",
+    "project",
+    "search_normals",
+    "track_hand",
+    "tracker_for",
+    "tukey_weights",
+]

@@ -1,0 +1,207 @@
+"""The hand's edge model: silhouette and crease edges of its primitives, sampled as control points.
+
+RAPiD tracks a model by a set of control points on its edges. Which edges a convex primitive
+shows depends on where the camera is, so the model is built for one viewpoint (in the hand
+frame): a box shows the edges with at least one face turned to the camera (a silhouette where
+exactly one is, a crease where both are); a cylinder its two rims where cap or side faces the
+camera, and the two side lines tangent to the view; a capsule its tangent side lines and the
+outer halves of its end spheres' outlines. For the stereo pair the model is built from the
+midpoint of the two cameras: a contour point seen from 6 cm to the side moves along the
+surface, but its image moves only by r (1 − cos 0.07) ≈ 0.1 mm.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..._spatial import FloatArray
+from ._model import HandGeometry, Primitive
+
+SILHOUETTE, CREASE = 0, 1
+
+
+@dataclass(frozen=True)
+class EdgeModel:
+    """Control points on the hand's edges for one viewpoint, all in the hand frame.
+
+    Points of one edge are consecutive and share `edge_id` (so they draw as a polyline)."""
+
+    points_m: FloatArray  # N×3
+    tangents: FloatArray  # N×3 unit edge directions
+    edge_id: NDArray[np.int_]  # N
+    kind: NDArray[np.int_]  # N: SILHOUETTE or CREASE
+    geom_id: NDArray[np.int_]  # N: the MuJoCo geom each point lies on
+
+    def __len__(self) -> int:
+        return len(self.edge_id)
+
+    def subset(self, keep: NDArray[np.bool_]) -> EdgeModel:
+        return EdgeModel(
+            self.points_m[keep],
+            self.tangents[keep],
+            self.edge_id[keep],
+            self.kind[keep],
+            self.geom_id[keep],
+        )
+
+
+class _Builder:
+    def __init__(self, step_m: float) -> None:
+        self.step_m = step_m
+        self.pts: list[FloatArray] = []
+        self.tan: list[FloatArray] = []
+        self.kind: list[NDArray[np.int_]] = []
+        self.edge: list[NDArray[np.int_]] = []
+        self.geom: list[NDArray[np.int_]] = []
+        self.n_edges = 0
+
+    def add(self, prim: Primitive, p_g: FloatArray, t_g: FloatArray, kind: NDArray[np.int_]) -> None:
+        """Add one edge's points (geom frame) as a new edge; empty input adds nothing."""
+        if len(p_g) == 0:
+            return
+        R, o = prim.T_hand_geom[:3, :3], prim.T_hand_geom[:3, 3]
+        self.pts.append(p_g @ R.T + o)
+        self.tan.append(t_g @ R.T)
+        self.kind.append(kind)
+        self.edge.append(np.full(len(p_g), self.n_edges))
+        self.geom.append(np.full(len(p_g), prim.geom_id))
+        self.n_edges += 1
+
+    def add_runs(
+        self, prim: Primitive, p_g: FloatArray, t_g: FloatArray, keep: NDArray[np.bool_],
+        kind: NDArray[np.int_],
+    ) -> None:
+        """Add each contiguous run of kept points as its own edge (a drawable polyline)."""
+        idx = np.nonzero(keep)[0]
+        if len(idx) == 0:
+            return
+        breaks = np.nonzero(np.diff(idx) > 1)[0] + 1
+        for run in np.split(idx, breaks):
+            self.add(prim, p_g[run], t_g[run], kind[run])
+
+    def build(self) -> EdgeModel:
+        if not self.pts:
+            z = np.zeros((0, 3))
+            e = np.zeros(0, dtype=int)
+            return EdgeModel(z, z.copy(), e, e.copy(), e.copy())
+        return EdgeModel(
+            np.concatenate(self.pts),
+            np.concatenate(self.tan),
+            np.concatenate(self.edge),
+            np.concatenate(self.kind),
+            np.concatenate(self.geom),
+        )
+
+
+def _line(a: FloatArray, b: FloatArray, step_m: float) -> FloatArray:
+    """Points along a→b at about step_m, ends excluded by half a step (they belong to corners)."""
+    n = max(int(np.ceil(np.linalg.norm(b - a) / step_m)), 1)
+    s = (np.arange(n) + 0.5) / n
+    return a + s[:, None] * (b - a)
+
+
+def _box(b: _Builder, prim: Primitive, o: FloatArray) -> None:
+    size = prim.size_m
+    for k in range(3):
+        i, j = [a for a in range(3) if a != k]
+        for si in (-1.0, 1.0):
+            for sj in (-1.0, 1.0):
+                front_i = si * o[i] > size[i]
+                front_j = sj * o[j] > size[j]
+                if not (front_i or front_j):
+                    continue
+                a = np.zeros(3)
+                a[i], a[j], a[k] = si * size[i], sj * size[j], -size[k]
+                e = a.copy()
+                e[k] = size[k]
+                p = _line(a, e, b.step_m)
+                t = np.zeros_like(p)
+                t[:, k] = 1.0
+                kind = SILHOUETTE if front_i != front_j else CREASE
+                b.add(prim, p, t, np.full(len(p), kind))
+
+
+def _side_lines(b: _Builder, prim: Primitive, o: FloatArray) -> None:
+    """The two generators of a cylinder/capsule side tangent to the rays from o."""
+    r, h = prim.size_m[0], prim.size_m[1]
+    d = float(np.hypot(o[0], o[1]))
+    if d <= r * 1.0001:
+        return  # looking along the axis: no side outline
+    dh = np.array([o[0], o[1]]) / d
+    eh = np.array([-dh[1], dh[0]])
+    c, s = r / d, np.sqrt(1.0 - (r / d) ** 2)
+    for sign in (-1.0, 1.0):
+        xy = r * (c * dh + sign * s * eh)
+        p = _line(np.array([xy[0], xy[1], -h]), np.array([xy[0], xy[1], h]), b.step_m)
+        t = np.tile([0.0, 0.0, 1.0], (len(p), 1))
+        b.add(prim, p, t, np.full(len(p), SILHOUETTE))
+
+
+def _circle(r: float, step_m: float) -> tuple[FloatArray, FloatArray]:
+    n = max(int(np.ceil(2 * np.pi * r / step_m)), 8)
+    th = 2 * np.pi * np.arange(n) / n
+    return np.cos(th), np.sin(th)
+
+
+def _cylinder(b: _Builder, prim: Primitive, o: FloatArray) -> None:
+    r, h = prim.size_m[0], prim.size_m[1]
+    c, s = _circle(r, b.step_m)
+    side_front = (c * o[0] + s * o[1]) > r
+    for sz in (-1.0, 1.0):
+        cap_front = sz * o[2] > h
+        keep = side_front | cap_front
+        p = np.stack([r * c, r * s, np.full_like(c, sz * h)], axis=1)
+        t = np.stack([-s, c, np.zeros_like(c)], axis=1)
+        kind = np.where(side_front & cap_front, CREASE, SILHOUETTE)
+        # Start the circle at a hidden point so a visible arc is never split in two.
+        if keep.any() and not keep.all():
+            roll = -int(np.argmin(keep))
+            p, t, keep, kind = (np.roll(x, roll, axis=0) for x in (p, t, keep, kind))
+        b.add_runs(prim, p, t, keep, kind)
+    _side_lines(b, prim, o)
+
+
+def _capsule(b: _Builder, prim: Primitive, o: FloatArray) -> None:
+    r, h = prim.size_m[0], prim.size_m[1]
+    _side_lines(b, prim, o)
+    for sz in (-1.0, 1.0):
+        centre = np.array([0.0, 0.0, sz * h])
+        v = o - centre
+        d = float(np.linalg.norm(v))
+        if d <= r * 1.0001:
+            continue
+        e = v / d
+        # Any two unit vectors spanning the plane normal to the view ray.
+        helper = np.array([1.0, 0.0, 0.0]) if abs(e[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
+        m1 = np.cross(e, helper)
+        m1 /= np.linalg.norm(m1)
+        m2 = np.cross(e, m1)
+        c, s = _circle(r, b.step_m)
+        m = c[:, None] * m1 + s[:, None] * m2
+        p = centre + r * ((r / d) * e + np.sqrt(1 - (r / d) ** 2) * m)
+        t = -s[:, None] * m1 + c[:, None] * m2
+        keep = sz * (p[:, 2] - centre[2]) > 0  # the outer half; the side lines do the rest
+        if keep.any() and not keep.all():
+            roll = -int(np.argmin(keep))
+            p, t, keep = (np.roll(x, roll, axis=0) for x in (p, t, keep))
+        b.add_runs(prim, p, t, keep, np.full(len(p), SILHOUETTE))
+
+
+def edge_model(geometry: HandGeometry, eye_hand_m: FloatArray, step_m: float = 0.004) -> EdgeModel:
+    """Control points every `step_m` on the edges the hand shows to a camera at `eye_hand_m`.
+
+    Only self-occlusion within each convex primitive is decided here; occlusion by other
+    geoms (the palm hiding a finger, the wrist hiding the palm) is left to ray casting.
+    """
+    if step_m <= 0:
+        raise ValueError(f"control point spacing must be positive, got {step_m}")
+    b = _Builder(step_m)
+    eye = np.asarray(eye_hand_m, dtype=float)
+    for prim in geometry.primitives:
+        Tg = prim.T_hand_geom
+        o = Tg[:3, :3].T @ (eye - Tg[:3, 3])
+        {"box": _box, "cylinder": _cylinder, "capsule": _capsule}[prim.kind](b, prim, o)
+    return b.build()

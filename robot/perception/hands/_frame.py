@@ -1,0 +1,100 @@
+"""One stereo observation of the hand: both images, the believed camera rig, the FK prediction.
+
+Capturing (rendering) is kept apart from tracking so benchmarks can time the tracker alone,
+and tests can hand the tracker images they drew into.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..._assets import EE_SITE, ROBOT_JOINTS
+from ..._spatial import FloatArray, invert_transform
+from ..._world import World
+from ._errors import HandTrackingError
+from ._image import F_MJ_OPT, Pinhole
+
+STEREO_LEFT, STEREO_RIGHT = "stereo_left", "stereo_right"
+
+
+@dataclass(frozen=True)
+class StereoFrame:
+    """What the tracker gets: images and what the robot believes about its cameras and arm.
+
+    Camera poses are MuJoCo camera frames (−z forward, +y up) through the believed
+    (mis-calibrated) extrinsics; `q_rad` is the believed robot configuration (ROBOT_JOINTS
+    order) whose forward kinematics predicts the hand pose."""
+
+    images: dict[str, NDArray[np.uint8]]
+    cameras: tuple[str, str]
+    intrinsics: dict[str, Pinhole]
+    T_world_cam: dict[str, FloatArray]
+    q_rad: FloatArray
+    T_world_hand_fk: FloatArray
+    t_s: float
+
+    @property
+    def T_left_right_opt(self) -> FloatArray:
+        """Pose of the right camera's optical frame in the left one's."""
+        left, right = self.cameras
+        return (
+            F_MJ_OPT @ invert_transform(self.T_world_cam[left]) @ self.T_world_cam[right] @ F_MJ_OPT
+        )
+
+
+def believed_configuration(world: World) -> FloatArray:
+    """The robot configuration the robot believes (encoder readings), in ROBOT_JOINTS order."""
+    s = world.state()
+    return np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+
+
+def capture_frame(
+    world: World,
+    q_rad: FloatArray | None = None,
+    images: dict[str, NDArray[np.uint8]] | None = None,
+    cameras: tuple[str, str] = (STEREO_LEFT, STEREO_RIGHT),
+    frame: str = EE_SITE,
+) -> StereoFrame:
+    """Render (or take) both stereo images and read the believed rig and FK prediction.
+
+    `q_rad` overrides the believed configuration (a test injects joint errors this way);
+    `images` overrides the rendered images (a test draws distractors into them).
+    """
+    if world.cameras is None:
+        raise HandTrackingError("bad_input", "the world has no camera rig")
+    if len(cameras) != 2 or cameras[0] == cameras[1]:
+        raise HandTrackingError("bad_input", f"expected two distinct cameras, got {cameras}")
+    q = believed_configuration(world) if q_rad is None else np.asarray(q_rad, dtype=float)
+    if q.shape != (len(ROBOT_JOINTS),) or not np.all(np.isfinite(q)):
+        raise HandTrackingError(
+            "bad_input", f"q_rad must be {len(ROBOT_JOINTS)} finite joint values, got {q.shape}"
+        )
+    if images is None:
+        if not world.gl_available:
+            raise HandTrackingError("no_gl", "hand tracking needs RGB images: the world has no GL")
+        images = {c: world.render_rgb(c) for c in cameras}
+    K, T = {}, {}
+    for c in cameras:
+        if c not in images:
+            raise HandTrackingError("bad_input", f"no image for camera {c!r}; got {list(images)}")
+        k = world.cameras.intrinsics(c)  # raises UnknownNameError for an unknown camera
+        K[c] = Pinhole(float(k.f_px), float(k.cx), float(k.cy), int(k.width), int(k.height))
+        im = np.asarray(images[c])
+        if im.shape != (k.height, k.width, 3) or im.dtype != np.uint8:
+            raise HandTrackingError(
+                "bad_input",
+                f"image for {c!r} must be {k.height}×{k.width}×3 uint8, got {im.shape} {im.dtype}",
+            )
+        T[c] = world.T_world_camera(c, believed=True)
+    return StereoFrame(
+        {c: np.asarray(images[c]) for c in cameras},
+        (cameras[0], cameras[1]),
+        K,
+        T,
+        q,
+        world.robot.frame_pose(q, frame),
+        world.sim_time_s,
+    )

@@ -1,0 +1,138 @@
+"""Robust 6-DoF pose update from edge offsets: Tukey-weighted Gauss-Newton (IRLS).
+
+The pose is X_cam = R X_hand + t in the left camera's optical frame. A step (v, ω) moves it to
+R ← exp(ω) R, t ← t + v: rotation about the hand's own origin, which keeps translation and
+rotation nearly decoupled (a rotation about the camera centre would couple them badly).
+A control point's edge moves along its normal by a·(v + ω × (X − t)) = [a, (X − t) × a]·(v, ω).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from ..._spatial import FloatArray, rotation_about_axis
+
+TUKEY_C = 4.685
+
+
+def tukey_weights(r: FloatArray, scale: float) -> FloatArray:
+    u = r / (TUKEY_C * scale)
+    w = (1.0 - u**2) ** 2
+    return np.where(np.abs(u) < 1.0, w, 0.0)
+
+
+def robust_scale(r: FloatArray, floor_px: float) -> float:
+    """1.4826 × MAD, floored: a perfect fit must not shrink the scale to zero."""
+    if len(r) == 0:
+        return floor_px
+    return max(1.4826 * float(np.median(np.abs(r))), floor_px)
+
+
+def pose_rows(a: FloatArray, X_cam: FloatArray, t: FloatArray) -> FloatArray:
+    """N×6 Jacobian rows of the normal offsets with respect to (v, ω)."""
+    p = X_cam - t
+    cross = np.stack(
+        [
+            p[:, 1] * a[:, 2] - p[:, 2] * a[:, 1],
+            p[:, 2] * a[:, 0] - p[:, 0] * a[:, 2],
+            p[:, 0] * a[:, 1] - p[:, 1] * a[:, 0],
+        ],
+        axis=1,
+    )
+    return np.concatenate([a, cross], axis=1)
+
+
+def irls_step(
+    rows: FloatArray,
+    offsets_px: FloatArray,
+    floor_px: float = 0.4,
+    inner: int = 2,
+    damping: float = 1e-6,
+) -> tuple[FloatArray, FloatArray, float]:
+    """The (v, ω) step minimising Σ ρ_Tukey(d − rows·δ), with its final weights and scale."""
+    delta = np.zeros(6)
+    w = np.ones(len(offsets_px))
+    scale = floor_px
+    for _ in range(inner):
+        r = offsets_px - rows @ delta
+        scale = robust_scale(r[w > 0] if np.any(w > 0) else r, floor_px)
+        w = tukey_weights(r, scale)
+        if np.count_nonzero(w) < 6:
+            break
+        Aw = rows * w[:, None]
+        H = Aw.T @ rows
+        H[np.diag_indices(6)] += damping * np.trace(H) / 6.0 + 1e-12
+        delta = np.linalg.solve(H, Aw.T @ offsets_px)
+    return delta, w, scale
+
+
+def apply_step(
+    R: FloatArray, t: FloatArray, delta: FloatArray, max_trans_m: float, max_rot_rad: float
+) -> tuple[FloatArray, FloatArray]:
+    """Apply (v, ω) with each part clamped to a trust region."""
+    v, w = delta[:3].copy(), delta[3:].copy()
+    nv, nw = float(np.linalg.norm(v)), float(np.linalg.norm(w))
+    if nv > max_trans_m:
+        v *= max_trans_m / nv
+    if nw > max_rot_rad:
+        w *= max_rot_rad / nw
+    return rotation_about_axis(w, float(np.linalg.norm(w))) @ R, t + v
+
+
+def irls_steps(
+    rows: FloatArray,
+    offsets_px: FloatArray,
+    mask: NDArray[np.bool_],
+    floor_px: float = 0.4,
+    inner: int = 2,
+    damping: float = 1e-6,
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """`irls_step` for S independent problems at once: rows S×M×6, offsets and mask S×M.
+
+    Returns steps S×6, weights S×M and robust scales S; a problem with fewer than 12 usable
+    measurements gets a zero step and zero weights (it cannot constrain six unknowns).
+    """
+    S = rows.shape[0]
+    delta = np.zeros((S, 6))
+    w = mask.astype(float)
+    scale = np.full(S, floor_px)
+    enough = mask.sum(axis=1) >= 12
+    for _ in range(inner):
+        r = offsets_px - (rows @ delta[..., None])[..., 0]
+        use = mask & (w > 0)
+        # Per-problem median of |r| over the used rows: sort with unused rows pushed last.
+        srt = np.sort(np.where(use, np.abs(r), np.inf), axis=1)
+        cnt = use.sum(axis=1)
+        med = srt[np.arange(S), np.maximum(cnt - 1, 0) // 2]
+        med = np.where(cnt > 0, med, floor_px)
+        scale = np.maximum(1.4826 * med, floor_px)
+        w = tukey_weights(r, scale[:, None]) * mask
+        Aw = rows * w[..., None]
+        H = Aw.transpose(0, 2, 1) @ rows
+        tr = np.trace(H, axis1=1, axis2=2)
+        H[:, np.arange(6), np.arange(6)] += (damping * tr / 6.0 + 1e-12)[:, None]
+        b = (Aw.transpose(0, 2, 1) @ offsets_px[..., None])[..., 0]
+        delta = np.linalg.solve(H, b[..., None])[..., 0]
+        delta[~enough] = 0.0
+    w[~enough] = 0.0
+    return delta, w, scale
+
+
+def apply_steps(
+    R: FloatArray, t: FloatArray, delta: FloatArray, max_trans_m: float, max_rot_rad: float
+) -> tuple[FloatArray, FloatArray]:
+    """`apply_step` for S poses (R S×3×3, t S×3, delta S×6), Rodrigues vectorised."""
+    v, w = delta[:, :3].copy(), delta[:, 3:].copy()
+    nv = np.linalg.norm(v, axis=1, keepdims=True)
+    nw = np.linalg.norm(w, axis=1, keepdims=True)
+    v *= np.minimum(1.0, max_trans_m / np.maximum(nv, 1e-15))
+    w *= np.minimum(1.0, max_rot_rad / np.maximum(nw, 1e-15))
+    ang = np.linalg.norm(w, axis=1)
+    k = w / np.maximum(ang, 1e-15)[:, None]
+    K = np.zeros((len(w), 3, 3))
+    K[:, 0, 1], K[:, 0, 2], K[:, 1, 2] = -k[:, 2], k[:, 1], -k[:, 0]
+    K[:, 1, 0], K[:, 2, 0], K[:, 2, 1] = k[:, 2], -k[:, 1], k[:, 0]
+    s, c = np.sin(ang)[:, None, None], np.cos(ang)[:, None, None]
+    dR = np.eye(3) + s * K + (1 - c) * (K @ K)
+    return dR @ R, t + v

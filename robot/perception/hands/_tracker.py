@@ -1,0 +1,315 @@
+"""Stereo RAPiD hand tracking (paper II-C): seeds → re-projection iterations → best by classifier.
+
+Per frame: build the edge model at the FK prediction, keep the control points the ray caster
+says both cameras see, then from each seed pose iterate: project, search each normal for the
+strongest gradient peaks, keep left/right-consistent edges, take a Tukey IRLS pose step. The
+convergence classifier scores each seed's final statistics; the best seed wins, and its pose is
+reported only when the classifier calls it converged.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from ..._assets import EE_SITE
+from ..._spatial import FloatArray, invert_transform, make_transform, rotation_angle_rad
+from ..._world import World
+from ._classifier import FEATURES, ConvergenceClassifier, load_classifier
+from ._edges import EdgeModel, edge_model
+from ._errors import HandTrackingError
+from ._frame import StereoFrame
+from ._image import F_MJ_OPT, Gradients, edge_normals, image_gradients, in_image, project
+from ._image import search_normals
+from ._model import HandGeometry, hand_geometry
+from ._pose import apply_steps, irls_steps, pose_rows
+from ._stereo import consistent_pairs
+
+TRACKED, NOT_VISIBLE, NOT_CONVERGED = "tracked", "not_visible", "not_converged"
+
+
+@dataclass(frozen=True)
+class TrackerConfig:
+    """Tuning of the tracker; the defaults are what bench/hand_tracking.py measures."""
+
+    step_m: float = 0.004  # control point spacing along edges
+    radii_px: tuple[int, ...] = (8, 6, 5, 4, 3, 3)  # search range per iteration (also the count)
+    seed_offsets_m: tuple[tuple[float, float, float], ...] = (
+        (0.0, 0.0, 0.0),
+        (0.0, 0.0, 0.012),
+        (0.0, 0.0, -0.012),
+        (0.008, 0.0, 0.0),
+        (-0.008, 0.0, 0.0),
+        (0.0, 0.008, 0.0),
+        (0.0, -0.008, 0.0),
+    )  # around the FK prediction, left optical frame (z = depth, the weak direction)
+    prior_m: float = 0.012  # std of a control point's 3-D error, for the consistency test
+    sigma_px: float = 0.6  # edge localisation noise, for the consistency test
+    min_strength: float = 2.0  # weakest gradient peak accepted [grey levels / px]
+    stereo_consistency: bool = True  # False: use each image's strongest edge (ablation)
+    min_points: int = 20  # fewer visible control points in both images → not_visible
+    visibility_tol_m: float = 0.004  # a ray stopping this much short of a point occludes it
+    margin_px: float = 4.0
+    max_step_m: float = 0.015
+    max_step_rad: float = np.deg2rad(5.0)
+    frame: str = EE_SITE
+
+
+@dataclass(frozen=True)
+class SeedRun:
+    """One seed's tracking run: final pose (left optical frame), statistics, iterations."""
+
+    T_opt_hand: FloatArray
+    features: FloatArray  # in _classifier.FEATURES order
+    iterations: int
+    n_consistent: int
+
+
+@dataclass(frozen=True)
+class HandTrack:
+    """The tracker's answer for one frame.
+
+    `status` is ``tracked`` (poses set), ``not_visible`` (a camera does not see enough of the
+    hand at the FK prediction) or ``not_converged`` (no seed converged); only ``tracked``
+    carries poses, so a wrong pose is never reported. Camera-frame poses are in the MuJoCo
+    frame of `camera` (the left stereo camera, −z forward), world poses through its believed
+    extrinsics. `T_fk_to_seen` = T_world_hand_fk⁻¹ · T_world_hand: the hand frame the cameras
+    see, expressed in the frame forward kinematics predicts (tasks aim with it).
+    """
+
+    status: str
+    camera: str
+    T_world_hand_fk: FloatArray
+    T_cam_hand_fk: FloatArray
+    T_cam_hand: FloatArray | None = None
+    T_world_hand: FloatArray | None = None
+    T_fk_to_seen: FloatArray | None = None
+    probability: float = 0.0
+    n_points: int = 0  # control points visible in both cameras
+    n_consistent: int = 0  # of those, edges found consistently in the best seed's last pass
+    iterations: int = 0
+    seeds: int = 0
+    compute_s: float = 0.0  # tracking wall time, rendering excluded
+    detail: str = ""
+    features: FloatArray | None = None
+    model: EdgeModel | None = field(default=None, repr=False)
+
+    @property
+    def ok(self) -> bool:
+        return self.status == TRACKED
+
+
+@dataclass
+class _Prepared:
+    """Per-frame state shared by every seed."""
+
+    model: EdgeModel
+    grads: tuple[Gradients, Gradients]
+    T_opt_hand_fk: FloatArray
+    T_rl: FloatArray  # right optical ← left optical
+
+
+class HandTracker:
+    """Tracks the hand of one World's robot (keeps a private MjData for visibility rays)."""
+
+    def __init__(
+        self,
+        world: World,
+        config: TrackerConfig | None = None,
+        classifier: ConvergenceClassifier | None = None,
+    ) -> None:
+        self.config = config or TrackerConfig()
+        self.classifier = classifier if classifier is not None else load_classifier()
+        self._model = world.mj_model
+        self._qadr = world.robot_qpos_addresses
+        self._data = mujoco.MjData(self._model)
+        # Scene objects are not part of the robot's belief about itself: park every free body
+        # far below the floor so visibility rays meet only the robot (and fixed furniture).
+        for j in range(self._model.njnt):
+            if self._model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
+                a = self._model.jnt_qposadr[j]
+                self._data.qpos[a : a + 3] = (0.0, 0.0, -100.0)
+
+    def serves(self, world: World) -> bool:
+        return world.mj_model is self._model
+
+    # -- per frame ------------------------------------------------------------------------
+    def _geometry(self, q_rad: FloatArray) -> HandGeometry:
+        self._data.qpos[self._qadr] = q_rad
+        mujoco.mj_kinematics(self._model, self._data)
+        return hand_geometry(self._model, self._data, self.config.frame)
+
+    def _visible(self, frame: StereoFrame, model: EdgeModel, cam: str) -> NDArray[np.bool_]:
+        """Control points (at the FK prediction) that camera `cam` sees unoccluded in-image."""
+        cfg = self.config
+        T_wh = frame.T_world_hand_fk
+        P_w = model.points_m @ T_wh[:3, :3].T + T_wh[:3, 3]
+        T_wc = frame.T_world_cam[cam]
+        X_opt = (P_w - T_wc[:3, 3]) @ T_wc[:3, :3] @ F_MJ_OPT[:3, :3]
+        uv, _, front = project(frame.intrinsics[cam], X_opt)
+        ok = front & in_image(frame.intrinsics[cam], uv, cfg.margin_px)
+        idx = np.nonzero(ok)[0]
+        if len(idx) == 0:
+            return ok
+        vec = (P_w[idx] - T_wc[:3, 3]).ravel()
+        n = len(idx)
+        geomid = np.full(n, -1, dtype=np.int32)
+        dist = np.zeros(n)
+        mujoco.mj_multiRay(
+            self._model, self._data, T_wc[:3, 3].copy(), vec,
+            np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, -1, geomid, dist, None, n, 1e9,
+        )  # fmt: skip
+        length = np.linalg.norm(P_w[idx] - T_wc[:3, 3], axis=1)
+        # Unnormalised rays: dist is the fraction of the way to the point.
+        clear = (geomid < 0) | (dist * length >= length - cfg.visibility_tol_m)
+        ok[idx] = clear
+        return ok
+
+    def prepare(self, frame: StereoFrame) -> _Prepared | str:
+        """The per-frame edge model and gradients, or the reason the hand is not visible."""
+        left, right = frame.cameras
+        geometry = self._geometry(frame.q_rad)
+        T_hw = invert_transform(frame.T_world_hand_fk)
+        eye_w = 0.5 * (frame.T_world_cam[left][:3, 3] + frame.T_world_cam[right][:3, 3])
+        model = edge_model(geometry, T_hw[:3, :3] @ eye_w + T_hw[:3, 3], self.config.step_m)
+        vis_l = self._visible(frame, model, left)
+        vis_r = self._visible(frame, model, right)
+        both = vis_l & vis_r
+        if np.count_nonzero(both) < self.config.min_points:
+            return (
+                f"{np.count_nonzero(vis_l)} of {len(model)} hand edge points visible in "
+                f"{left}, {np.count_nonzero(vis_r)} in {right}, {np.count_nonzero(both)} in "
+                f"both; {self.config.min_points} needed"
+            )
+        T_opt_hand = F_MJ_OPT @ invert_transform(frame.T_world_cam[left]) @ frame.T_world_hand_fk
+        return _Prepared(
+            model.subset(both),
+            (image_gradients(frame.images[left]), image_gradients(frame.images[right])),
+            T_opt_hand,
+            invert_transform(frame.T_left_right_opt),
+        )
+
+    def run_seeds(
+        self, frame: StereoFrame, prep: _Prepared, seeds: list[FloatArray]
+    ) -> list[SeedRun]:
+        """Re-projection iterations from every seed pose (left optical frame), in lockstep.
+
+        All seeds advance together as one batch of S×N control points, so a seed costs a
+        fraction of an iteration's fixed overhead; each seed keeps its own robust solve.
+        """
+        cfg = self.config
+        Kl, Kr = (frame.intrinsics[c] for c in frame.cameras)
+        X_h, T_h = prep.model.points_m, prep.model.tangents
+        S, N = len(seeds), len(X_h)
+        R = np.array([T[:3, :3] for T in seeds])
+        t = np.array([T[:3, 3] for T in seeds])
+        R_rl, t_rl = prep.T_rl[:3, :3], prep.T_rl[:3, 3]
+        stats = np.zeros((S, len(FEATURES)))
+        n_ok = np.zeros(S, dtype=int)
+        last_step = np.zeros(S)
+        for radius in cfg.radii_px:
+            X_l = ((R @ X_h.T).transpose(0, 2, 1) + t[:, None, :]).reshape(-1, 3)
+            Tg_l = (R @ T_h.T).transpose(0, 2, 1).reshape(-1, 3)
+            X_r = X_l @ R_rl.T + t_rl
+            uv_l, J_l, f_l = project(Kl, X_l)
+            uv_r, J_r, f_r = project(Kr, X_r)
+            n_l = edge_normals(J_l, Tg_l)
+            n_r = edge_normals(J_r, Tg_l @ R_rl.T)
+            a_l = n_l[:, 0:1] * J_l[:, 0] + n_l[:, 1:2] * J_l[:, 1]
+            a_r = (n_r[:, 0:1] * J_r[:, 0] + n_r[:, 1:2] * J_r[:, 1]) @ R_rl  # in the left frame
+            valid = f_l & f_r & in_image(Kl, uv_l, 2.0) & in_image(Kr, uv_r, 2.0)
+            off_l, str_l = search_normals(prep.grads[0], uv_l, n_l, radius, 2, cfg.min_strength)
+            off_r, str_r = search_normals(prep.grads[1], uv_r, n_r, radius, 2, cfg.min_strength)
+            if cfg.stereo_consistency:
+                d_l, d_r, _, ok = consistent_pairs(
+                    a_l, a_r, off_l, str_l, off_r, str_r, cfg.prior_m, cfg.sigma_px
+                )
+                ok_l = ok_r = ok & valid
+            else:
+                d_l, d_r = off_l[:, 0], off_r[:, 0]
+                ok_l, ok_r = valid & np.isfinite(d_l), valid & np.isfinite(d_r)
+            t_pt = np.repeat(t, N, axis=0)
+            rows = np.concatenate(
+                [pose_rows(a_l, X_l, t_pt).reshape(S, N, 6), pose_rows(a_r, X_l, t_pt).reshape(S, N, 6)],
+                axis=1,
+            )
+            mask = np.concatenate([ok_l.reshape(S, N), ok_r.reshape(S, N)], axis=1)
+            d = np.where(mask, np.concatenate([d_l.reshape(S, N), d_r.reshape(S, N)], axis=1), 0.0)
+            strength = np.abs(np.concatenate([str_l[:, 0].reshape(S, N), str_r[:, 0].reshape(S, N)], axis=1))
+            delta, w, scale = irls_steps(rows, d, mask)
+            r = d - (rows @ delta[..., None])[..., 0]
+            wsum = np.maximum(w.sum(axis=1), 1e-9)
+            residual = np.sqrt(np.sum(w * r**2, axis=1) / wsum)
+            R, t = apply_steps(R, t, delta, cfg.max_step_m, cfg.max_step_rad)
+            last_step = np.linalg.norm(delta[:, :3], axis=1)
+            n_ok = (ok_l & ok_r).reshape(S, N).sum(axis=1)
+            m_str = np.array([float(np.mean(strength[k][mask[k]])) if mask[k].any() else 0.0 for k in range(S)])
+            T0 = prep.T_opt_hand_fk
+            moved = np.linalg.norm(t - T0[:3, 3], axis=1)
+            turned = np.array([rotation_angle_rad(Rk @ T0[:3, :3].T) for Rk in R])
+            stats = np.stack(
+                [
+                    n_ok / max(N, 1),
+                    np.count_nonzero(w > 0, axis=1) / (2.0 * max(N, 1)),
+                    residual,
+                    scale,
+                    m_str,
+                    last_step * 1e3,
+                    moved * 1e3,
+                    np.rad2deg(turned),
+                ],
+                axis=1,
+            )
+        return [
+            SeedRun(make_transform(R[k], t[k]), stats[k], len(cfg.radii_px), int(n_ok[k]))
+            for k in range(S)
+        ]
+
+    def seeds(self, prep: _Prepared) -> list[FloatArray]:
+        out = []
+        for off in self.config.seed_offsets_m:
+            T = prep.T_opt_hand_fk.copy()
+            T[:3, 3] += np.asarray(off)
+            out.append(T)
+        return out
+
+    def track(self, frame: StereoFrame) -> HandTrack:
+        t0 = time.perf_counter()
+        left = frame.cameras[0]
+        T_cam_hand_fk = invert_transform(frame.T_world_cam[left]) @ frame.T_world_hand_fk
+        base = {"camera": left, "T_world_hand_fk": frame.T_world_hand_fk, "T_cam_hand_fk": T_cam_hand_fk}
+        prep = self.prepare(frame)
+        if isinstance(prep, str):
+            return HandTrack(NOT_VISIBLE, **base, compute_s=time.perf_counter() - t0, detail=prep)
+        runs = self.run_seeds(frame, prep, self.seeds(prep))
+        feats = np.array([r.features for r in runs])
+        prob = self.classifier.probability(feats)
+        best = int(np.argmax(prob))
+        run = runs[best]
+        common = {
+            "probability": float(prob[best]),
+            "n_points": len(prep.model),
+            "n_consistent": run.n_consistent,
+            "iterations": int(sum(r.iterations for r in runs)),
+            "seeds": len(runs),
+            "features": run.features,
+            "model": prep.model,
+        }
+        if prob[best] < 0.5:
+            return HandTrack(
+                NOT_CONVERGED, **base, **common, compute_s=time.perf_counter() - t0,
+                detail=f"best of {len(runs)} seeds has p(converged) = {prob[best]:.2f} < 0.5",
+            )  # fmt: skip
+        T_cam_hand = F_MJ_OPT @ run.T_opt_hand
+        T_world_hand = frame.T_world_cam[left] @ T_cam_hand
+        return HandTrack(
+            TRACKED, **base, **common,
+            T_cam_hand=T_cam_hand,
+            T_world_hand=T_world_hand,
+            T_fk_to_seen=invert_transform(frame.T_world_hand_fk) @ T_world_hand,
+            compute_s=time.perf_counter() - t0,
+        )  # fmt: skip
