@@ -22,20 +22,30 @@ from ._edges import CREASE, SILHOUETTE, EdgeModel, edge_model
 from ._errors import HandTrackingError
 from ._frame import STEREO_LEFT, STEREO_RIGHT, StereoFrame, believed_configuration, capture_frame
 from ._image import Gradients, Pinhole, image_gradients, project, search_normals
-from ._model import HandGeometry, Primitive, hand_bodies, hand_geometry
+from ._model import HandGeometry, Primitive, hand_bodies, hand_geometry, hand_geoms
 from ._overlay import hand_outlines, overlay_payload
 from ._pose import irls_step, tukey_weights
 from ._skill import track_hand, tracker_for
+from ._staging import (
+    WORKSPACE_HI_M,
+    WORKSPACE_LO_M,
+    pose_error_mm_deg,
+    present_hand,
+    sample_hand_pose,
+    true_hand_in_camera,
+)
 from ._stereo import consistent_pairs
 from ._tracker import (
     NOT_CONVERGED,
     NOT_VISIBLE,
     TRACKED,
+    EdgeMatches,
     HandTrack,
     HandTracker,
     SeedRun,
     TrackerConfig,
 )
+from ._training import labelled_runs, perturbed_seeds, train_classifier
 
 __all__ = [
     "CLASSIFIER_FILE",
@@ -47,7 +57,10 @@ __all__ = [
     "STEREO_LEFT",
     "STEREO_RIGHT",
     "TRACKED",
+    "WORKSPACE_HI_M",
+    "WORKSPACE_LO_M",
     "ConvergenceClassifier",
+    "EdgeMatches",
     "EdgeModel",
     "Gradients",
     "HandGeometry",
@@ -68,14 +81,22 @@ __all__ = [
     "fit_logistic",
     "hand_bodies",
     "hand_geometry",
+    "hand_geoms",
     "hand_outlines",
     "image_gradients",
     "irls_step",
+    "labelled_runs",
     "load_classifier",
     "overlay_payload",
+    "perturbed_seeds",
+    "pose_error_mm_deg",
+    "present_hand",
     "project",
+    "sample_hand_pose",
     "search_normals",
     "track_hand",
     "tracker_for",
+    "train_classifier",
+    "true_hand_in_camera",
     "tukey_weights",
 ]

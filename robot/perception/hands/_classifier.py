@@ -75,7 +75,8 @@ def fit_logistic(
     y = np.asarray(y, dtype=float)
     if X.ndim != 2 or X.shape[1] != len(FEATURES) or len(y) != len(X):
         raise HandTrackingError(
-            "bad_input", f"expected N×{len(FEATURES)} features and N labels, got {X.shape}, {y.shape}"
+            "bad_input",
+            f"expected N×{len(FEATURES)} features and N labels, got {X.shape}, {y.shape}",
         )
     if y.min() == y.max():
         raise HandTrackingError("bad_input", "training needs both converged and diverged runs")

@@ -49,62 +49,92 @@ class EdgeModel:
 
 
 class _Builder:
-    def __init__(self, step_m: float) -> None:
+    """Collects edges in their geoms' frames; `build` moves them all to the hand frame at once."""
+
+    def __init__(self, prims: tuple[Primitive, ...], step_m: float) -> None:
+        self.prims = prims
         self.step_m = step_m
         self.pts: list[FloatArray] = []
         self.tan: list[FloatArray] = []
-        self.kind: list[NDArray[np.int_]] = []
-        self.edge: list[NDArray[np.int_]] = []
-        self.geom: list[NDArray[np.int_]] = []
-        self.n_edges = 0
+        self.kind: list[NDArray[np.int_] | int] = []
+        self.owner: list[int] = []  # primitive index per edge
+        self.count: list[int] = []
 
-    def add(self, prim: Primitive, p_g: FloatArray, t_g: FloatArray, kind: NDArray[np.int_]) -> None:
+    def add(
+        self, prim: int, p_g: FloatArray, t_g: FloatArray, kind: NDArray[np.int_] | int
+    ) -> None:
         """Add one edge's points (geom frame) as a new edge; empty input adds nothing."""
         if len(p_g) == 0:
             return
-        R, o = prim.T_hand_geom[:3, :3], prim.T_hand_geom[:3, 3]
-        self.pts.append(p_g @ R.T + o)
-        self.tan.append(t_g @ R.T)
+        self.pts.append(p_g)
+        self.tan.append(t_g)
         self.kind.append(kind)
-        self.edge.append(np.full(len(p_g), self.n_edges))
-        self.geom.append(np.full(len(p_g), prim.geom_id))
-        self.n_edges += 1
+        self.owner.append(prim)
+        self.count.append(len(p_g))
 
     def add_runs(
-        self, prim: Primitive, p_g: FloatArray, t_g: FloatArray, keep: NDArray[np.bool_],
-        kind: NDArray[np.int_],
-    ) -> None:
-        """Add each contiguous run of kept points as its own edge (a drawable polyline)."""
-        idx = np.nonzero(keep)[0]
-        if len(idx) == 0:
+        self, prim: int, p_g: FloatArray, t_g: FloatArray, keep: NDArray[np.bool_],
+        kind: NDArray[np.int_] | int,
+    ) -> None:  # fmt: skip
+        """Add each contiguous run of kept points of a closed curve as its own edge."""
+        if not keep.any():
             return
+        if not keep.all():
+            # Start the curve at a hidden point so no visible arc is split in two.
+            k = int(np.argmin(keep))
+            order = np.concatenate([np.arange(k, len(keep)), np.arange(k)])
+            p_g, t_g, keep = p_g[order], t_g[order], keep[order]
+            if not isinstance(kind, int):
+                kind = kind[order]
+        idx = np.nonzero(keep)[0]
         breaks = np.nonzero(np.diff(idx) > 1)[0] + 1
-        for run in np.split(idx, breaks):
-            self.add(prim, p_g[run], t_g[run], kind[run])
+        for run in np.split(idx, breaks) if len(breaks) else (idx,):
+            self.add(prim, p_g[run], t_g[run], kind if isinstance(kind, int) else kind[run])
 
     def build(self) -> EdgeModel:
         if not self.pts:
             z = np.zeros((0, 3))
             e = np.zeros(0, dtype=int)
             return EdgeModel(z, z.copy(), e, e.copy(), e.copy())
-        return EdgeModel(
-            np.concatenate(self.pts),
-            np.concatenate(self.tan),
-            np.concatenate(self.edge),
-            np.concatenate(self.kind),
-            np.concatenate(self.geom),
+        counts = np.array(self.count)
+        owner = np.repeat(np.array(self.owner), counts)
+        Rs = np.array([p.T_hand_geom[:3, :3] for p in self.prims])[owner]
+        os = np.array([p.T_hand_geom[:3, 3] for p in self.prims])[owner]
+        p = np.concatenate(self.pts)
+        t = np.concatenate(self.tan)
+        kind = np.concatenate(
+            [
+                np.full(n, k) if isinstance(k, int) else k
+                for k, n in zip(self.kind, counts, strict=True)
+            ]
         )
+        geom = np.array([pr.geom_id for pr in self.prims])[owner]
+        return EdgeModel(
+            (Rs @ p[:, :, None])[:, :, 0] + os,
+            (Rs @ t[:, :, None])[:, :, 0],
+            np.repeat(np.arange(len(counts)), counts),
+            kind,
+            geom,
+        )
+
+
+def _cross(a: FloatArray, b: FloatArray) -> FloatArray:
+    # np.cross costs ~40 µs a call on small arrays (FACTS.md): write it out.
+    return np.array(
+        [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
+    )
 
 
 def _line(a: FloatArray, b: FloatArray, step_m: float) -> FloatArray:
     """Points along a→b at about step_m, ends excluded by half a step (they belong to corners)."""
-    n = max(int(np.ceil(np.linalg.norm(b - a) / step_m)), 1)
+    d = b - a
+    n = max(int(np.ceil(float(np.sqrt(d @ d)) / step_m)), 1)
     s = (np.arange(n) + 0.5) / n
     return a + s[:, None] * (b - a)
 
 
-def _box(b: _Builder, prim: Primitive, o: FloatArray) -> None:
-    size = prim.size_m
+def _box(b: _Builder, i_prim: int, o: FloatArray) -> None:
+    size = b.prims[i_prim].size_m
     for k in range(3):
         i, j = [a for a in range(3) if a != k]
         for si in (-1.0, 1.0):
@@ -120,13 +150,12 @@ def _box(b: _Builder, prim: Primitive, o: FloatArray) -> None:
                 p = _line(a, e, b.step_m)
                 t = np.zeros_like(p)
                 t[:, k] = 1.0
-                kind = SILHOUETTE if front_i != front_j else CREASE
-                b.add(prim, p, t, np.full(len(p), kind))
+                b.add(i_prim, p, t, SILHOUETTE if front_i != front_j else CREASE)
 
 
-def _side_lines(b: _Builder, prim: Primitive, o: FloatArray) -> None:
+def _side_lines(b: _Builder, i_prim: int, o: FloatArray) -> None:
     """The two generators of a cylinder/capsule side tangent to the rays from o."""
-    r, h = prim.size_m[0], prim.size_m[1]
+    r, h = b.prims[i_prim].size_m[0], b.prims[i_prim].size_m[1]
     d = float(np.hypot(o[0], o[1]))
     if d <= r * 1.0001:
         return  # looking along the axis: no side outline
@@ -137,7 +166,7 @@ def _side_lines(b: _Builder, prim: Primitive, o: FloatArray) -> None:
         xy = r * (c * dh + sign * s * eh)
         p = _line(np.array([xy[0], xy[1], -h]), np.array([xy[0], xy[1], h]), b.step_m)
         t = np.tile([0.0, 0.0, 1.0], (len(p), 1))
-        b.add(prim, p, t, np.full(len(p), SILHOUETTE))
+        b.add(i_prim, p, t, SILHOUETTE)
 
 
 def _circle(r: float, step_m: float) -> tuple[FloatArray, FloatArray]:
@@ -146,8 +175,8 @@ def _circle(r: float, step_m: float) -> tuple[FloatArray, FloatArray]:
     return np.cos(th), np.sin(th)
 
 
-def _cylinder(b: _Builder, prim: Primitive, o: FloatArray) -> None:
-    r, h = prim.size_m[0], prim.size_m[1]
+def _cylinder(b: _Builder, i_prim: int, o: FloatArray) -> None:
+    r, h = b.prims[i_prim].size_m[0], b.prims[i_prim].size_m[1]
     c, s = _circle(r, b.step_m)
     side_front = (c * o[0] + s * o[1]) > r
     for sz in (-1.0, 1.0):
@@ -156,17 +185,13 @@ def _cylinder(b: _Builder, prim: Primitive, o: FloatArray) -> None:
         p = np.stack([r * c, r * s, np.full_like(c, sz * h)], axis=1)
         t = np.stack([-s, c, np.zeros_like(c)], axis=1)
         kind = np.where(side_front & cap_front, CREASE, SILHOUETTE)
-        # Start the circle at a hidden point so a visible arc is never split in two.
-        if keep.any() and not keep.all():
-            roll = -int(np.argmin(keep))
-            p, t, keep, kind = (np.roll(x, roll, axis=0) for x in (p, t, keep, kind))
-        b.add_runs(prim, p, t, keep, kind)
-    _side_lines(b, prim, o)
+        b.add_runs(i_prim, p, t, keep, kind)
+    _side_lines(b, i_prim, o)
 
 
-def _capsule(b: _Builder, prim: Primitive, o: FloatArray) -> None:
-    r, h = prim.size_m[0], prim.size_m[1]
-    _side_lines(b, prim, o)
+def _capsule(b: _Builder, i_prim: int, o: FloatArray) -> None:
+    r, h = b.prims[i_prim].size_m[0], b.prims[i_prim].size_m[1]
+    _side_lines(b, i_prim, o)
     for sz in (-1.0, 1.0):
         centre = np.array([0.0, 0.0, sz * h])
         v = o - centre
@@ -176,18 +201,18 @@ def _capsule(b: _Builder, prim: Primitive, o: FloatArray) -> None:
         e = v / d
         # Any two unit vectors spanning the plane normal to the view ray.
         helper = np.array([1.0, 0.0, 0.0]) if abs(e[0]) < 0.9 else np.array([0.0, 1.0, 0.0])
-        m1 = np.cross(e, helper)
+        m1 = _cross(e, helper)
         m1 /= np.linalg.norm(m1)
-        m2 = np.cross(e, m1)
+        m2 = _cross(e, m1)
         c, s = _circle(r, b.step_m)
         m = c[:, None] * m1 + s[:, None] * m2
         p = centre + r * ((r / d) * e + np.sqrt(1 - (r / d) ** 2) * m)
         t = -s[:, None] * m1 + c[:, None] * m2
         keep = sz * (p[:, 2] - centre[2]) > 0  # the outer half; the side lines do the rest
-        if keep.any() and not keep.all():
-            roll = -int(np.argmin(keep))
-            p, t, keep = (np.roll(x, roll, axis=0) for x in (p, t, keep))
-        b.add_runs(prim, p, t, keep, np.full(len(p), SILHOUETTE))
+        b.add_runs(i_prim, p, t, keep, SILHOUETTE)
+
+
+_BUILDERS = {"box": _box, "cylinder": _cylinder, "capsule": _capsule}
 
 
 def edge_model(geometry: HandGeometry, eye_hand_m: FloatArray, step_m: float = 0.004) -> EdgeModel:
@@ -198,10 +223,10 @@ def edge_model(geometry: HandGeometry, eye_hand_m: FloatArray, step_m: float = 0
     """
     if step_m <= 0:
         raise ValueError(f"control point spacing must be positive, got {step_m}")
-    b = _Builder(step_m)
+    b = _Builder(geometry.primitives, step_m)
     eye = np.asarray(eye_hand_m, dtype=float)
-    for prim in geometry.primitives:
+    for i, prim in enumerate(geometry.primitives):
         Tg = prim.T_hand_geom
         o = Tg[:3, :3].T @ (eye - Tg[:3, 3])
-        {"box": _box, "cylinder": _cylinder, "capsule": _capsule}[prim.kind](b, prim, o)
+        _BUILDERS[prim.kind](b, i, o)
     return b.build()

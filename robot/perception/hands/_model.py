@@ -67,28 +67,44 @@ def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
     return False
 
 
+def hand_geoms(model: mujoco.MjModel, frame_site: str = EE_SITE) -> NDArray[np.int_]:
+    """Ids of the drawn box, cylinder and capsule geoms that move with the hand."""
+    bodies = set(hand_bodies(model, frame_site).tolist())
+    out = [
+        g
+        for g in range(model.ngeom)
+        if int(model.geom_bodyid[g]) in bodies
+        and model.geom_group[g] in VISUAL_GROUPS
+        and int(model.geom_type[g]) in _KINDS
+        and model.geom_rgba[g, 3] > 0.0
+    ]
+    if not out:
+        raise HandTrackingError("bad_input", "the hand has no box, cylinder or capsule geoms")
+    return np.array(out, dtype=int)
+
+
 def hand_geometry(
-    model: mujoco.MjModel, data: mujoco.MjData, frame_site: str = EE_SITE
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    frame_site: str = EE_SITE,
+    geoms: NDArray[np.int_] | None = None,
 ) -> HandGeometry:
     """The hand's primitives relative to `frame_site`, read from `data` after mj_kinematics.
 
     `data` holds the configuration the tracker believes (its finger joints set the finger
-    geoms); only relative poses are used, so the arm joints in it do not matter.
+    geoms); only relative poses are used, so the arm joints in it do not matter. `geoms`
+    (from `hand_geoms`) saves looking the hand's geoms up again.
     """
     sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, frame_site)
-    bodies = hand_bodies(model, frame_site)
+    ids = hand_geoms(model, frame_site) if geoms is None else geoms
     T_world_hand = make_transform(data.site_xmat[sid].reshape(3, 3), data.site_xpos[sid])
     T_hand_world = invert_transform(T_world_hand)
     prims = []
-    for g in range(model.ngeom):
-        if model.geom_bodyid[g] not in bodies or model.geom_group[g] not in VISUAL_GROUPS:
-            continue
-        kind = _KINDS.get(int(model.geom_type[g]))
-        if kind is None or model.geom_rgba[g, 3] == 0.0:
-            continue
+    for g in ids:
         T_world_geom = make_transform(data.geom_xmat[g].reshape(3, 3), data.geom_xpos[g])
         name = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_GEOM, g) or f"geom{g}"
-        prims.append(Primitive(name, kind, model.geom_size[g].copy(), T_hand_world @ T_world_geom, g))
-    if not prims:
-        raise HandTrackingError("bad_input", "the hand has no box, cylinder or capsule geoms")
-    return HandGeometry(tuple(prims), np.array([p.geom_id for p in prims], dtype=int), bodies)
+        kind = _KINDS[int(model.geom_type[g])]
+        prims.append(
+            Primitive(name, kind, model.geom_size[g].copy(), T_hand_world @ T_world_geom, int(g))
+        )
+    return HandGeometry(tuple(prims), ids.copy(), hand_bodies(model, frame_site))

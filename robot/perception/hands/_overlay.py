@@ -60,7 +60,9 @@ def overlay_payload(track: HandTrack, frame: StereoFrame) -> dict[str, Any]:
         "T_world_hand": mat(track.T_world_hand),
         "T_world_hand_fk": mat(track.T_world_hand_fk),
         "T_fk_to_seen": mat(track.T_fk_to_seen),
-        "images": {c: {"width": frame.intrinsics[c].width, "height": frame.intrinsics[c].height}
-                   for c in frame.cameras},
+        "images": {
+            c: {"width": frame.intrinsics[c].width, "height": frame.intrinsics[c].height}
+            for c in frame.cameras
+        },
         "outlines": hand_outlines(track, frame),
     }

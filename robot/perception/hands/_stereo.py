@@ -44,10 +44,12 @@ def consistent_pairs(
     i11, i22, i12 = c22 / det, c11 / det, -c12 / det
     dl = off_left[:, :, None]
     dr = off_right[:, None, :]
-    chi2 = i11[:, None, None] * dl**2 + 2 * i12[:, None, None] * dl * dr + i22[:, None, None] * dr**2
+    chi2 = (
+        i11[:, None, None] * dl**2 + 2 * i12[:, None, None] * dl * dr + i22[:, None, None] * dr**2
+    )
     same = np.sign(str_left[:, :, None]) == np.sign(str_right[:, None, :])
     chi2 = np.where(same & np.isfinite(chi2), chi2, np.inf)
-    n, k1, k2 = chi2.shape
+    n, _, k2 = chi2.shape
     flat = chi2.reshape(n, -1)
     best = np.argmin(flat, axis=1)
     rows = np.arange(n)

@@ -17,15 +17,22 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ..._assets import EE_SITE
-from ..._spatial import FloatArray, invert_transform, make_transform, rotation_angle_rad
+from ..._spatial import FloatArray, invert_transform, make_transform
 from ..._world import World
 from ._classifier import FEATURES, ConvergenceClassifier, load_classifier
 from ._edges import EdgeModel, edge_model
 from ._errors import HandTrackingError
 from ._frame import StereoFrame
-from ._image import F_MJ_OPT, Gradients, edge_normals, image_gradients, in_image, project
-from ._image import search_normals
-from ._model import HandGeometry, hand_geometry
+from ._image import (
+    F_MJ_OPT,
+    Gradients,
+    edge_normals,
+    image_gradients,
+    in_image,
+    project,
+    search_normals,
+)
+from ._model import HandGeometry, hand_geometry, hand_geoms
 from ._pose import apply_steps, irls_steps, pose_rows
 from ._stereo import consistent_pairs
 
@@ -51,7 +58,9 @@ class TrackerConfig:
     sigma_px: float = 0.6  # edge localisation noise, for the consistency test
     min_strength: float = 2.0  # weakest gradient peak accepted [grey levels / px]
     stereo_consistency: bool = True  # False: use each image's strongest edge (ablation)
-    min_points: int = 20  # fewer visible control points in both images → not_visible
+    min_points: int = 60  # fewer visible control points in both images → not_visible
+    min_visible_frac: float = 0.15  # ... or fewer than this share of those in both images
+    occlusion_margin_m: float = 0.012  # points this close to an arm outline are not used
     visibility_tol_m: float = 0.004  # a ray stopping this much short of a point occludes it
     margin_px: float = 4.0
     max_step_m: float = 0.015
@@ -67,6 +76,26 @@ class SeedRun:
     features: FloatArray  # in _classifier.FEATURES order
     iterations: int
     n_consistent: int
+
+
+@dataclass(frozen=True)
+class EdgeMatches:
+    """One search pass over M = S×N control points (S poses): where each projected, its
+    image normals, the offsets [px] of the edges used and whether each image's edge is used."""
+
+    X_left: FloatArray  # M×3, left optical frame
+    uv_left: FloatArray  # M×2 pixels
+    uv_right: FloatArray
+    n_left: FloatArray  # M×2 unit image normals
+    n_right: FloatArray
+    a_left: FloatArray  # M×3 px per metre of point motion (left optical frame)
+    a_right: FloatArray
+    off_left: FloatArray  # M offsets along the normal (NaN: none)
+    off_right: FloatArray
+    ok_left: NDArray[np.bool_]  # M: this image's edge enters the pose update
+    ok_right: NDArray[np.bool_]
+    strength_left: FloatArray  # M |gradient| of each image's strongest peak
+    strength_right: FloatArray
 
 
 @dataclass(frozen=True)
@@ -123,16 +152,23 @@ class HandTracker:
         classifier: ConvergenceClassifier | None = None,
     ) -> None:
         self.config = config or TrackerConfig()
-        self.classifier = classifier if classifier is not None else load_classifier()
+        self._classifier = classifier  # loaded on first use: training runs without one
         self._model = world.mj_model
         self._qadr = world.robot_qpos_addresses
         self._data = mujoco.MjData(self._model)
+        self._geoms = hand_geoms(self._model, self.config.frame)
         # Scene objects are not part of the robot's belief about itself: park every free body
         # far below the floor so visibility rays meet only the robot (and fixed furniture).
         for j in range(self._model.njnt):
             if self._model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE:
                 a = self._model.jnt_qposadr[j]
                 self._data.qpos[a : a + 3] = (0.0, 0.0, -100.0)
+
+    @property
+    def classifier(self) -> ConvergenceClassifier:
+        if self._classifier is None:
+            self._classifier = load_classifier()
+        return self._classifier
 
     def serves(self, world: World) -> bool:
         return world.mj_model is self._model
@@ -141,33 +177,51 @@ class HandTracker:
     def _geometry(self, q_rad: FloatArray) -> HandGeometry:
         self._data.qpos[self._qadr] = q_rad
         mujoco.mj_kinematics(self._model, self._data)
-        return hand_geometry(self._model, self._data, self.config.frame)
+        return hand_geometry(self._model, self._data, self.config.frame, self._geoms)
 
-    def _visible(self, frame: StereoFrame, model: EdgeModel, cam: str) -> NDArray[np.bool_]:
-        """Control points (at the FK prediction) that camera `cam` sees unoccluded in-image."""
+    def _visible(
+        self, frame: StereoFrame, model: EdgeModel, cam: str
+    ) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        """Control points (at the FK prediction) in `cam`'s image, and those of them it sees
+        clear of occluders by a margin.
+
+        A ray to the point itself must reach it (anything may occlude: another hand geom, the
+        arm). Rays to the point shifted by ±`occlusion_margin_m` across the view must not meet
+        anything but the hand first: a point that close to an arm outline would have that
+        outline's strong edge within its search range.
+        """
         cfg = self.config
         T_wh = frame.T_world_hand_fk
         P_w = model.points_m @ T_wh[:3, :3].T + T_wh[:3, 3]
         T_wc = frame.T_world_cam[cam]
         X_opt = (P_w - T_wc[:3, 3]) @ T_wc[:3, :3] @ F_MJ_OPT[:3, :3]
         uv, _, front = project(frame.intrinsics[cam], X_opt)
-        ok = front & in_image(frame.intrinsics[cam], uv, cfg.margin_px)
+        in_view = front & in_image(frame.intrinsics[cam], uv, cfg.margin_px)
+        ok = in_view.copy()
         idx = np.nonzero(ok)[0]
         if len(idx) == 0:
-            return ok
-        vec = (P_w[idx] - T_wc[:3, 3]).ravel()
-        n = len(idx)
+            return in_view, ok
+        e = cfg.occlusion_margin_m
+        shifts = [np.zeros(3)] + [s * e * T_wc[:3, k] for k in (0, 1) for s in (-1.0, 1.0)]
+        targets = np.concatenate([P_w[idx] + d for d in shifts])
+        rays = targets - T_wc[:3, 3]
+        n = len(rays)
         geomid = np.full(n, -1, dtype=np.int32)
         dist = np.zeros(n)
         mujoco.mj_multiRay(
-            self._model, self._data, T_wc[:3, 3].copy(), vec,
+            self._model, self._data, T_wc[:3, 3].copy(), rays.ravel(),
             np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, -1, geomid, dist, None, n, 1e9,
         )  # fmt: skip
-        length = np.linalg.norm(P_w[idx] - T_wc[:3, 3], axis=1)
-        # Unnormalised rays: dist is the fraction of the way to the point.
-        clear = (geomid < 0) | (dist * length >= length - cfg.visibility_tol_m)
+        length = np.linalg.norm(rays, axis=1)
+        # Unnormalised rays: dist is the fraction of the way to the target.
+        short = (geomid >= 0) & (dist * length < length - cfg.visibility_tol_m)
+        foreign = short & ~np.isin(geomid, self._geoms)
+        m = len(idx)
+        clear = ~short[:m]
+        for k in range(1, len(shifts)):
+            clear &= ~foreign[k * m : (k + 1) * m]
         ok[idx] = clear
-        return ok
+        return in_view, ok
 
     def prepare(self, frame: StereoFrame) -> _Prepared | str:
         """The per-frame edge model and gradients, or the reason the hand is not visible."""
@@ -176,14 +230,16 @@ class HandTracker:
         T_hw = invert_transform(frame.T_world_hand_fk)
         eye_w = 0.5 * (frame.T_world_cam[left][:3, 3] + frame.T_world_cam[right][:3, 3])
         model = edge_model(geometry, T_hw[:3, :3] @ eye_w + T_hw[:3, 3], self.config.step_m)
-        vis_l = self._visible(frame, model, left)
-        vis_r = self._visible(frame, model, right)
+        view_l, vis_l = self._visible(frame, model, left)
+        view_r, vis_r = self._visible(frame, model, right)
         both = vis_l & vis_r
-        if np.count_nonzero(both) < self.config.min_points:
+        n_view = int(np.count_nonzero(view_l & view_r))
+        need = max(self.config.min_points, int(self.config.min_visible_frac * n_view))
+        if np.count_nonzero(both) < need:
             return (
                 f"{np.count_nonzero(vis_l)} of {len(model)} hand edge points visible in "
                 f"{left}, {np.count_nonzero(vis_r)} in {right}, {np.count_nonzero(both)} in "
-                f"both; {self.config.min_points} needed"
+                f"both ({n_view} in both images before occlusion); {need} needed"
             )
         T_opt_hand = F_MJ_OPT @ invert_transform(frame.T_world_cam[left]) @ frame.T_world_hand_fk
         return _Prepared(
@@ -192,6 +248,50 @@ class HandTracker:
             T_opt_hand,
             invert_transform(frame.T_left_right_opt),
         )
+
+    def _measure(
+        self, frame: StereoFrame, prep: _Prepared, R: FloatArray, t: FloatArray, radius: int
+    ) -> EdgeMatches:
+        """Project the control points at S poses (R S×3×3, t S×3) and find their edges."""
+        cfg = self.config
+        Kl, Kr = (frame.intrinsics[c] for c in frame.cameras)
+        X_h, T_h = prep.model.points_m, prep.model.tangents
+        R_rl, t_rl = prep.T_rl[:3, :3], prep.T_rl[:3, 3]
+        X_l = ((R @ X_h.T).transpose(0, 2, 1) + t[:, None, :]).reshape(-1, 3)
+        Tg_l = (R @ T_h.T).transpose(0, 2, 1).reshape(-1, 3)
+        X_r = X_l @ R_rl.T + t_rl
+        uv_l, J_l, f_l = project(Kl, X_l)
+        uv_r, J_r, f_r = project(Kr, X_r)
+        n_l = edge_normals(J_l, Tg_l)
+        n_r = edge_normals(J_r, Tg_l @ R_rl.T)
+        a_l = n_l[:, 0:1] * J_l[:, 0] + n_l[:, 1:2] * J_l[:, 1]
+        a_r = (n_r[:, 0:1] * J_r[:, 0] + n_r[:, 1:2] * J_r[:, 1]) @ R_rl  # in the left frame
+        valid = f_l & f_r & in_image(Kl, uv_l, 2.0) & in_image(Kr, uv_r, 2.0)
+        off_l, str_l = search_normals(prep.grads[0], uv_l, n_l, radius, 2, cfg.min_strength)
+        off_r, str_r = search_normals(prep.grads[1], uv_r, n_r, radius, 2, cfg.min_strength)
+        if cfg.stereo_consistency:
+            d_l, d_r, _, ok = consistent_pairs(
+                a_l, a_r, off_l, str_l, off_r, str_r, cfg.prior_m, cfg.sigma_px
+            )
+            ok_l = ok_r = ok & valid
+        else:
+            d_l, d_r = off_l[:, 0], off_r[:, 0]
+            ok_l, ok_r = valid & np.isfinite(d_l), valid & np.isfinite(d_r)
+        return EdgeMatches(
+            X_l, uv_l, uv_r, n_l, n_r, a_l, a_r, d_l, d_r, ok_l, ok_r,
+            np.abs(str_l[:, 0]), np.abs(str_r[:, 0]),
+        )  # fmt: skip
+
+    def edge_matches(
+        self, frame: StereoFrame, T_cam_hand: FloatArray, radius_px: int
+    ) -> EdgeMatches:
+        """The edges found around the control points projected at one pose (MuJoCo camera
+        frame of the left camera): what one tracking iteration would use. For inspection."""
+        prep = self.prepare(frame)
+        if isinstance(prep, str):
+            raise HandTrackingError("bad_input", f"the hand is not visible: {prep}")
+        T = F_MJ_OPT @ np.asarray(T_cam_hand, dtype=float)
+        return self._measure(frame, prep, T[None, :3, :3], T[None, :3, 3], radius_px)
 
     def run_seeds(
         self, frame: StereoFrame, prep: _Prepared, seeds: list[FloatArray]
@@ -202,55 +302,38 @@ class HandTracker:
         fraction of an iteration's fixed overhead; each seed keeps its own robust solve.
         """
         cfg = self.config
-        Kl, Kr = (frame.intrinsics[c] for c in frame.cameras)
-        X_h, T_h = prep.model.points_m, prep.model.tangents
-        S, N = len(seeds), len(X_h)
+        S, N = len(seeds), len(prep.model)
         R = np.array([T[:3, :3] for T in seeds])
         t = np.array([T[:3, 3] for T in seeds])
-        R_rl, t_rl = prep.T_rl[:3, :3], prep.T_rl[:3, 3]
+        T0 = prep.T_opt_hand_fk
         stats = np.zeros((S, len(FEATURES)))
         n_ok = np.zeros(S, dtype=int)
-        last_step = np.zeros(S)
         for radius in cfg.radii_px:
-            X_l = ((R @ X_h.T).transpose(0, 2, 1) + t[:, None, :]).reshape(-1, 3)
-            Tg_l = (R @ T_h.T).transpose(0, 2, 1).reshape(-1, 3)
-            X_r = X_l @ R_rl.T + t_rl
-            uv_l, J_l, f_l = project(Kl, X_l)
-            uv_r, J_r, f_r = project(Kr, X_r)
-            n_l = edge_normals(J_l, Tg_l)
-            n_r = edge_normals(J_r, Tg_l @ R_rl.T)
-            a_l = n_l[:, 0:1] * J_l[:, 0] + n_l[:, 1:2] * J_l[:, 1]
-            a_r = (n_r[:, 0:1] * J_r[:, 0] + n_r[:, 1:2] * J_r[:, 1]) @ R_rl  # in the left frame
-            valid = f_l & f_r & in_image(Kl, uv_l, 2.0) & in_image(Kr, uv_r, 2.0)
-            off_l, str_l = search_normals(prep.grads[0], uv_l, n_l, radius, 2, cfg.min_strength)
-            off_r, str_r = search_normals(prep.grads[1], uv_r, n_r, radius, 2, cfg.min_strength)
-            if cfg.stereo_consistency:
-                d_l, d_r, _, ok = consistent_pairs(
-                    a_l, a_r, off_l, str_l, off_r, str_r, cfg.prior_m, cfg.sigma_px
-                )
-                ok_l = ok_r = ok & valid
-            else:
-                d_l, d_r = off_l[:, 0], off_r[:, 0]
-                ok_l, ok_r = valid & np.isfinite(d_l), valid & np.isfinite(d_r)
+            m = self._measure(frame, prep, R, t, radius)
             t_pt = np.repeat(t, N, axis=0)
             rows = np.concatenate(
-                [pose_rows(a_l, X_l, t_pt).reshape(S, N, 6), pose_rows(a_r, X_l, t_pt).reshape(S, N, 6)],
+                [
+                    pose_rows(m.a_left, m.X_left, t_pt).reshape(S, N, 6),
+                    pose_rows(m.a_right, m.X_left, t_pt).reshape(S, N, 6),
+                ],
                 axis=1,
             )
-            mask = np.concatenate([ok_l.reshape(S, N), ok_r.reshape(S, N)], axis=1)
-            d = np.where(mask, np.concatenate([d_l.reshape(S, N), d_r.reshape(S, N)], axis=1), 0.0)
-            strength = np.abs(np.concatenate([str_l[:, 0].reshape(S, N), str_r[:, 0].reshape(S, N)], axis=1))
+            mask = np.concatenate([m.ok_left.reshape(S, N), m.ok_right.reshape(S, N)], axis=1)
+            d = np.concatenate([m.off_left.reshape(S, N), m.off_right.reshape(S, N)], axis=1)
+            d = np.where(mask, d, 0.0)
+            strength = np.concatenate(
+                [m.strength_left.reshape(S, N), m.strength_right.reshape(S, N)], axis=1
+            )
             delta, w, scale = irls_steps(rows, d, mask)
             r = d - (rows @ delta[..., None])[..., 0]
-            wsum = np.maximum(w.sum(axis=1), 1e-9)
-            residual = np.sqrt(np.sum(w * r**2, axis=1) / wsum)
+            residual = np.sqrt(np.sum(w * r**2, axis=1) / np.maximum(w.sum(axis=1), 1e-9))
             R, t = apply_steps(R, t, delta, cfg.max_step_m, cfg.max_step_rad)
-            last_step = np.linalg.norm(delta[:, :3], axis=1)
-            n_ok = (ok_l & ok_r).reshape(S, N).sum(axis=1)
-            m_str = np.array([float(np.mean(strength[k][mask[k]])) if mask[k].any() else 0.0 for k in range(S)])
-            T0 = prep.T_opt_hand_fk
-            moved = np.linalg.norm(t - T0[:3, 3], axis=1)
-            turned = np.array([rotation_angle_rad(Rk @ T0[:3, :3].T) for Rk in R])
+            n_ok = (m.ok_left & m.ok_right).reshape(S, N).sum(axis=1)
+            used = np.maximum(mask.sum(axis=1), 1)
+            m_str = np.where(mask, np.nan_to_num(strength), 0.0).sum(axis=1) / used
+            turned = np.arccos(
+                np.clip((np.trace(R @ T0[:3, :3].T, axis1=1, axis2=2) - 1.0) / 2.0, -1.0, 1.0)
+            )
             stats = np.stack(
                 [
                     n_ok / max(N, 1),
@@ -258,8 +341,8 @@ class HandTracker:
                     residual,
                     scale,
                     m_str,
-                    last_step * 1e3,
-                    moved * 1e3,
+                    np.linalg.norm(delta[:, :3], axis=1) * 1e3,
+                    np.linalg.norm(t - T0[:3, 3], axis=1) * 1e3,
                     np.rad2deg(turned),
                 ],
                 axis=1,
@@ -281,7 +364,11 @@ class HandTracker:
         t0 = time.perf_counter()
         left = frame.cameras[0]
         T_cam_hand_fk = invert_transform(frame.T_world_cam[left]) @ frame.T_world_hand_fk
-        base = {"camera": left, "T_world_hand_fk": frame.T_world_hand_fk, "T_cam_hand_fk": T_cam_hand_fk}
+        base = {
+            "camera": left,
+            "T_world_hand_fk": frame.T_world_hand_fk,
+            "T_cam_hand_fk": T_cam_hand_fk,
+        }
         prep = self.prepare(frame)
         if isinstance(prep, str):
             return HandTrack(NOT_VISIBLE, **base, compute_s=time.perf_counter() - t0, detail=prep)

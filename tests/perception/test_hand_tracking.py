@@ -1,0 +1,245 @@
+"""Stereo hand tracking (ARM-S II-C): recovery from wrong joint angles, left/right consistency,
+the convergence classifier on held-out runs, and the not_visible outcome."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+
+import cv2
+import numpy as np
+import pytest
+
+from robot import EE_SITE, UnknownNameError, World, make_transform, yaw_matrix
+from robot.perception.hands import (
+    FEATURES,
+    NOT_VISIBLE,
+    TRACKED,
+    HandTracker,
+    HandTrackingError,
+    TrackerConfig,
+    believed_configuration,
+    capture_frame,
+    classifier_from_json,
+    consistent_pairs,
+    fit_logistic,
+    irls_step,
+    labelled_runs,
+    load_classifier,
+    overlay_payload,
+    pose_error_mm_deg,
+    present_hand,
+    track_hand,
+    true_hand_in_camera,
+)
+
+R_DOWN = np.diag([1.0, -1.0, -1.0])  # tool approach axis pointing down
+POSES = {
+    "centre": make_transform(yaw_matrix(0.4) @ R_DOWN, np.array([0.45, 0.1, 0.95])),
+    "right": make_transform(yaw_matrix(-0.3) @ R_DOWN, np.array([0.5, -0.12, 1.0])),
+}
+
+
+@pytest.fixture(scope="module")
+def world() -> World:
+    w = World("bench", seed=0, realism="ideal")
+    if not w.gl_available:
+        pytest.skip("hand tracking needs RGB images: no offscreen GL on this machine")
+    return w
+
+
+def _present(w: World, name: str) -> None:
+    assert present_hand(w, POSES[name]), f"IK found no arm pose for the {name} hand pose"
+
+
+def _wrong_joints(w: World, trans_m: float = 0.01, rot_deg: float = 3.0) -> np.ndarray:
+    """Believed joint angles whose FK is trans_m / rot_deg away from the true hand pose."""
+    q = believed_configuration(w)
+    J = w.robot.frame_jacobian(q, EE_SITE)[:, w.robot.arm_idx]
+    twist = np.concatenate(
+        [trans_m * np.array([0.6, -0.64, 0.48]), np.deg2rad(rot_deg) * np.array([0.0, 0.6, 0.8])]
+    )
+    q_wrong = q.copy()
+    q_wrong[w.robot.arm_idx] += np.linalg.pinv(J) @ twist
+    return q_wrong
+
+
+@pytest.mark.parametrize("pose", sorted(POSES))
+def test_recovers_the_true_hand_pose_from_wrong_joint_angles(world: World, pose: str) -> None:
+    _present(world, pose)
+    q_wrong = _wrong_joints(world)
+    T_true_world = world.site_pose(EE_SITE)
+    start_mm, start_deg = pose_error_mm_deg(world.robot.frame_pose(q_wrong), T_true_world)
+    assert 9.0 < start_mm < 11.0 and 2.7 < start_deg < 3.3, (start_mm, start_deg)
+
+    res = track_hand(world, q_rad=q_wrong)
+
+    assert res.status == TRACKED, res.detail
+    assert res.T_cam_hand is not None and res.T_world_hand is not None
+    assert res.T_fk_to_seen is not None
+    mm, deg = pose_error_mm_deg(res.T_cam_hand, true_hand_in_camera(world))
+    assert mm <= 2.0 and deg <= 1.0, f"camera-frame error {mm:.2f} mm / {deg:.2f} deg"
+    # Ideal sensors: the believed cameras are the true ones, so the world pose is right too,
+    # and the correction undoes the injected joint error.
+    mm_w, deg_w = pose_error_mm_deg(res.T_world_hand, T_true_world)
+    assert mm_w <= 2.0 and deg_w <= 1.0, f"world-frame error {mm_w:.2f} mm / {deg_w:.2f} deg"
+    np.testing.assert_allclose(res.T_world_hand_fk @ res.T_fk_to_seen, res.T_world_hand, atol=1e-9)
+    fix_mm, fix_deg = pose_error_mm_deg(np.eye(4), res.T_fk_to_seen)
+    assert abs(fix_mm - start_mm) < 2.0 and abs(fix_deg - start_deg) < 1.0
+
+
+def _distractor_scene(w: World) -> tuple[dict, np.ndarray, np.ndarray, float]:
+    """Left/right images with a bright line drawn into the left one only, 5 px off and parallel
+    to the hand's best-detected straight silhouette edge; returns the images, that edge's
+    control point mask, the true pose and the line's offset [px] along the edge normals."""
+    _present(w, "centre")
+    clean = capture_frame(w)
+    tracker = HandTracker(w)
+    prep = tracker.prepare(clean)
+    assert not isinstance(prep, str), prep
+    T_true = true_hand_in_camera(w)
+    m = tracker.edge_matches(clean, T_true, radius_px=8)
+    # The longest straight edge found in the clean left image (side lines of the palm etc.).
+    edges = prep.model.edge_id
+    straight = np.abs(np.einsum("ij,ij->i", prep.model.tangents[:, None, :][:, 0], [[0, 0, 1]]))
+    best, best_n = -1, 0
+    for e in np.unique(edges):
+        sel = (edges == e) & m.ok_left & (straight > 0.99)
+        if np.count_nonzero(sel) > best_n:
+            best, best_n = int(e), int(np.count_nonzero(sel))
+    assert best_n >= 8, "no long straight hand edge found in the clean image"
+    on_edge = edges == best
+    offset = 5.0
+    line = m.uv_left[on_edge] + offset * m.n_left[on_edge]
+    left = clean.images["stereo_left"].copy()
+    # Black on a bright background, white on a dark one: stronger than the hand's own edge.
+    ij = np.round(line).astype(int)
+    grey = float(left[ij[:, 1].clip(0, 239), ij[:, 0].clip(0, 319)].mean())
+    colour = (0, 0, 0) if grey > 128 else (255, 255, 255)
+    pts = np.round(line * 16).astype(np.int32)  # cv2 draws at 1/16 px with shift=4
+    cv2.polylines(left, [pts], False, colour, 2, cv2.LINE_AA, 4)
+    images = {"stereo_left": left, "stereo_right": clean.images["stereo_right"]}
+    return images, on_edge, T_true, offset
+
+
+def test_left_right_consistency_rejects_an_edge_seen_in_one_image(world: World) -> None:
+    images, on_edge, T_true, offset = _distractor_scene(world)
+    frame = capture_frame(world, images=images)
+
+    def on_distractor(tracker: HandTracker) -> int:
+        m = tracker.edge_matches(frame, T_true, radius_px=8)
+        # The 2-px anti-aliased line shows two flanks, about offset ± 2 px; the hand edge is at 0.
+        hit = m.ok_left & on_edge & (np.abs(m.off_left - offset) < 2.6)
+        return int(np.count_nonzero(hit))
+
+    without = on_distractor(HandTracker(world, TrackerConfig(stereo_consistency=False)))
+    with_lr = on_distractor(HandTracker(world))
+    n_edge = int(np.count_nonzero(on_edge))
+    # The distractor is the strongest edge for a single image, and consistency drops it.
+    assert without >= n_edge // 2, f"distractor won only {without} of {n_edge} searches"
+    assert with_lr == 0, f"{with_lr} left edges on the one-image line survived consistency"
+
+    res = track_hand(world, q_rad=_wrong_joints(world), images=images)
+    assert res.status == TRACKED, res.detail
+    assert res.T_cam_hand is not None
+    mm, deg = pose_error_mm_deg(res.T_cam_hand, T_true)
+    assert mm <= 2.0 and deg <= 1.0, f"with the distractor: {mm:.2f} mm / {deg:.2f} deg"
+
+
+def _heldout_seed() -> int:
+    h = hashlib.sha256(b"hand_tracker:heldout-test:0").digest()
+    return int.from_bytes(h[:8], "little") >> 1
+
+
+def test_convergence_classifier_separates_held_out_runs() -> None:
+    w = World("bench", seed=_heldout_seed(), realism="realistic")
+    if not w.gl_available:
+        pytest.skip("hand tracking needs RGB images: no offscreen GL on this machine")
+    tracker = HandTracker(w)
+    X, y, _ = labelled_runs(w, tracker, np.random.default_rng(20261217), 3, n_random_seeds=12)
+    n_conv, n_div = int(y.sum()), int(len(y) - y.sum())
+    assert n_conv >= 5 and n_div >= 5, f"held-out set needs both classes: {n_conv} / {n_div}"
+    p = tracker.classifier.probability(X)
+    acc = float(np.mean((p >= 0.5) == (y > 0.5)))
+    msg = (
+        f"held-out accuracy {acc:.3f} on {len(y)} runs ({n_conv} converged, {n_div} diverged); "
+        f"mean p(converged) {p[y > 0.5].mean():.2f} vs {p[y < 0.5].mean():.2f}"
+    )
+    print(msg)
+    assert acc >= 0.85, msg
+
+
+def test_a_camera_that_does_not_see_the_hand_gives_not_visible(world: World) -> None:
+    _present(world, "centre")
+    world.set_neck([1.5, 0.0, 0.0, 0.0])  # look far to the left, away from the arm
+    world.run_for(1.5)
+    res = track_hand(world)
+    assert res.status == NOT_VISIBLE
+    assert res.T_cam_hand is None and res.T_world_hand is None and res.T_fk_to_seen is None
+    assert "visible" in res.detail and not res.ok
+
+
+def test_bad_input_is_a_clear_error(world: World) -> None:
+    with pytest.raises(HandTrackingError, match="q_rad must be"):
+        track_hand(world, q_rad=np.zeros(3))
+    bad = {
+        "stereo_left": np.zeros((10, 10, 3), np.uint8),
+        "stereo_right": np.zeros((10, 10, 3), np.uint8),
+    }
+    with pytest.raises(HandTrackingError, match="must be 240×320×3 uint8"):
+        track_hand(world, images=bad)
+    with pytest.raises(UnknownNameError, match="stereo_left"):
+        track_hand(world, cameras=("stereo_left", "kinect"))
+
+
+def test_overlay_payload_has_outlines_for_both_cameras(world: World) -> None:
+    _present(world, "centre")
+    frame = capture_frame(world)
+    res = HandTracker(world).track(frame)
+    payload = overlay_payload(res, frame)
+    json.dumps(payload)  # JSON-able as it is
+    for cam in ("stereo_left", "stereo_right"):
+        lines = payload["outlines"][cam]
+        assert len(lines["fk"]) > 5 and len(lines["tracked"]) == len(lines["fk"])
+        uv = np.concatenate([np.array(pl) for pl in lines["tracked"]])
+        assert uv.min() > -1 and uv[:, 0].max() < 320 and uv[:, 1].max() < 240
+
+
+def test_consistency_test_accepts_common_motion_and_rejects_one_image_offsets() -> None:
+    a = np.tile([300.0, 0.0, 0.0], (3, 1))  # px per metre: an edge with a horizontal normal
+    a_r = a + np.array([0.0, 0.0, 40.0])  # the right camera sees depth change as disparity
+    off_l = np.array([[2.0, np.nan], [5.0, np.nan], [5.0, 0.2]])
+    off_r = np.array([[2.1, np.nan], [0.0, np.nan], [0.0, np.nan]])
+    pol = np.ones((3, 2))
+    d_l, d_r, chi2, ok = consistent_pairs(a, a_r, off_l, pol, off_r, pol, 0.012, 0.6)
+    assert ok.tolist() == [True, False, True]
+    assert d_l[2] == pytest.approx(0.2) and d_r[2] == pytest.approx(0.0)  # the consistent pair
+    assert chi2[1] > 9.21 > chi2[0]
+
+
+def test_tukey_irls_ignores_outliers() -> None:
+    rng = np.random.default_rng(0)
+    rows = rng.normal(size=(200, 6)) * np.array([300, 300, 300, 20, 20, 20])
+    delta = np.array([0.002, -0.001, 0.004, 0.01, -0.02, 0.005])
+    d = rows @ delta + rng.normal(0, 0.3, 200)
+    d[:30] += 25.0  # edges that belong to something else
+    est, w, _ = irls_step(rows, d, inner=10)
+    clean = np.linalg.lstsq(rows[30:], d[30:], rcond=None)[0]  # the fit without the outliers
+    np.testing.assert_allclose(est, clean, atol=2e-4)
+    naive = np.linalg.lstsq(rows, d, rcond=None)[0]
+    assert np.abs(naive - clean).max() > 10 * np.abs(est - clean).max()
+    assert np.all(w[:30] == 0.0) and np.all(w[30:] > 0.0)
+
+
+def test_classifier_file_and_fit_are_deterministic() -> None:
+    clf = load_classifier()
+    assert clf.features == FEATURES and clf.meta["trained_by"] == "tools/train_hand_tracker.py"
+    assert classifier_from_json(clf.to_json()).to_json() == clf.to_json()
+    rng = np.random.default_rng(1)
+    X = rng.normal(size=(200, len(FEATURES)))
+    y = (X[:, 0] - X[:, 2] + 0.3 * rng.normal(size=200) > 0).astype(float)
+    a, b = fit_logistic(X, y, meta={"seed": 1}), fit_logistic(X, y, meta={"seed": 1})
+    assert a.to_json() == b.to_json()
+    assert np.mean((a.probability(X) >= 0.5) == (y > 0.5)) > 0.9
+    with pytest.raises(HandTrackingError, match="both converged and diverged"):
+        fit_logistic(X, np.ones(200))
