@@ -51,9 +51,10 @@ class EdgeModel:
 class _Builder:
     """Collects edges in their geoms' frames; `build` moves them all to the hand frame at once."""
 
-    def __init__(self, prims: tuple[Primitive, ...], step_m: float) -> None:
+    def __init__(self, prims: tuple[Primitive, ...], step_m: float, radius_scale: float) -> None:
         self.prims = prims
         self.step_m = step_m
+        self.radius_scale = radius_scale
         self.pts: list[FloatArray] = []
         self.tan: list[FloatArray] = []
         self.kind: list[NDArray[np.int_] | int] = []
@@ -155,7 +156,7 @@ def _box(b: _Builder, i_prim: int, o: FloatArray) -> None:
 
 def _side_lines(b: _Builder, i_prim: int, o: FloatArray) -> None:
     """The two generators of a cylinder/capsule side tangent to the rays from o."""
-    r, h = b.prims[i_prim].size_m[0], b.prims[i_prim].size_m[1]
+    r, h = b.prims[i_prim].size_m[0] * b.radius_scale, b.prims[i_prim].size_m[1]
     d = float(np.hypot(o[0], o[1]))
     if d <= r * 1.0001:
         return  # looking along the axis: no side outline
@@ -176,7 +177,7 @@ def _circle(r: float, step_m: float) -> tuple[FloatArray, FloatArray]:
 
 
 def _cylinder(b: _Builder, i_prim: int, o: FloatArray) -> None:
-    r, h = b.prims[i_prim].size_m[0], b.prims[i_prim].size_m[1]
+    r, h = b.prims[i_prim].size_m[0] * b.radius_scale, b.prims[i_prim].size_m[1]
     c, s = _circle(r, b.step_m)
     side_front = (c * o[0] + s * o[1]) > r
     for sz in (-1.0, 1.0):
@@ -190,7 +191,7 @@ def _cylinder(b: _Builder, i_prim: int, o: FloatArray) -> None:
 
 
 def _capsule(b: _Builder, i_prim: int, o: FloatArray) -> None:
-    r, h = b.prims[i_prim].size_m[0], b.prims[i_prim].size_m[1]
+    r, h = b.prims[i_prim].size_m[0] * b.radius_scale, b.prims[i_prim].size_m[1]
     _side_lines(b, i_prim, o)
     for sz in (-1.0, 1.0):
         centre = np.array([0.0, 0.0, sz * h])
@@ -215,15 +216,28 @@ def _capsule(b: _Builder, i_prim: int, o: FloatArray) -> None:
 _BUILDERS = {"box": _box, "cylinder": _cylinder, "capsule": _capsule}
 
 
-def edge_model(geometry: HandGeometry, eye_hand_m: FloatArray, step_m: float = 0.004) -> EdgeModel:
+def edge_model(
+    geometry: HandGeometry,
+    eye_hand_m: FloatArray,
+    step_m: float = 0.004,
+    render_slices: int | None = None,
+) -> EdgeModel:
     """Control points every `step_m` on the edges the hand shows to a camera at `eye_hand_m`.
+
+    `render_slices`: the renderer draws round surfaces as prisms of that many facets, whose
+    outline lies on average at r·sin(π/n)/(π/n), not at r (0.2 % smaller for MuJoCo's 28):
+    small, but a 0.2 % smaller hand is a 2 mm farther hand at 1 m, so the model follows it.
 
     Only self-occlusion within each convex primitive is decided here; occlusion by other
     geoms (the palm hiding a finger, the wrist hiding the palm) is left to ray casting.
     """
     if step_m <= 0:
         raise ValueError(f"control point spacing must be positive, got {step_m}")
-    b = _Builder(geometry.primitives, step_m)
+    scale = 1.0
+    if render_slices is not None:
+        x = np.pi / render_slices
+        scale = float(np.sin(x) / x)
+    b = _Builder(geometry.primitives, step_m, scale)
     eye = np.asarray(eye_hand_m, dtype=float)
     for i, prim in enumerate(geometry.primitives):
         Tg = prim.T_hand_geom

@@ -36,9 +36,9 @@ def image_gradients(rgb: NDArray[np.uint8], sigma_px: float = 0.7) -> Gradients:
     """Sobel gradients of the smoothed grey image (scaled so a unit ramp reads 1 per pixel)."""
     if rgb.ndim != 3 or rgb.shape[2] != 3 or rgb.dtype != np.uint8:
         raise ValueError(f"expected an H×W×3 uint8 image, got {rgb.shape} {rgb.dtype}")
-    grey = cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY).astype(np.float32)
+    grey = np.asarray(cv2.cvtColor(rgb, cv2.COLOR_RGB2GRAY), dtype=np.float32)
     if sigma_px > 0:
-        grey = cv2.GaussianBlur(grey, (0, 0), sigma_px)
+        grey = np.asarray(cv2.GaussianBlur(grey, (0, 0), sigma_px), dtype=np.float32)
     gx = cv2.Sobel(grey, cv2.CV_32F, 1, 0, ksize=3, scale=1.0 / 8.0)
     gy = cv2.Sobel(grey, cv2.CV_32F, 0, 1, ksize=3, scale=1.0 / 8.0)
     return Gradients(np.ascontiguousarray(np.dstack([gx, gy])))

@@ -16,7 +16,7 @@ from ..._spatial import FloatArray, rotation_about_axis
 TUKEY_C = 4.685
 
 
-def tukey_weights(r: FloatArray, scale: float) -> FloatArray:
+def tukey_weights(r: FloatArray, scale: float | FloatArray) -> FloatArray:
     u = r / (TUKEY_C * scale)
     w = (1.0 - u**2) ** 2
     return np.where(np.abs(u) < 1.0, w, 0.0)
@@ -63,7 +63,7 @@ def irls_step(
         Aw = rows * w[:, None]
         H = Aw.T @ rows
         H[np.diag_indices(6)] += damping * np.trace(H) / 6.0 + 1e-12
-        delta = np.linalg.solve(H, Aw.T @ offsets_px)
+        delta = np.asarray(np.linalg.solve(H, Aw.T @ offsets_px), dtype=float)
     return delta, w, scale
 
 
@@ -113,7 +113,7 @@ def irls_steps(
         tr = np.trace(H, axis1=1, axis2=2)
         H[:, np.arange(6), np.arange(6)] += (damping * tr / 6.0 + 1e-12)[:, None]
         b = (Aw.transpose(0, 2, 1) @ offsets_px[..., None])[..., 0]
-        delta = np.linalg.solve(H, b[..., None])[..., 0]
+        delta = np.asarray(np.linalg.solve(H, b[..., None])[..., 0], dtype=float)
         delta[~enough] = 0.0
     w[~enough] = 0.0
     return delta, w, scale

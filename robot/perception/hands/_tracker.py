@@ -10,7 +10,7 @@ reported only when the classifier calls it converged.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import mujoco
 import numpy as np
@@ -157,6 +157,7 @@ class HandTracker:
         self._qadr = world.robot_qpos_addresses
         self._data = mujoco.MjData(self._model)
         self._geoms = hand_geoms(self._model, self.config.frame)
+        self._slices = int(self._model.vis.quality.numslices)  # how round geoms are drawn
         # Scene objects are not part of the robot's belief about itself: park every free body
         # far below the floor so visibility rays meet only the robot (and fixed furniture).
         for j in range(self._model.njnt):
@@ -229,7 +230,9 @@ class HandTracker:
         geometry = self._geometry(frame.q_rad)
         T_hw = invert_transform(frame.T_world_hand_fk)
         eye_w = 0.5 * (frame.T_world_cam[left][:3, 3] + frame.T_world_cam[right][:3, 3])
-        model = edge_model(geometry, T_hw[:3, :3] @ eye_w + T_hw[:3, 3], self.config.step_m)
+        model = edge_model(
+            geometry, T_hw[:3, :3] @ eye_w + T_hw[:3, 3], self.config.step_m, self._slices
+        )
         view_l, vis_l = self._visible(frame, model, left)
         view_r, vis_r = self._visible(frame, model, right)
         both = vis_l & vis_r
@@ -363,40 +366,43 @@ class HandTracker:
     def track(self, frame: StereoFrame) -> HandTrack:
         t0 = time.perf_counter()
         left = frame.cameras[0]
-        T_cam_hand_fk = invert_transform(frame.T_world_cam[left]) @ frame.T_world_hand_fk
-        base = {
-            "camera": left,
-            "T_world_hand_fk": frame.T_world_hand_fk,
-            "T_cam_hand_fk": T_cam_hand_fk,
-        }
+        base = HandTrack(
+            NOT_VISIBLE,
+            left,
+            frame.T_world_hand_fk,
+            invert_transform(frame.T_world_cam[left]) @ frame.T_world_hand_fk,
+        )
         prep = self.prepare(frame)
         if isinstance(prep, str):
-            return HandTrack(NOT_VISIBLE, **base, compute_s=time.perf_counter() - t0, detail=prep)
+            return replace(base, compute_s=time.perf_counter() - t0, detail=prep)
         runs = self.run_seeds(frame, prep, self.seeds(prep))
-        feats = np.array([r.features for r in runs])
-        prob = self.classifier.probability(feats)
+        prob = self.classifier.probability(np.array([r.features for r in runs]))
         best = int(np.argmax(prob))
         run = runs[best]
-        common = {
-            "probability": float(prob[best]),
-            "n_points": len(prep.model),
-            "n_consistent": run.n_consistent,
-            "iterations": int(sum(r.iterations for r in runs)),
-            "seeds": len(runs),
-            "features": run.features,
-            "model": prep.model,
-        }
+        scored = replace(
+            base,
+            probability=float(prob[best]),
+            n_points=len(prep.model),
+            n_consistent=run.n_consistent,
+            iterations=int(sum(r.iterations for r in runs)),
+            seeds=len(runs),
+            features=run.features,
+            model=prep.model,
+        )
         if prob[best] < 0.5:
-            return HandTrack(
-                NOT_CONVERGED, **base, **common, compute_s=time.perf_counter() - t0,
+            return replace(
+                scored,
+                status=NOT_CONVERGED,
+                compute_s=time.perf_counter() - t0,
                 detail=f"best of {len(runs)} seeds has p(converged) = {prob[best]:.2f} < 0.5",
-            )  # fmt: skip
+            )
         T_cam_hand = F_MJ_OPT @ run.T_opt_hand
         T_world_hand = frame.T_world_cam[left] @ T_cam_hand
-        return HandTrack(
-            TRACKED, **base, **common,
+        return replace(
+            scored,
+            status=TRACKED,
             T_cam_hand=T_cam_hand,
             T_world_hand=T_world_hand,
             T_fk_to_seen=invert_transform(frame.T_world_hand_fk) @ T_world_hand,
             compute_s=time.perf_counter() - t0,
-        )  # fmt: skip
+        )
