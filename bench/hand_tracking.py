@@ -6,7 +6,10 @@ over the table the arm moves there, the neck aims the left stereo camera at the 
 `track_hand` runs from the believed joint angles. Errors are the tool-frame origin distance
 and rotation angle against the true hand pose in the true left-camera frame, for the tracker
 (tracked frames only) and for forward kinematics through the believed extrinsics (every
-frame). fps = 1 / median tracking CPU time (time.process_time, single-threaded: one core),
+frame). Poses where the arm hides the hand from a camera (`not_visible`, decided from the
+believed state before any search) are counted apart and resampled until --poses frames per
+episode were tracked or rejected by the classifier; converged_rate is over those frames.
+fps = 1 / median tracking CPU time (time.process_time, single-threaded: one core),
 rendering excluded and reported as render_ms_median; track_wall_ms_median is wall time (it
 is inflated when the machine's cores are shared).
 
@@ -48,7 +51,8 @@ def episode(seed: int, e: int, n_poses: int) -> list[dict]:
     rng = np.random.default_rng([seed, e, 17])
     out: list[dict] = []
     attempts = 0
-    while len(out) < n_poses and attempts < 4 * n_poses:
+    seen = 0
+    while seen < n_poses and attempts < 6 * n_poses:
         attempts += 1
         if not present_hand(w, sample_hand_pose(rng)):
             continue
@@ -62,7 +66,7 @@ def episode(seed: int, e: int, n_poses: int) -> list[dict]:
         fk_mm, fk_deg = pose_error_mm_deg(res.T_cam_hand_fk, T_true)
         row = {
             "episode": e,
-            "pose": len(out),
+            "pose": attempts,
             "status": res.status,
             "probability": round(res.probability, 4),
             "n_points": res.n_points,
@@ -81,6 +85,7 @@ def episode(seed: int, e: int, n_poses: int) -> list[dict]:
             row["pos_err_mm"], row["rot_err_deg"] = round(mm, 3), round(deg, 3)
         print(json.dumps(row), flush=True)
         out.append(row)
+        seen += res.status != "not_visible"
     return out
 
 
@@ -91,7 +96,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     args = ap.parse_args()
     cv2.setNumThreads(1)  # one core, and no outcome depending on OpenCV's thread pool
-    rows = [r for e in range(args.episodes) for r in episode(args.seed, e, args.poses)]
+    every = [r for e in range(args.episodes) for r in episode(args.seed, e, args.poses)]
+    rows = [r for r in every if r["status"] != "not_visible"]  # frames the tracker ran on
     tracked = [r for r in rows if r["status"] == "tracked"]
     pos = np.array([r["pos_err_mm"] for r in tracked]) if tracked else np.array([np.nan])
     rot = np.array([r["rot_err_deg"] for r in tracked]) if tracked else np.array([np.nan])
@@ -105,6 +111,7 @@ def main() -> None:
         "fk_pos_err_mm_median": round(float(np.median(fk)), 3),
         "converged_rate": round(len(tracked) / max(len(rows), 1), 3),
         "frames": len(rows),
+        "not_visible_frames": len(every) - len(rows),
         "track_cpu_ms_median": round(float(cpu), 2),
         "track_wall_ms_median": round(float(np.median([r["track_wall_ms"] for r in rows])), 2),
         "render_ms_median": round(float(np.median([r["render_ms"] for r in rows])), 2),

@@ -14,14 +14,18 @@ from robot import EE_SITE, UnknownNameError, World, make_transform, yaw_matrix
 from robot.perception.hands import (
     FEATURES,
     NOT_VISIBLE,
+    SILHOUETTE,
     TRACKED,
+    HandGeometry,
     HandTracker,
     HandTrackingError,
+    Primitive,
     TrackerConfig,
     believed_configuration,
     capture_frame,
     classifier_from_json,
     consistent_pairs,
+    edge_model,
     fit_logistic,
     irls_step,
     labelled_runs,
@@ -243,3 +247,31 @@ def test_classifier_file_and_fit_are_deterministic() -> None:
     assert np.mean((a.probability(X) >= 0.5) == (y > 0.5)) > 0.9
     with pytest.raises(HandTrackingError, match="both converged and diverged"):
         fit_logistic(X, np.ones(200))
+
+
+def test_edge_model_of_a_box_shows_nine_edges_from_a_corner_view() -> None:
+    box = Primitive("b", "box", np.array([0.02, 0.03, 0.01]), np.eye(4), 0)
+    geo = HandGeometry((box,), np.array([0]), np.array([0]))
+    model = edge_model(geo, np.array([0.5, 0.6, 0.4]), step_m=0.002)
+    kinds = {int(e): int(model.kind[model.edge_id == e][0]) for e in np.unique(model.edge_id)}
+    # Three faces turn to the camera: their 9 edges show, 6 on the outline, 3 creases inside.
+    assert len(kinds) == 9
+    assert sorted(kinds.values()).count(SILHOUETTE) == 6
+    assert np.all(np.abs(model.points_m) <= box.size_m + 1e-12)
+    # From straight above only the top face shows: its 4 edges, all silhouette.
+    top = edge_model(geo, np.array([0.0, 0.0, 1.0]), step_m=0.002)
+    assert len(np.unique(top.edge_id)) == 4 and np.all(top.kind == SILHOUETTE)
+
+
+def test_cylinder_outline_is_tangent_to_the_view_rays() -> None:
+    cyl = Primitive("c", "cylinder", np.array([0.04, 0.05, 0.0]), np.eye(4), 0)
+    geo = HandGeometry((cyl,), np.array([0]), np.array([0]))
+    eye = np.array([0.6, 0.2, 0.3])
+    model = edge_model(geo, eye, step_m=0.003)
+    side = model.tangents[:, 2] > 0.999  # the side lines run along the axis
+    p = model.points_m[side]
+    radial = p.copy()
+    radial[:, 2] = 0.0
+    # At a tangent point the surface normal is perpendicular to the ray from the eye.
+    np.testing.assert_allclose(np.einsum("ij,ij->i", radial, eye - p), 0.0, atol=1e-12)
+    np.testing.assert_allclose(np.linalg.norm(radial, axis=1), 0.04)

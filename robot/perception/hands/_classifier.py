@@ -32,6 +32,7 @@ FEATURES: tuple[str, ...] = (
     "step_mm",  # size of the last translation step
     "moved_mm",  # distance travelled from the FK prediction
     "turned_deg",  # rotation from the FK prediction
+    "pos_std_mm",  # largest translation standard deviation of the last step's fit
 )
 
 

@@ -1,4 +1,19 @@
-"""Console overlay: the tracked and the FK hand outlines as 2-D polylines in each stereo image."""
+"""Console overlay: the tracked and the FK hand outlines as 2-D polylines in each stereo image.
+
+The payload a `hand_track` event would carry (WS `/api/events`, `{type: "hand_track", t, data}`),
+JSON-able, poses as row-major 4×4 lists (metres), pixels with x right and y down::
+
+    {"t": sim time [s], "status": "tracked" | "not_visible" | "not_converged",
+     "camera": "stereo_left", "probability": p(converged), "n_points": int,
+     "n_consistent": int, "compute_s": tracking time,
+     "T_cam_hand" | "T_world_hand" | "T_fk_to_seen": 4×4 or null unless tracked,
+     "T_world_hand_fk": 4×4,
+     "images": {camera: {"width", "height"}},
+     "outlines": {camera: {"fk": [[[u, v], ...], ...], "tracked": [...]}}}
+
+The console draws "fk" (where forward kinematics puts the hand) and "tracked" (where the
+cameras see it) over the matching camera image; one polyline per visible hand edge.
+"""
 
 from __future__ import annotations
 

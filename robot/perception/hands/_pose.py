@@ -87,16 +87,18 @@ def irls_steps(
     floor_px: float = 0.4,
     inner: int = 2,
     damping: float = 1e-6,
-) -> tuple[FloatArray, FloatArray, FloatArray]:
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """`irls_step` for S independent problems at once: rows S×M×6, offsets and mask S×M.
 
-    Returns steps S×6, weights S×M and robust scales S; a problem with fewer than 12 usable
-    measurements gets a zero step and zero weights (it cannot constrain six unknowns).
+    Returns steps S×6, weights S×M, robust scales S and the weighted normal matrices S×6×6
+    (their inverse times scale² is the step's covariance); a problem with fewer than 12
+    usable measurements gets a zero step and zero weights (it cannot constrain six unknowns).
     """
     S = rows.shape[0]
     delta = np.zeros((S, 6))
     w = mask.astype(float)
     scale = np.full(S, floor_px)
+    H = np.tile(np.eye(6), (S, 1, 1))
     enough = mask.sum(axis=1) >= 12
     for _ in range(inner):
         r = offsets_px - (rows @ delta[..., None])[..., 0]
@@ -116,7 +118,7 @@ def irls_steps(
         delta = np.asarray(np.linalg.solve(H, b[..., None])[..., 0], dtype=float)
         delta[~enough] = 0.0
     w[~enough] = 0.0
-    return delta, w, scale
+    return delta, w, scale, H
 
 
 def apply_steps(
@@ -136,3 +138,10 @@ def apply_steps(
     s, c = np.sin(ang)[:, None, None], np.cos(ang)[:, None, None]
     dR = np.eye(3) + s * K + (1 - c) * (K @ K)
     return dR @ R, t + v
+
+
+def translation_std_m(H: FloatArray, scale_px: FloatArray) -> FloatArray:
+    """Largest standard deviation of the estimated translation [m] per problem: how well the
+    edges found pin the hand down (a few wrist rims leave depth loose)."""
+    cov = np.linalg.inv(H)[:, :3, :3] * (scale_px**2)[:, None, None]
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(cov)[:, -1], 0.0))

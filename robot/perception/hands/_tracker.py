@@ -33,7 +33,7 @@ from ._image import (
     search_normals,
 )
 from ._model import HandGeometry, hand_geometry, hand_geoms
-from ._pose import apply_steps, irls_steps, pose_rows
+from ._pose import apply_steps, irls_steps, pose_rows, translation_std_m
 from ._stereo import consistent_pairs
 
 TRACKED, NOT_VISIBLE, NOT_CONVERGED = "tracked", "not_visible", "not_converged"
@@ -327,7 +327,7 @@ class HandTracker:
             strength = np.concatenate(
                 [m.strength_left.reshape(S, N), m.strength_right.reshape(S, N)], axis=1
             )
-            delta, w, scale = irls_steps(rows, d, mask)
+            delta, w, scale, H = irls_steps(rows, d, mask)
             r = d - (rows @ delta[..., None])[..., 0]
             residual = np.sqrt(np.sum(w * r**2, axis=1) / np.maximum(w.sum(axis=1), 1e-9))
             R, t = apply_steps(R, t, delta, cfg.max_step_m, cfg.max_step_rad)
@@ -347,6 +347,7 @@ class HandTracker:
                     np.linalg.norm(delta[:, :3], axis=1) * 1e3,
                     np.linalg.norm(t - T0[:3, 3], axis=1) * 1e3,
                     np.rad2deg(turned),
+                    translation_std_m(H, scale) * 1e3,
                 ],
                 axis=1,
             )
