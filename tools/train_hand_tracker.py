@@ -72,10 +72,18 @@ def main(argv: list[str] | None = None) -> int:
         "label": "final pose within 5 mm and 3 deg of the truth (true camera frame)",
     }
     clf = train_classifier(X, y, meta)
-    acc = float(np.mean((clf.probability(X) >= 0.5) == (y > 0.5)))
-    clf = train_classifier(X, y, {**meta, "train_accuracy": round(acc, 4)})
+    acc = float(np.mean(clf.converged(X) == (y > 0.5)))
+    false_accept = float(np.mean(clf.converged(X[y < 0.5])))
+    clf = train_classifier(
+        X,
+        y,
+        {**meta, "train_accuracy": round(acc, 4), "train_false_accept": round(false_accept, 4)},
+    )
     args.out.write_text(clf.to_json())
-    print(f"wrote {args.out}: {len(y)} runs, train accuracy {acc:.3f}")
+    print(
+        f"wrote {args.out}: {len(y)} runs, accept p >= {clf.accept_p:.3f}, train accuracy "
+        f"{acc:.3f}, diverged runs accepted {false_accept:.3f}"
+    )
     return 0
 
 

@@ -163,14 +163,18 @@ def test_convergence_classifier_separates_held_out_runs() -> None:
     X, y, _ = labelled_runs(w, tracker, np.random.default_rng(20261217), 3, n_random_seeds=12)
     n_conv, n_div = int(y.sum()), int(len(y) - y.sum())
     assert n_conv >= 5 and n_div >= 5, f"held-out set needs both classes: {n_conv} / {n_div}"
-    p = tracker.classifier.probability(X)
-    acc = float(np.mean((p >= 0.5) == (y > 0.5)))
+    clf = tracker.classifier
+    p = clf.probability(X)
+    said = clf.converged(X)
+    acc = float(np.mean(said == (y > 0.5)))
+    false_accept = int(np.count_nonzero(said & (y < 0.5)))
     msg = (
-        f"held-out accuracy {acc:.3f} on {len(y)} runs ({n_conv} converged, {n_div} diverged); "
+        f"held-out accuracy {acc:.3f} on {len(y)} runs ({n_conv} converged, {n_div} diverged) "
+        f"at p >= {clf.accept_p:.2f}; {false_accept} diverged runs accepted; "
         f"mean p(converged) {p[y > 0.5].mean():.2f} vs {p[y < 0.5].mean():.2f}"
     )
     print(msg)
-    assert acc >= 0.85, msg
+    assert acc >= 0.85 and false_accept <= 1, msg
 
 
 def test_a_camera_that_does_not_see_the_hand_gives_not_visible(world: World) -> None:

@@ -9,12 +9,13 @@ tools/train_hand_tracker.py rewrites bit for bit from its seed.
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ..._spatial import FloatArray
 from ._errors import HandTrackingError
@@ -38,7 +39,11 @@ FEATURES: tuple[str, ...] = (
 
 @dataclass(frozen=True)
 class ConvergenceClassifier:
-    """p(converged | features) = σ(w · (x − mean) / std + b)."""
+    """p(converged | features) = σ(w · (x − mean) / std + b).
+
+    `accept_p` is the operating point: a run counts as converged when p ≥ accept_p. Training
+    sets it so that at most 1 % of the diverged training runs pass (never below 0.5): a wrong
+    pose reported as tracked costs more than a frame reported as not converged."""
 
     weights: FloatArray
     bias: float
@@ -46,6 +51,10 @@ class ConvergenceClassifier:
     std: FloatArray
     features: tuple[str, ...] = FEATURES
     meta: dict[str, Any] = field(default_factory=dict)
+    accept_p: float = 0.5
+
+    def converged(self, x: FloatArray) -> NDArray[np.bool_]:
+        return np.asarray(self.probability(x) >= self.accept_p)
 
     def logit(self, x: FloatArray) -> FloatArray:
         z = (np.atleast_2d(np.asarray(x, dtype=float)) - self.mean) / self.std
@@ -63,15 +72,22 @@ class ConvergenceClassifier:
             "std": self.std.tolist(),
             "weights": self.weights.tolist(),
             "bias": self.bias,
+            "accept_probability": self.accept_p,
             "meta": self.meta,
         }
         return json.dumps(doc, indent=1, sort_keys=True) + "\n"
 
 
 def fit_logistic(
-    X: FloatArray, y: FloatArray, l2: float = 1e-2, iterations: int = 50, meta: dict | None = None
+    X: FloatArray,
+    y: FloatArray,
+    l2: float = 1e-2,
+    iterations: int = 50,
+    meta: dict | None = None,
+    max_false_accept: float = 0.01,
 ) -> ConvergenceClassifier:
-    """L2-regularised logistic regression by Newton's method (deterministic, no random state)."""
+    """L2-regularised logistic regression by Newton's method (deterministic, no random state),
+    with its acceptance threshold set from the training runs (see ConvergenceClassifier)."""
     X = np.asarray(X, dtype=float)
     y = np.asarray(y, dtype=float)
     if X.ndim != 2 or X.shape[1] != len(FEATURES) or len(y) != len(X):
@@ -95,7 +111,10 @@ def fit_logistic(
         theta -= step
         if np.max(np.abs(step)) < 1e-12:
             break
-    return ConvergenceClassifier(theta[:-1], float(theta[-1]), mean, std, FEATURES, meta or {})
+    clf = ConvergenceClassifier(theta[:-1], float(theta[-1]), mean, std, FEATURES, meta or {})
+    p_diverged = clf.probability(X[y < 0.5])
+    accept = float(np.quantile(p_diverged, 1.0 - max_false_accept, method="higher"))
+    return replace(clf, accept_p=max(0.5, accept))
 
 
 def classifier_from_json(text: str) -> ConvergenceClassifier:
@@ -113,6 +132,7 @@ def classifier_from_json(text: str) -> ConvergenceClassifier:
         np.array(doc["std"], dtype=float),
         FEATURES,
         dict(doc.get("meta", {})),
+        float(doc.get("accept_probability", 0.5)),
     )
 
 

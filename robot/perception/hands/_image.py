@@ -44,11 +44,9 @@ def image_gradients(rgb: NDArray[np.uint8], sigma_px: float = 0.7) -> Gradients:
     return Gradients(np.ascontiguousarray(np.dstack([gx, gy])))
 
 
-def project(
-    K: Pinhole, X_cam: FloatArray, T_cam: FloatArray | None = None
-) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+def project(K: Pinhole, X_cam: FloatArray) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
     """Pixels (N×2) of optical-frame points, the 2×3 projection Jacobians (N×2×3), and which
-    points lie in front of the camera. T_cam (tangents, N×3) is not used here."""
+    points lie at least 5 cm in front of the camera."""
     z = X_cam[:, 2]
     front = z > 0.05
     zs = np.where(front, z, 1.0)

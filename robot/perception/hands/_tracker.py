@@ -390,12 +390,14 @@ class HandTracker:
             features=run.features,
             model=prep.model,
         )
-        if prob[best] < 0.5:
+        accept = self.classifier.accept_p
+        if prob[best] < accept:
             return replace(
                 scored,
                 status=NOT_CONVERGED,
                 compute_s=time.perf_counter() - t0,
-                detail=f"best of {len(runs)} seeds has p(converged) = {prob[best]:.2f} < 0.5",
+                detail=f"best of {len(runs)} seeds has p(converged) = {prob[best]:.2f}"
+                f" < {accept:.2f}",
             )
         T_cam_hand = F_MJ_OPT @ run.T_opt_hand
         T_world_hand = frame.T_world_cam[left] @ T_cam_hand
