@@ -10,7 +10,7 @@ import cv2
 import numpy as np
 import pytest
 
-from robot import EE_SITE, UnknownNameError, World, make_transform, yaw_matrix
+from robot import UnknownNameError, World, make_transform, yaw_matrix
 from robot.perception.hands import (
     FEATURES,
     NOT_VISIBLE,
@@ -33,6 +33,7 @@ from robot.perception.hands import (
     overlay_payload,
     pose_error_mm_deg,
     present_hand,
+    tool_site,
     track_hand,
     true_hand_in_camera,
 )
@@ -59,7 +60,7 @@ def _present(w: World, name: str) -> None:
 def _wrong_joints(w: World, trans_m: float = 0.01, rot_deg: float = 3.0) -> np.ndarray:
     """Believed joint angles whose FK is trans_m / rot_deg away from the true hand pose."""
     q = believed_configuration(w)
-    J = w.robot.frame_jacobian(q, EE_SITE)[:, w.robot.arm_idx]
+    J = w.robot.frame_jacobian(q, tool_site(w))[:, w.robot.arm_idx]
     twist = np.concatenate(
         [trans_m * np.array([0.6, -0.64, 0.48]), np.deg2rad(rot_deg) * np.array([0.0, 0.6, 0.8])]
     )
@@ -72,7 +73,7 @@ def _wrong_joints(w: World, trans_m: float = 0.01, rot_deg: float = 3.0) -> np.n
 def test_recovers_the_true_hand_pose_from_wrong_joint_angles(world: World, pose: str) -> None:
     _present(world, pose)
     q_wrong = _wrong_joints(world)
-    T_true_world = world.site_pose(EE_SITE)
+    T_true_world = world.site_pose(tool_site(world))
     start_mm, start_deg = pose_error_mm_deg(world.robot.frame_pose(q_wrong), T_true_world)
     assert 9.0 < start_mm < 11.0 and 2.7 < start_deg < 3.3, (start_mm, start_deg)
 

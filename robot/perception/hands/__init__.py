@@ -20,7 +20,14 @@ from ._classifier import (
 )
 from ._edges import CREASE, SILHOUETTE, EdgeModel, edge_model
 from ._errors import HandTrackingError
-from ._frame import STEREO_LEFT, STEREO_RIGHT, StereoFrame, believed_configuration, capture_frame
+from ._frame import (
+    STEREO_LEFT,
+    STEREO_RIGHT,
+    StereoFrame,
+    believed_configuration,
+    capture_frame,
+    tool_site,
+)
 from ._image import Gradients, Pinhole, image_gradients, project, search_normals
 from ._model import HandGeometry, Primitive, hand_bodies, hand_geometry, hand_geoms
 from ._overlay import hand_outlines, overlay_payload
@@ -94,6 +101,7 @@ __all__ = [
     "project",
     "sample_hand_pose",
     "search_normals",
+    "tool_site",
     "track_hand",
     "tracker_for",
     "train_classifier",

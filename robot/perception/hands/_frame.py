@@ -11,7 +11,6 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._assets import EE_SITE, ROBOT_JOINTS
 from ..._spatial import FloatArray, invert_transform
 from ..._world import World
 from ._errors import HandTrackingError
@@ -25,8 +24,8 @@ class StereoFrame:
     """What the tracker gets: images and what the robot believes about its cameras and arm.
 
     Camera poses are MuJoCo camera frames (−z forward, +y up) through the believed
-    (mis-calibrated) extrinsics; `q_rad` is the believed robot configuration (ROBOT_JOINTS
-    order) whose forward kinematics predicts the hand pose."""
+    (mis-calibrated) extrinsics; `q_rad` is the believed robot configuration (the order of
+    world.robot.joint_names) whose forward kinematics predicts the hand pose."""
 
     images: dict[str, NDArray[np.uint8]]
     cameras: tuple[str, str]
@@ -45,10 +44,21 @@ class StereoFrame:
         )
 
 
+def tool_site(world: World) -> str:
+    """The name of the robot's tool frame (the tracked hand frame).
+
+    A robot spec names it where the World has one (robots as values); the ARM-S tool site
+    has always been "ee_site"."""
+    spec = getattr(world, "robot_spec", None)
+    return str(spec.ee_site) if spec is not None else "ee_site"
+
+
 def believed_configuration(world: World) -> FloatArray:
-    """The robot configuration the robot believes (encoder readings), in ROBOT_JOINTS order."""
+    """The robot configuration the robot believes (encoder readings), in the order of
+    world.robot.joint_names (arm, hand, neck, then a base where the robot has one)."""
     s = world.state()
-    return np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck])
+    base = getattr(s, "q_base", np.zeros(0))
+    return np.concatenate([s.q_arm_rad, s.q_hand_rad, s.q_neck, base])
 
 
 def capture_frame(
@@ -56,7 +66,7 @@ def capture_frame(
     q_rad: FloatArray | None = None,
     images: dict[str, NDArray[np.uint8]] | None = None,
     cameras: tuple[str, str] = (STEREO_LEFT, STEREO_RIGHT),
-    frame: str = EE_SITE,
+    frame: str | None = None,
 ) -> StereoFrame:
     """Render (or take) both stereo images and read the believed rig and FK prediction.
 
@@ -68,9 +78,10 @@ def capture_frame(
     if len(cameras) != 2 or cameras[0] == cameras[1]:
         raise HandTrackingError("bad_input", f"expected two distinct cameras, got {cameras}")
     q = believed_configuration(world) if q_rad is None else np.asarray(q_rad, dtype=float)
-    if q.shape != (len(ROBOT_JOINTS),) or not np.all(np.isfinite(q)):
+    n_joints = len(world.robot.joint_names)
+    if q.shape != (n_joints,) or not np.all(np.isfinite(q)):
         raise HandTrackingError(
-            "bad_input", f"q_rad must be {len(ROBOT_JOINTS)} finite joint values, got {q.shape}"
+            "bad_input", f"q_rad must be {n_joints} finite joint values, got {q.shape}"
         )
     if images is None:
         if not world.gl_available:
@@ -95,6 +106,6 @@ def capture_frame(
         K,
         T,
         q,
-        world.robot.frame_pose(q, frame),
+        world.robot.frame_pose(q, tool_site(world) if frame is None else frame),
         world.sim_time_s,
     )

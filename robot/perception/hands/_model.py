@@ -14,7 +14,6 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._assets import EE_SITE
 from ..._spatial import FloatArray, invert_transform, make_transform
 from ._errors import HandTrackingError
 
@@ -47,7 +46,7 @@ class HandGeometry:
     body_ids: NDArray[np.int_]  # every body rigid with or distal to the last arm link
 
 
-def hand_bodies(model: mujoco.MjModel, frame_site: str = EE_SITE) -> NDArray[np.int_]:
+def hand_bodies(model: mujoco.MjModel, frame_site: str) -> NDArray[np.int_]:
     """The bodies that move with the hand: the subtree of the last jointed body above the site."""
     sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, frame_site)
     if sid < 0:
@@ -67,7 +66,7 @@ def _descends(model: mujoco.MjModel, body: int, root: int) -> bool:
     return False
 
 
-def hand_geoms(model: mujoco.MjModel, frame_site: str = EE_SITE) -> NDArray[np.int_]:
+def hand_geoms(model: mujoco.MjModel, frame_site: str) -> NDArray[np.int_]:
     """Ids of the drawn box, cylinder and capsule geoms that move with the hand."""
     bodies = set(hand_bodies(model, frame_site).tolist())
     out = [
@@ -86,7 +85,7 @@ def hand_geoms(model: mujoco.MjModel, frame_site: str = EE_SITE) -> NDArray[np.i
 def hand_geometry(
     model: mujoco.MjModel,
     data: mujoco.MjData,
-    frame_site: str = EE_SITE,
+    frame_site: str,
     geoms: NDArray[np.int_] | None = None,
 ) -> HandGeometry:
     """The hand's primitives relative to `frame_site`, read from `data` after mj_kinematics.

@@ -46,9 +46,10 @@ def track_hand(
 ) -> HandTrack:
     """Track the robot's hand in the stereo pair now.
 
-    `q_rad` overrides the believed configuration (ROBOT_JOINTS order) that predicts the hand;
-    `images` overrides the rendered stereo images. Bad input raises HandTrackingError; a
-    hand the cameras do not see is the ``not_visible`` status, never an exception.
+    `q_rad` overrides the believed configuration (world.robot.joint_names order) that
+    predicts the hand; `images` overrides the rendered stereo images. Bad input raises
+    HandTrackingError; a hand the cameras do not see is the ``not_visible`` status, never an
+    exception.
     """
     frame = capture_frame(world, q_rad=q_rad, images=images, cameras=cameras)
     return tracker_for(world, config, classifier).track(frame)

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..._assets import EE_SITE
 from ..._ik import solve_ik
 from ..._neck import look_at
 from ..._spatial import (
@@ -19,7 +18,7 @@ from ..._spatial import (
     rotation_angle_rad,
 )
 from ..._world import World
-from ._frame import STEREO_LEFT, believed_configuration
+from ._frame import STEREO_LEFT, believed_configuration, tool_site
 
 # Where the hand works over the bench table (world frame, metres).
 WORKSPACE_LO_M = np.array([0.32, -0.22, 0.86])
@@ -58,11 +57,13 @@ def present_hand(
 
 
 def true_hand_in_camera(
-    world: World, camera: str = STEREO_LEFT, frame: str = EE_SITE
+    world: World, camera: str = STEREO_LEFT, frame: str | None = None
 ) -> FloatArray:
     """Ground truth T_cam_hand (MuJoCo camera frame, true extrinsics): what tracking should find."""
     T_world_cam = world.T_world_camera(camera, believed=False)
-    return invert_transform(T_world_cam) @ world.site_pose(frame)
+    return invert_transform(T_world_cam) @ world.site_pose(
+        tool_site(world) if frame is None else frame
+    )
 
 
 def pose_error_mm_deg(T_a: FloatArray, T_b: FloatArray) -> tuple[float, float]:

@@ -16,13 +16,12 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from ..._assets import EE_SITE
 from ..._spatial import FloatArray, invert_transform, make_transform
 from ..._world import World
 from ._classifier import FEATURES, ConvergenceClassifier, load_classifier
 from ._edges import EdgeModel, edge_model
 from ._errors import HandTrackingError
-from ._frame import StereoFrame
+from ._frame import StereoFrame, tool_site
 from ._image import (
     F_MJ_OPT,
     Gradients,
@@ -65,7 +64,7 @@ class TrackerConfig:
     margin_px: float = 4.0
     max_step_m: float = 0.015
     max_step_rad: float = np.deg2rad(5.0)
-    frame: str = EE_SITE
+    frame: str | None = None  # the tracked frame; None: the robot's tool site
 
 
 @dataclass(frozen=True)
@@ -154,9 +153,10 @@ class HandTracker:
         self.config = config or TrackerConfig()
         self._classifier = classifier  # loaded on first use: training runs without one
         self._model = world.mj_model
+        self.frame = tool_site(world) if self.config.frame is None else self.config.frame
         self._qadr = world.robot_qpos_addresses
         self._data = mujoco.MjData(self._model)
-        self._geoms = hand_geoms(self._model, self.config.frame)
+        self._geoms = hand_geoms(self._model, self.frame)
         self._slices = int(self._model.vis.quality.numslices)  # how round geoms are drawn
         # Scene objects are not part of the robot's belief about itself: park every free body
         # far below the floor so visibility rays meet only the robot (and fixed furniture).
@@ -178,7 +178,7 @@ class HandTracker:
     def _geometry(self, q_rad: FloatArray) -> HandGeometry:
         self._data.qpos[self._qadr] = q_rad
         mujoco.mj_kinematics(self._model, self._data)
-        return hand_geometry(self._model, self._data, self.config.frame, self._geoms)
+        return hand_geometry(self._model, self._data, self.frame, self._geoms)
 
     def _visible(
         self, frame: StereoFrame, model: EdgeModel, cam: str
