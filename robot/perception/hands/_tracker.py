@@ -203,26 +203,38 @@ class HandTracker:
         if len(idx) == 0:
             return in_view, ok
         e = cfg.occlusion_margin_m
-        shifts = [np.zeros(3)] + [s * e * T_wc[:3, k] for k in (0, 1) for s in (-1.0, 1.0)]
-        targets = np.concatenate([P_w[idx] + d for d in shifts])
-        rays = targets - T_wc[:3, 3]
+        shifts = [s * e * T_wc[:3, k] for k in (0, 1) for s in (-1.0, 1.0)]
+        geomid, short = self._cast(T_wc[:3, 3], P_w[idx])
+        clear = ~short
+        # Only points the camera sees at all need the (four times dearer) margin rays.
+        keep = np.nonzero(clear)[0]
+        if len(keep):
+            m = len(keep)
+            geomid, short = self._cast(
+                T_wc[:3, 3], np.concatenate([P_w[idx[keep]] + d for d in shifts])
+            )
+            foreign = (short & ~np.isin(geomid, self._geoms)).reshape(len(shifts), m)
+            clear[keep] = ~foreign.any(axis=0)
+        ok[idx] = clear
+        return in_view, ok
+
+    def _cast(
+        self, origin_m: FloatArray, targets_m: FloatArray
+    ) -> tuple[NDArray[np.int32], NDArray[np.bool_]]:
+        """First geom hit by each ray origin → target, and whether it stops short of the target
+        by more than the visibility tolerance."""
+        rays = targets_m - origin_m
         n = len(rays)
         geomid = np.full(n, -1, dtype=np.int32)
         dist = np.zeros(n)
         mujoco.mj_multiRay(
-            self._model, self._data, T_wc[:3, 3].copy(), rays.ravel(),
+            self._model, self._data, origin_m.copy(), rays.ravel(),
             np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, -1, geomid, dist, None, n, 1e9,
         )  # fmt: skip
         length = np.linalg.norm(rays, axis=1)
         # Unnormalised rays: dist is the fraction of the way to the target.
-        short = (geomid >= 0) & (dist * length < length - cfg.visibility_tol_m)
-        foreign = short & ~np.isin(geomid, self._geoms)
-        m = len(idx)
-        clear = ~short[:m]
-        for k in range(1, len(shifts)):
-            clear &= ~foreign[k * m : (k + 1) * m]
-        ok[idx] = clear
-        return in_view, ok
+        short = (geomid >= 0) & (dist * length < length - self.config.visibility_tol_m)
+        return geomid, short
 
     def prepare(self, frame: StereoFrame) -> _Prepared | str:
         """The per-frame edge model and gradients, or the reason the hand is not visible."""
