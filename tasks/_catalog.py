@@ -20,7 +20,7 @@ Builder = Callable[[Any, TaskContext], Node]
 def robot_capabilities(robot: RobotSpec) -> frozenset[str]:
     """What a robot offers tasks: "arm"; "gripper" (any), "hand" (a BarrettHand-like hand:
     the grasp strategies and tactile pads are made for it); "neck"; "camera", "depth_camera";
-    "base" (a mobile base); "microphones"."""
+    "base" (a mobile base); "microphones"; "stereo" (a stereo_left/stereo_right pair)."""
     caps = {"arm"}
     if robot.gripper is not None:
         caps.add("gripper")
@@ -36,6 +36,8 @@ def robot_capabilities(robot: RobotSpec) -> frozenset[str]:
         caps.add("base")
     if robot.microphones:
         caps.add("microphones")
+    if {"stereo_left", "stereo_right"} <= set(robot.camera_names):
+        caps.add("stereo")
     return frozenset(caps)
 
 

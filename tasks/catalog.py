@@ -14,6 +14,7 @@ from . import (
     move_joints,
     move_to_pose,
     reach_envelope,
+    track_hand,
 )
 from ._catalog import TaskCatalog
 
@@ -28,5 +29,6 @@ CATALOG = TaskCatalog(
         grasp.GRASP,
         grasp.GRASP_AND_PLACE,
         hear_drill_speed.TASK,
+        track_hand.TASK,
     ]
 )

@@ -7,6 +7,7 @@ Every skill returns a `Behavior` built against a `TaskContext`. Controllers step
 
 from ._audio import hear_drill_speed_skill
 from ._controller import LeafController, controller_leaf
+from ._hands import capture_stereo_skill, track_hand_skill
 from ._motion import check_pose_skill, follow_trajectory, hand_skill, move_joints_skill
 from ._neck import aim_neck_skill, look_at_skill
 from ._perception import (
@@ -26,6 +27,7 @@ __all__ = [
     "LeafController",
     "aim_neck_skill",
     "capture_skill",
+    "capture_stereo_skill",
     "check_in_envelope_skill",
     "check_pose_skill",
     "controller_leaf",
@@ -41,5 +43,6 @@ __all__ = [
     "plan_to",
     "reach_envelope",
     "servo_to",
+    "track_hand_skill",
     "verify_skill",
 ]
