@@ -266,7 +266,8 @@
     <actuatorfrc name="belt_grip_current" actuator="belt_grip_motor"/>
   </sensor>
   <keyframe>
-    <!-- Arm folded forward over the loading zone, gripper pointing down. -->
-    <key name="home" qpos="0 0 0 0 0 0.6 0 -1.4 0 1.141593 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0"/>
+    <!-- The sensing pose over the loading zone: gripper pointing straight down at (1.15, 0,
+         1.05) m, the palm camera seeing the whole platform. -->
+    <key name="home" qpos="0 0 0 0 0 0.5342 0 -0.7722 0 1.835193 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0"/>
   </keyframe>
 </mujoco>

@@ -5,8 +5,9 @@ from __future__ import annotations
 from .._errors import UnknownNameError
 from .._spec import SceneSpec
 from .bench import BENCH, BENCH_OBJECTS, BenchObject
+from .warehouse import WAREHOUSE
 
-SCENES: dict[str, SceneSpec] = {s.name: s for s in (BENCH,)}
+SCENES: dict[str, SceneSpec] = {s.name: s for s in (BENCH, WAREHOUSE)}
 
 
 def scene_spec(scene: str | SceneSpec) -> SceneSpec:
@@ -18,4 +19,12 @@ def scene_spec(scene: str | SceneSpec) -> SceneSpec:
     return SCENES[scene]
 
 
-__all__ = ["BENCH", "BENCH_OBJECTS", "SCENES", "BenchObject", "SceneSpec", "scene_spec"]
+__all__ = [
+    "BENCH",
+    "BENCH_OBJECTS",
+    "SCENES",
+    "WAREHOUSE",
+    "BenchObject",
+    "SceneSpec",
+    "scene_spec",
+]

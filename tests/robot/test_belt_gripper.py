@@ -106,6 +106,6 @@ def _between_fingers(w: World) -> set[str]:
     out = set()
     for name in w.objects:
         p = w.object_pose(name)[0]
-        if abs(p[1]) < 0.05 and 0.70 < p[2] < 0.84 and abs(p[0] - 1.16) < 0.08:
+        if abs(p[1]) < 0.05 and 0.985 < p[2] < 1.125 and abs(p[0] - 1.16) < 0.08:
             out.add(name)
     return out

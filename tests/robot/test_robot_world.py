@@ -48,7 +48,7 @@ def test_objects_subset_and_unknown_names(world: World) -> None:
     with pytest.raises(UnknownNameError, match="unknown scene 'kitchen'; known: bench"):
         world.reset(scene="kitchen")
     for bad_seed in (-1, 1.5, True, "3"):
-        with pytest.raises(ConfigurationError, match="non-negative integer"):
+        with pytest.raises(ConfigurationError, match=r"integer in \[0, 2\*\*63\)"):
             world.reset(seed=bad_seed)  # type: ignore[arg-type]
     assert (world.seed, world.objects) == before[:2]
     assert np.array_equal(_poses(world), before[2])
