@@ -31,6 +31,7 @@ from ._kinematics import RobotModel, robot_joint_limits
 from ._neck import LookAtResult, look_at
 from ._pacing import PACING_MODES, Pacer
 from ._realism import IDEAL, PRESETS, REALISTIC, EpisodeErrors, Realism, realism_preset
+from ._seeds import SEED_LIMIT, check_seed, derive_seed
 from ._sensors import CAMERAS, CameraSpec, Intrinsics, apply_depth_noise, depth_to_points
 from ._spatial import (
     invert_transform,
@@ -43,7 +44,6 @@ from ._spatial import (
 )
 from ._state import RobotState
 from ._trajectory import JointTrajectory, TrajectorySample
-from ._seeds import SEED_LIMIT, check_seed, derive_seed
 from ._world import ObjectInfo, World
 
 __version__ = "0.1.0"
@@ -62,8 +62,8 @@ __all__ = [
     "REALISTIC",
     "ROBOT_JOINTS",
     "ROBOT_XML",
-    "SEED_LIMIT",
     "SCENES",
+    "SEED_LIMIT",
     "TACTILE_PADS",
     "ArmMode",
     "BenchObject",

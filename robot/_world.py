@@ -34,10 +34,10 @@ from ._geometry import GeomSpec, scene_geoms
 from ._kinematics import RobotModel
 from ._realism import EpisodeErrors, Realism, draw_episode_errors, realism_preset
 from ._scene import compile_scene, place_objects, scene_objects
+from ._seeds import check_seed
 from ._sensors import CameraRig, apply_depth_noise, camera_spec, depth_to_points
 from ._spatial import FloatArray, make_transform, matrix_to_quat_wxyz
 from ._state import RobotState
-from ._seeds import check_seed
 from ._trajectory import JointTrajectory
 
 # Joint speed limits [rad/s | m/s] and trajectory accelerations, per ROBOT_JOINTS block.
