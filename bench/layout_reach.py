@@ -1,12 +1,12 @@
 """Do seeded bench layouts leave every object a grasp the arm can reach? Checked by IK.
 
 For each seed, a realistic bench World is reset to that seed (its layout); for each object,
-every grasp candidate the strategy allows (its hand
-yaw, turned by pi where the hand's symmetry allows, every 20 deg for the ball) is checked:
-the object counts as reachable when one candidate's pre-grasp and grasp tool poses both
-solve by IK (seeded as the grasp task seeds it: the ready pose turned toward the target,
-then 8 random restarts). One JSON line per seed with the unreachable objects and their grasp
-point's horizontal distance from the shoulder; the last line is the summary.
+every grasp candidate the strategy allows (its hand yaw, turned by pi where the hand's
+symmetry allows, every 20 deg for the ball) is checked: the object counts as reachable when
+one candidate's pre-grasp and grasp tool poses both solve by IK (seeded as the grasp task
+seeds it: the ready pose turned toward the target, then 8 random restarts). One JSON line
+per seed with the unreachable objects and their grasp point's horizontal distance from the
+shoulder; the last line is the summary.
 Run: `python bench/layout_reach.py [--seeds 200] [--first 0]`.
 """
 
