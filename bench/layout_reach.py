@@ -15,12 +15,9 @@ from __future__ import annotations
 import argparse
 import json
 
-import mujoco
 import numpy as np
 
 from robot import (
-    ARM_JOINTS,
-    EE_SITE,
     World,
     make_transform,
     quat_wxyz_to_matrix,
@@ -36,15 +33,12 @@ def main() -> None:
     ap.add_argument("--first", type=int, default=0)
     args = ap.parse_args()
     w = World(scene="bench", seed=0, realism="realistic", use_gl=False)
-    m = w.mj_model
-    d = mujoco.MjData(m)
-    mujoco.mj_forward(m, d)
     table_z = w.table_height_m()
     heights = {o.name: float(o.size_m[2]) for o in w.objects_info()}
     s = w.state()
     q_ready = np.concatenate([w.home_configuration(), s.q_hand_rad, s.q_neck])
-    p_ready = w.robot.frame_pose(q_ready, EE_SITE)[:3, 3]
-    shoulder = d.xpos[m.jnt_bodyid[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, ARM_JOINTS[0])]]
+    p_ready = w.robot.frame_pose(q_ready)[:3, 3]
+    shoulder = w.body_pose("wam_link1")[:3, 3]  # the first arm joint's body: the shoulder axis
     lo, hi = w.limits.q_lower[0], w.limits.q_upper[0]
 
     def solves(T: np.ndarray) -> bool:
