@@ -23,7 +23,8 @@ from .skills import (
     verify_skill,
 )
 
-SURVEY_POINTS_M = ((0.6, -0.25), (0.6, 0.25))  # two pans cover the bench table with overlap
+# Two pans, this far either side of the work surface's centre, cover the bench table with overlap.
+SURVEY_OFFSETS_Y_M = (-0.25, 0.25)
 
 
 class DetectObjectsParams(Params):
@@ -44,7 +45,10 @@ class DetectObjectsParams(Params):
 
 
 def build(p: DetectObjectsParams, ctx: TaskContext) -> Node:
-    h = ctx.world.table_height_m()
+    table = ctx.world.surface()
+    h = table.top_z_m
+    cx, cy = table.center_xy_m
+    survey_points = [(cx, cy + dy) for dy in SURVEY_OFFSETS_Y_M]
     survey: Node = capture_skill(ctx, "survey_views", "capture_view")
 
     def aim_at(xy: tuple[float, float]) -> Callable[[], np.ndarray | None]:
@@ -54,7 +58,7 @@ def build(p: DetectObjectsParams, ctx: TaskContext) -> Node:
         steps = [
             aim_neck_skill(ctx, aim_at(xy), f"survey_{i}")
             & capture_skill(ctx, "survey_views", f"capture_{i}")
-            for i, xy in enumerate(SURVEY_POINTS_M)
+            for i, xy in enumerate(survey_points)
         ]
         survey = steps[0]
         for s in steps[1:]:

@@ -1,7 +1,8 @@
 """`controller_leaf`: the one leaf loop for every controller that commands the robot each tick.
 
 A controller follows the `LeafController` protocol: `step(state)` returns the tick's `Command`
-(arm joint velocities — None holds —, finger targets, an optional servo compliance), and its
+(arm joint velocities — None holds the current reference —, finger targets, an optional servo
+compliance), and its
 `done` / `failed` flags end the leaf. Per tick, in this order: e-stop check, step, finger
 targets, failed, done, the caller's `watch`, the deadline, then the arm command. The leaf
 commands the robot only through World methods, and never leaves a velocity reference running.
@@ -91,10 +92,16 @@ def controller_leaf(
                         return ctx.fail(
                             "timeout", f"{name}: did not finish in {timeout_s} s{extra}"
                         )
-                    if cmd.qd_arm is None:
-                        world.hold()
-                    else:
-                        world.set_arm_velocity(cmd.qd_arm, s.q_arm_rad, cmd.stiffness_scale)
+                    try:
+                        if cmd.qd_arm is None:
+                            world.hold_reference()
+                        else:
+                            world.set_arm_velocity(cmd.qd_arm, s.q_arm_rad, cmd.stiffness_scale)
+                    except RobotError:
+                        if not world.estopped:
+                            raise
+                        # Latched from another thread (the API) since the check above.
+                        return ctx.fail("estop", f"{name}: the e-stop is latched")
                     yield
             finally:
                 if not world.estopped and world.arm_mode == "velocity":
