@@ -26,6 +26,7 @@ def test_every_task_is_listed_once_in_the_catalog_module() -> None:
         "reach_envelope",
         "grasp",
         "grasp_and_place",
+        "hear_drill_speed",
     ]
     assert callable(move_joints_skill)  # skills are public: no private import needed
 
