@@ -6,7 +6,7 @@ the robot capabilities it needs; `CATALOG` (tasks/catalog.py) lists them. One mo
 `build(params, TaskContext(world))` returns the tree; `run_task` runs one headless in fast mode.
 """
 
-from ._catalog import Task, TaskCatalog
+from ._catalog import Task, TaskCatalog, robot_capabilities
 from ._context import PHASES, TaskContext
 from ._errors import TargetError, TaskError
 from ._runner import TaskOutcome, execute_in_world, run_task
@@ -22,5 +22,6 @@ __all__ = [
     "TaskError",
     "TaskOutcome",
     "execute_in_world",
+    "robot_capabilities",
     "run_task",
 ]

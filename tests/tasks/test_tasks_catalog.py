@@ -10,7 +10,7 @@ import pytest
 from robot import ARMS, BENCH, SceneSpec, World
 from server.jobs import JobError, JobManager
 from server.store import Store
-from tasks import CATALOG, TaskError, execute_in_world
+from tasks import CATALOG, TaskError, execute_in_world, robot_capabilities
 from tasks.catalog import CATALOG as LISTED
 from tasks.skills import move_joints_skill
 
@@ -32,8 +32,6 @@ def test_every_task_is_listed_once_in_the_catalog_module() -> None:
 
 
 def test_capabilities_of_the_two_robots(mini_scene: SceneSpec) -> None:
-    from tasks._catalog import robot_capabilities
-
     assert robot_capabilities(ARMS) >= {"arm", "hand", "neck", "depth_camera", "camera"}
     mini = robot_capabilities(mini_scene.robot)
     assert "gripper" in mini and "hand" not in mini and "neck" not in mini

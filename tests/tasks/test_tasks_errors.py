@@ -42,7 +42,7 @@ def test_controller_leaf_errors_and_bad_targets(run_tree) -> None:
 
 
 def test_a_raising_leaf_makes_the_outcome_an_error(monkeypatch: pytest.MonkeyPatch) -> None:
-    import tasks.grasp._plan as plan
+    import tasks.grasp._plan as plan  # the fault goes in where plan_grasp calls the robot
 
     def broken(*_: object) -> list:
         raise TypeError("grasp_candidates broke")
