@@ -240,6 +240,9 @@ def _joint_limits(mjcf: Path, joints: tuple[str, ...]) -> dict[str, tuple[float,
     out = {}
     for name in joints:
         j = joint_id(m, name)
-        if m.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE):
+        if int(m.jnt_type[j]) in (
+            int(mujoco.mjtJoint.mjJNT_HINGE),
+            int(mujoco.mjtJoint.mjJNT_SLIDE),
+        ):
             out[name] = (float(m.jnt_range[j, 0]), float(m.jnt_range[j, 1]))
     return out
