@@ -1,5 +1,8 @@
 """Event fan-out to websocket clients: one mailbox per client, so a slow client drops only its
-own frames. State is latest-wins; job and e-stop events are never dropped; the rest is bounded."""
+own frames. State is latest-wins; job, e-stop and safety events are never dropped, and a client
+so far behind that they pile up past a bound is disconnected instead (it reconnects and re-reads
+the jobs); the rest is bounded. No client can make the publishing thread wait or the server's
+memory grow without bound."""
 
 from __future__ import annotations
 
@@ -12,8 +15,13 @@ from typing import Any
 Event = dict[str, Any]
 
 LATEST_WINS = frozenset({"state"})
-CRITICAL = frozenset({"job", "estop"})
-EVENT_TYPES = ("state", "tree", "tree_delta", "job", "announce", "log", "estop", "error")
+CRITICAL = frozenset({"job", "estop", "safety"})
+EVENT_TYPES = ("state", "tree", "tree_delta", "job", "announce", "log", "estop", "error", "safety")
+MAX_CRITICAL = 1024  # undelivered never-dropped events before a client counts as gone
+
+
+class MailboxOverflow(Exception):
+    """A client fell so far behind that events it must not miss would have been dropped."""
 
 
 class Mailbox:
@@ -28,6 +36,7 @@ class Mailbox:
         self._wake = asyncio.Event()
         self.dropped = 0
         self.closed = False
+        self.overflowed = False  # set once MAX_CRITICAL piled up: the handler disconnects it
 
     def put(self, event: Event) -> None:
         """Called from any thread; never blocks."""
@@ -37,12 +46,21 @@ class Mailbox:
                 self.dropped += kind in self._latest
                 self._latest[kind] = event
             elif kind in CRITICAL:
-                self._critical.append(event)
+                if len(self._critical) >= MAX_CRITICAL:
+                    self.overflowed = True
+                    self.dropped += 1
+                else:
+                    self._critical.append(event)
             else:
                 if len(self._normal) == self._normal.maxlen:
                     self.dropped += 1
                 self._normal.append(event)
         self._loop.call_soon_threadsafe(self._wake.set)
+
+    def pending(self) -> int:
+        """Events waiting for this client (what a slow reader costs the server)."""
+        with self._lock:
+            return len(self._critical) + len(self._normal) + len(self._latest)
 
     def _drain(self) -> list[Event]:
         with self._lock:
@@ -56,6 +74,8 @@ class Mailbox:
     async def get_batch(self) -> list[Event]:
         """Wait for at least one event, then return everything pending, in order of urgency."""
         while True:
+            if self.overflowed:
+                raise MailboxOverflow(f"client fell more than {MAX_CRITICAL} events behind")
             batch = self._drain()
             if batch:
                 return batch

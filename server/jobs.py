@@ -70,6 +70,11 @@ class JobManager:
         self.active: ActiveJob | None = None
         self.queue_paused = queue_paused
         self.queue_paused_reason = "recovered from an unclean stop" if queue_paused else None
+        # The watchdog's view of the loop thread: when the running tree's tick began (wall,
+        # perf_counter), None between ticks. A plain attribute: read without the lock, which
+        # a stuck tick holds.
+        self.tick_started_s: float | None = None
+        self._protective: str | None = None  # a watchdog stop the loop thread hasn't seen yet
 
     # -- queries ------------------------------------------------------------------------------
     def get(self, job_id: int) -> JobRow:
@@ -234,7 +239,13 @@ class JobManager:
                 self._start_next()
                 return
             a = self.active
-            a.executor.step(self.world.now())
+            self.tick_started_s = time.perf_counter()
+            try:
+                a.executor.step(self.world.now())
+            finally:
+                self.tick_started_s = None
+            if self._protective is not None:
+                self._settle_protective_stop(a)
             self._forward_events(a)
             row_state = self.get(a.id).state
             if a.executor.done:
@@ -254,6 +265,43 @@ class JobManager:
             elif time.perf_counter() - a.last_saved_wall_s > TREE_SAVE_PERIOD_S:
                 a.last_saved_wall_s = time.perf_counter()
                 self.store.update_job(a.id, tree=a.executor.snapshot(), timings=a.ctx.timings)
+
+    # -- the watchdog ---------------------------------------------------------------------------
+    def protective_stop(self, reason: str, detail: str) -> int | None:
+        """Stop the robot because the loop thread is stuck inside a tick; returns the paused
+        job's id. Runs on the watchdog thread while the stuck tick holds `self.lock`, so it
+        touches only what has its own lock: the world (the arm holds), the store (the job row,
+        the audit log) and the event hub. The loop thread pauses the executor itself when the
+        tick returns (`_settle_protective_stop`)."""
+        self.world.hold()
+        self._protective = f"{reason}: {detail}"
+        a = self.active
+        job_id = None if a is None else a.id
+        if job_id is not None:
+            row = self.store.update_job_if(
+                job_id, "running", state="paused", error=self._protective
+            )
+            if row is not None:
+                self._job_event(row)
+        self.store.audit(
+            "system", reason, "robot" if job_id is None else f"job:{job_id}", {"detail": detail}
+        )
+        self._publish(
+            "safety", self.world.now(), {"reason": reason, "detail": detail, "job_id": job_id}
+        )
+        return job_id
+
+    def _settle_protective_stop(self, a: ActiveJob) -> None:
+        """The stuck tick has returned: keep the job paused, and undo whatever motion the
+        rest of that tick commanded (the unblocked leaf may have started the next one)."""
+        error, self._protective = self._protective, None
+        if not a.executor.done:
+            if not a.executor.paused:
+                a.executor.pause()
+            row = self.get(a.id)
+            if row.state == "running":  # the stop raced a transition: settle it here
+                self._job_event(self.store.update_job(a.id, state="paused", error=error))
+        self.world.hold()
 
     def _start_next(self) -> None:
         if self.queue_paused or self.world.estopped:

@@ -131,6 +131,45 @@ class CameraInfo(BaseModel):
     kind: Literal["rgb", "depth"]
 
 
+class JointGroup(BaseModel):
+    names: list[str]
+    q: list[float] = Field(..., description="joint positions as measured [rad]")
+    tau: list[float] | None = Field(None, description="actuator torques [N m]")
+
+
+class ArmState(JointGroup):
+    dq: list[float] = Field(..., description="joint velocities [rad/s]")
+    tau: list[float] = Field(..., description="actuator torques [N m]")
+    q_des: list[float] = Field(..., description="the controller's set point [rad]")
+    mode: str = Field(..., description="the arm controller's mode (hold, track, brake, ...)")
+
+
+class Wrench(BaseModel):
+    force: list[float] = Field(..., description="what the hand exerts on the wrist [N]")
+    torque: list[float] = Field(..., description="[N m]")
+
+
+class EndEffector(BaseModel):
+    pos: list[float] = Field(..., description="tool position in the world frame [m]")
+    quat_wxyz: list[float]
+
+
+class RobotStatePublic(BaseModel):
+    """The robot's published state (also the `state` event's data). Fields a newer robot
+    publishes beyond these pass through undescribed rather than being silently dropped."""
+
+    model_config = ConfigDict(extra="allow")
+
+    t: float = Field(..., description="simulated time [s]")
+    arm: ArmState
+    hand: JointGroup
+    neck: JointGroup
+    ft: Wrench
+    tactile: dict[str, list[float]] = Field(..., description="pressure per pad cell [N]")
+    ee: EndEffector
+    estop: bool
+
+
 class EstopStatus(BaseModel):
     estop: bool
     t: float = Field(..., description="simulated time of the change [s]")
@@ -157,6 +196,7 @@ class Event(BaseModel):
         "error",
         "executor",
         "done",
+        "safety",
     ]
     t: float
     data: Any

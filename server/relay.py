@@ -16,6 +16,7 @@ from fastapi.responses import JSONResponse, Response
 
 from .auth import request_token
 from .security import origin_allowed
+from .viser_guard import RELAY_HEADER
 
 router = APIRouter(include_in_schema=False)
 
@@ -60,9 +61,12 @@ async def viser_http(request: Request, path: str = "") -> Response:
     if request.app.state.auth.role_of(request_token(request)) is None:
         return JSONResponse({"detail": "log in first: open the console URL with ?token="}, 401)
     port = _viser_port(request)
+    secret = request.app.state.runtime.viser_secret
     async with httpx.AsyncClient(timeout=10.0) as client:
         upstream = await client.get(
-            f"http://127.0.0.1:{port}/{path}", params=dict(request.query_params)
+            f"http://127.0.0.1:{port}/{path}",
+            params=dict(request.query_params),
+            headers={RELAY_HEADER: secret},
         )
     headers = {
         k: v
@@ -93,6 +97,7 @@ async def viser_ws(ws: WebSocket) -> None:
         subprotocols=protocols or None,
         max_size=None,
         compression=None,
+        additional_headers={RELAY_HEADER: rt.viser_secret},
     ) as upstream:
         await ws.accept(subprotocol=upstream.subprotocol)
 

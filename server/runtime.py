@@ -24,6 +24,7 @@ from .events import EventHub
 from .jobs import JobError, JobManager
 from .settings import Settings
 from .store import Store
+from .viser_guard import build_guarded, new_secret
 
 log = logging.getLogger(__name__)
 
@@ -47,17 +48,25 @@ class Runtime:
         if self.store.get_flag("estop", "0") == "1":
             self.world.estop()  # the latch survives restarts until someone releases it
         self.console: ConsoleScene | None = None
+        # Per run: the relay proves itself to viser with it; nobody else ever sees it.
+        self.viser_secret = new_secret()
         if settings.console:
-            self.console = ConsoleScene(
-                self.world.geom_specs(),
-                self.world.body_names(),
-                host="127.0.0.1",
-                port=settings.viser_port,
+            world = self.world
+            self.console = build_guarded(
+                lambda: ConsoleScene(
+                    world.geom_specs(),
+                    world.body_names(),
+                    host="127.0.0.1",
+                    port=settings.viser_port,
+                ),
+                self.viser_secret,
             )
         self._pacer = Pacer(settings.pacing, settings.rtf)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
         self._console_thread: threading.Thread | None = None
+        self._watchdog_thread: threading.Thread | None = None
+        self.watchdog_trips = 0
         self.rtf = 0.0  # achieved real-time factor over the last ~2 s
         self._rtf_window: deque[tuple[float, float]] = deque(maxlen=60)
         self._next_state_wall = 0.0
@@ -75,9 +84,17 @@ class Runtime:
                 target=self._console_loop, name="bartop-console", daemon=True
             )
             self._console_thread.start()
+        if self.settings.watchdog_budget_s() > 0:
+            self._watchdog_thread = threading.Thread(
+                target=self._watchdog_loop, name="bartop-watchdog", daemon=True
+            )
+            self._watchdog_thread.start()
 
     def stop(self) -> None:
         self._stop.set()
+        if self._watchdog_thread is not None:
+            self._watchdog_thread.join(timeout=10.0)
+            self._watchdog_thread = None
         if self._thread is not None:
             self._thread.join(timeout=10.0)
             self._thread = None
@@ -123,6 +140,34 @@ class Runtime:
         except Exception as exc:  # keep the API up and say what stopped the robot
             log.exception("simulation loop stopped by an error")
             self.error = f"{type(exc).__name__}: {exc}"
+
+    def _watchdog_loop(self) -> None:
+        """Trips once per stuck tick: a tree tick that overruns its wall budget (a leaf that
+        blocks the loop thread) gets a protective stop: the arm holds, the job pauses with
+        reason `watchdog`, a `safety` event and an audit entry. Its own thread, so it runs
+        while the loop thread is stuck; the API's threads never wait on either."""
+        budget_s = self.settings.watchdog_budget_s()
+        poll_s = min(0.02, budget_s / 4.0)
+        tripped: float | None = None  # the start time of the tick already stopped for
+        while not self._stop.wait(poll_s):
+            started = self.jobs.tick_started_s
+            if started is None or started == tripped:
+                continue
+            stuck_s = time.perf_counter() - started
+            if stuck_s <= budget_s:
+                continue
+            tripped = started
+            self.watchdog_trips += 1
+            detail = (
+                f"a behavior-tree tick ran {stuck_s * 1e3:.0f} ms of wall time, over its "
+                f"{budget_s * 1e3:.0f} ms budget (a leaf is blocking the loop thread): the arm "
+                "holds; resume the job once the cause is fixed"
+            )
+            log.error("watchdog: %s", detail)
+            try:
+                self.jobs.protective_stop("watchdog", detail)
+            except Exception:  # the stop itself failed: say so loudly, keep watching
+                log.exception("watchdog: the protective stop failed")
 
     def _console_loop(self) -> None:
         """Feeds the 3-D scene: body poses at 30 Hz, the depth cloud at 5 Hz, overlays at 2 Hz.

@@ -21,12 +21,26 @@ class Settings(BaseSettings):
     rtf: float = Field(1.0, gt=0.0, le=100.0)
     pacing: Literal["realtime", "fast"] = "realtime"
     data_dir: Path = Path("data")
+    watchdog_s: float | None = Field(
+        None,
+        ge=0.0,
+        le=60.0,
+        description="wall-time budget of one behavior-tree tick before the watchdog stops the "
+        "robot and pauses the job; default 0.2 s in realtime, 5 s in fast mode; 0 turns it off",
+    )
     console: bool = Field(True, description="run the viser 3-D scene (and its /viser/ relay)")
     token: str | None = Field(None, description="an operator token accepted besides stored ones")
     allowed_hosts: list[str] = Field(
         default_factory=lambda: ["127.0.0.1", "localhost", "::1"],
         description="Host header values served (DNS-rebinding guard); add your proxy's name",
     )
+
+    def watchdog_budget_s(self) -> float:
+        """The tick budget in force (0: off). Fast mode's simulated time waits for a slow tick,
+        so only a hang matters there; realtime's robot must not outrun a stuck tree."""
+        if self.watchdog_s is not None:
+            return self.watchdog_s
+        return 0.2 if self.pacing == "realtime" else 5.0
 
     def hosts(self) -> list[str]:
         extra = [] if self.host in ("0.0.0.0", "::") else [self.host]

@@ -255,6 +255,20 @@ class Store:
             self._conn.execute(f"UPDATE jobs SET {', '.join(cols)} WHERE id=?", (*vals, job_id))
             return self.get_job(job_id)  # type: ignore[return-value]
 
+    def update_job_if(self, job_id: int, state: str, **fields: Any) -> JobRow | None:
+        """Update a job only if it is still in `state` (one statement, so it can't race a
+        transition made under the job manager's lock); None when it was not."""
+        fields.setdefault("updated_at", time.time())
+        cols = [f"{k}=?" for k in fields]
+        vals = [
+            json.dumps(v) if k in JSON_COLUMNS and v is not None else v for k, v in fields.items()
+        ]
+        with self._lock:
+            cur = self._conn.execute(
+                f"UPDATE jobs SET {', '.join(cols)} WHERE id=? AND state=?", (*vals, job_id, state)
+            )
+            return self.get_job(job_id) if cur.rowcount else None
+
     def requeue(self, job_id: int) -> JobRow:
         """Put a finished job at the back of the queue as its next attempt."""
         with self._lock:

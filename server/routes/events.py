@@ -1,4 +1,4 @@
-"""The live event stream: state, tree, tree_delta, job, announce, log, estop."""
+"""The live event stream: state, tree, tree_delta, job, announce, log, estop, safety."""
 
 from __future__ import annotations
 
@@ -9,6 +9,7 @@ from fastapi import APIRouter, WebSocket, WebSocketDisconnect
 from fastapi.responses import JSONResponse
 
 from ..auth import request_token
+from ..events import MailboxOverflow
 from ..runtime import Runtime
 from ..security import origin_allowed
 
@@ -46,7 +47,13 @@ async def events(ws: WebSocket) -> None:
             if getter not in done:
                 getter.cancel()
                 break
-            for event in getter.result():
+            try:
+                batch = getter.result()
+            except MailboxOverflow:
+                # Try-again-later: its client reconnects and re-reads state through REST.
+                await ws.close(code=1013, reason="too slow: reconnect and re-read the jobs")
+                break
+            for event in batch:
                 await ws.send_text(json.dumps(event))
     except (WebSocketDisconnect, RuntimeError):
         pass

@@ -2,21 +2,19 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 from fastapi import APIRouter
 
 from ..auth import CurrentOperator, CurrentViewer
-from ..models import AUTH_RESPONSES, EstopStatus
+from ..models import AUTH_RESPONSES, EstopStatus, RobotStatePublic
 from ._deps import RuntimeDep
 
 router = APIRouter(tags=["robot"], responses=AUTH_RESPONSES)
 
 
-@router.get("/api/robot")
-def robot_state(rt: RuntimeDep, _: CurrentViewer) -> dict[str, Any]:
+@router.get("/api/robot", response_model=RobotStatePublic)
+def robot_state(rt: RuntimeDep, _: CurrentViewer) -> RobotStatePublic:
     """RobotState: joints, hand, F/T, tactile, end-effector pose, e-stop."""
-    return rt.world.state().to_dict()
+    return RobotStatePublic.model_validate(rt.world.state().to_dict())
 
 
 @router.post("/api/robot/estop", response_model=EstopStatus)
