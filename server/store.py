@@ -255,8 +255,8 @@ class Store:
             self._conn.execute(f"UPDATE jobs SET {', '.join(cols)} WHERE id=?", (*vals, job_id))
             return self.get_job(job_id)  # type: ignore[return-value]
 
-    def update_job_if(self, job_id: int, state: str, **fields: Any) -> JobRow | None:
-        """Update a job only if it is still in `state` (one statement, so it can't race a
+    def update_job_if(self, job_id: int, while_state: str, **fields: Any) -> JobRow | None:
+        """Update a job only if it is still in `while_state` (one statement, so it can't race a
         transition made under the job manager's lock); None when it was not."""
         fields.setdefault("updated_at", time.time())
         cols = [f"{k}=?" for k in fields]
@@ -265,7 +265,8 @@ class Store:
         ]
         with self._lock:
             cur = self._conn.execute(
-                f"UPDATE jobs SET {', '.join(cols)} WHERE id=? AND state=?", (*vals, job_id, state)
+                f"UPDATE jobs SET {', '.join(cols)} WHERE id=? AND state=?",
+                (*vals, job_id, while_state),
             )
             return self.get_job(job_id) if cur.rowcount else None
 
