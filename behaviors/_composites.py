@@ -25,6 +25,7 @@ class Composite(Node):
         left: Node = type(self)(*nodes[:-1]) if len(nodes) > 2 else nodes[0]
         self.left = left
         self.right = nodes[-1]
+        self._kids = (left, self.right)
         left.parent = self
         self.right.parent = self
         self._clear()

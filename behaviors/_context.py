@@ -8,7 +8,7 @@ import threading
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
-from behaviors._status import BehaviorError, Delta
+from behaviors._status import IDLE, BehaviorError, Delta
 
 if TYPE_CHECKING:
     from behaviors._core import Node
@@ -76,28 +76,41 @@ class Context:
         self.lock = threading.RLock()
         self.live = False  # True while an Executor owns the tree
 
-    def bind(self, root: Node) -> None:
-        for node in root.walk():
+    def bind(self, root: Node) -> bool:
+        """Give every node of the tree an id and this context, in one walk. Returns True when
+        the tree is fresh (every node IDLE, nothing pending, no error): nothing to reset."""
+        nodes = root.subtree()
+        fresh = True
+        for node in nodes:
             other = node._ctx
             if other is not None and other is not self and other.live:
                 raise BehaviorError(
                     f"{node.describe()} is already run by a live Executor; close that executor "
                     "first, or run node.copy()"
                 )
+            if fresh and (
+                node.status is not IDLE or node._pending is not None or node.error is not None
+            ):
+                fresh = False
         self.root = root
         self.nodes.clear()
         self.next_id = 0
-        self.adopt(root)
+        self._adopt(nodes)
+        return fresh
 
     def adopt(self, subtree: Node) -> None:
-        for node in subtree.walk():
-            node.id = self.next_id
-            self.next_id += 1
+        self._adopt(subtree.subtree())
+
+    def _adopt(self, nodes: list[Node]) -> None:
+        first = self.next_id
+        for i, node in enumerate(nodes, first):
+            node.id = i
             node._ctx = self
-            self.nodes[node.id] = node
+        self.nodes.update(zip(range(first, first + len(nodes)), nodes, strict=True))
+        self.next_id = first + len(nodes)
 
     def forget(self, subtree: Node) -> None:
-        for node in subtree.walk():
+        for node in subtree.subtree():
             self.nodes.pop(node.id, None)
             node._ctx = None
             node.id = -1

@@ -41,6 +41,7 @@ class Node(abc.ABC):
 
     __slots__ = (
         "_ctx",
+        "_kids",
         "_named",
         "_pending",
         "error",
@@ -63,6 +64,9 @@ class Node(abc.ABC):
         self.name: str = name if name is not None else self.kind
         self.id = -1
         self.parent: Node | None = None
+        # The children as a tuple kept in step with child_attrs (constructors and replace()
+        # set it): walking a tree reads one slot per node instead of rebuilding a tuple.
+        self._kids: tuple[Node, ...] = ()
         self.status = IDLE
         self.ticks = 0
         self.successes = 0
@@ -77,15 +81,25 @@ class Node(abc.ABC):
 
     @property
     def children(self) -> tuple[Node, ...]:
-        return tuple(getattr(self, a) for a in self.child_attrs)
+        return self._kids
 
     def walk(self) -> Iterator[Node]:
         """This node and its descendants, depth first, left to right (the id order)."""
+        return iter(self.subtree())
+
+    def subtree(self) -> list[Node]:
+        """``list(self.walk())``, built without a generator (binding a tree walks it once)."""
+        out: list[Node] = []
+        append = out.append
         stack: list[Node] = [self]
+        pop, push = stack.pop, stack.extend
         while stack:
-            node = stack.pop()
-            yield node
-            stack.extend(reversed(node.children))
+            node = pop()
+            append(node)
+            kids = node._kids
+            if kids:
+                push(kids[::-1])
+        return out
 
     def path(self) -> str:
         names: list[str] = []
@@ -137,6 +151,7 @@ class Node(abc.ABC):
         with ctx.lock if ctx is not None else contextlib.nullcontext():
             old._halt(reset=False)
             setattr(self, attr, new)
+            self._kids = tuple(getattr(self, a) for a in self.child_attrs)
             new.parent = self
             old.parent = None
             if ctx is not None:
@@ -245,7 +260,10 @@ class Node(abc.ABC):
         """Run this tree to completion in simulated time (BART's ``execute()``); True on success."""
         from behaviors._executor import Executor
 
-        with Executor(self, rate_hz=rate_hz, raise_errors=raise_errors) as ex:
+        # Nobody can subscribe to this executor, so it records no deltas and keeps no history.
+        with Executor(
+            self, rate_hz=rate_hz, raise_errors=raise_errors, record_deltas=False, history=1
+        ) as ex:
             s = ex.run_until_done(max_ticks=max_ticks)
             if s is RUNNING:
                 raise BehaviorError(f"{self.describe()} did not finish within {max_ticks} ticks")
@@ -258,7 +276,7 @@ class Node(abc.ABC):
             self._halt(reset=False)
 
     def _halt(self, reset: bool) -> None:
-        for child in self.children:
+        for child in self._kids:
             child._halt(reset)
         self._clear()
         self._pending = None

@@ -37,6 +37,7 @@ class Decorator(Node):
         check_node(child, f"{type(self).__name__}()")
         super().__init__(name)
         self.child = child
+        self._kids = (child,)
         child.parent = self
         self._clear()
 

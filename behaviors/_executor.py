@@ -83,14 +83,15 @@ class Executor:
         ctx = Context(emit=self._emit, pool=self._get_pool, record=record_deltas)
         ctx.pause_on_failure = on_failure == "pause"
         ctx.raise_errors = bool(raise_errors)
-        ctx.bind(root)
+        fresh = ctx.bind(root)
         ctx.live = True
         ctx.t = float(self.clock.now())
         self.root = root
         self._ctx = ctx
         self._lock = ctx.lock
         self._hub = EventHub(ctx, history, self.tree_event)
-        root._halt(reset=True)  # a job starts from a fresh tree, whatever ran it before
+        if not fresh:  # a job starts from a fresh tree, whatever ran it before
+            root._halt(reset=True)
         self._state: State = "ready"
         self._result: Status = IDLE
         self.paused_on: int | None = None

@@ -8,6 +8,9 @@ with the same run with deltas off. us per node-tick = time / node ticks actually
 
     python bench/bt_tick.py [--quick]
 
+``us_per_node_fresh_execute_N`` times ``root.execute()`` of a freshly built tree (a one-shot
+run: bind, tick to completion, release), beside py_trees' ``tick_once()`` of a fresh tree.
+
 One JSON object per line; the last is the summary (medians of repeats; the worse shape per size).
 """
 
@@ -138,6 +141,30 @@ def time_pytrees(shape: str, depth: int, ticks: int) -> tuple[float, int]:
     return elapsed, sum(leaf.calls for leaf in leaves)
 
 
+def time_fresh_execute(shape: str, depth: int, runs: int) -> tuple[float, float | None]:
+    """(ours, py_trees) microseconds per node for a one-shot run of a freshly built tree:
+    ``root.execute()`` (BART's execute(): bind, tick to completion, release) against
+    py_trees' ``tick_once()`` of a fresh tree. Building the trees is not timed."""
+    ours = 0.0
+    for run in range(runs):
+        root, _ = build_ours(shape, depth, seed=depth + run)
+        start = time.perf_counter()
+        root.execute()
+        ours += time.perf_counter() - start
+    nodes = 2 ** (depth + 1) - 1
+    try:
+        import py_trees  # noqa: F401
+    except ImportError:
+        return ours / runs / nodes * 1e6, None
+    peer = 0.0
+    for run in range(runs):
+        pt_root, _ = build_pytrees(shape, depth, seed=depth + run)
+        start = time.perf_counter()
+        pt_root.tick_once()
+        peer += time.perf_counter() - start
+    return ours / runs / nodes * 1e6, peer / runs / nodes * 1e6
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="fewer ticks and repeats")
@@ -199,6 +226,32 @@ def main(argv: list[str] | None = None) -> int:
         summary[f"us_per_node_tick_{nodes}"] = worst
     summary["pytrees_ratio"] = min(ratios) if ratios else None
     summary["delta_overhead"] = max(overheads)
+    fresh_ratios: list[float] = []
+    for nodes, depth in SIZES.items():
+        worst_fresh = 0.0
+        for shape in SHAPES:
+            runs = max(5, node_tick_budget // 10 // nodes)
+            ours_us: list[float] = []
+            peer_us: list[float] = []
+            for _ in range(repeats):
+                o, p = time_fresh_execute(shape, depth, runs)
+                ours_us.append(o)
+                if p is not None:
+                    peer_us.append(p)
+            row = {
+                "nodes": nodes,
+                "shape": shape,
+                "fresh_execute_runs": runs,
+                "us_per_node_fresh_execute": statistics.median(ours_us),
+            }
+            if peer_us:
+                row["pytrees_us_per_node_fresh"] = statistics.median(peer_us)
+                row["pytrees_ratio_fresh"] = statistics.median(peer_us) / statistics.median(ours_us)
+                fresh_ratios.append(row["pytrees_ratio_fresh"])
+            print(json.dumps(row), flush=True)
+            worst_fresh = max(worst_fresh, row["us_per_node_fresh_execute"])
+        summary[f"us_per_node_fresh_execute_{nodes}"] = worst_fresh
+    summary["pytrees_ratio_fresh_execute"] = min(fresh_ratios) if fresh_ratios else None
     print(json.dumps(summary), flush=True)
     return 0
 

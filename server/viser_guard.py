@@ -72,12 +72,12 @@ def build_guarded(factory: Callable[[], T], secret: str) -> T:
 
     console = rich.get_console()
     with _patch_lock:
-        ws_server.serve = serve  # type: ignore[assignment]
+        ws_server.serve = serve  # type: ignore[misc,assignment]
         was_quiet, console.quiet = console.quiet, True
         try:
             built = factory()
         finally:
-            ws_server.serve = original  # type: ignore[assignment]
+            ws_server.serve = original  # type: ignore[misc]
             console.quiet = was_quiet
     if not wrapped:
         stop = getattr(getattr(built, "server", None), "stop", None)
