@@ -34,6 +34,10 @@ class Authenticator:
     def __init__(self, store: Store, env_token: str | None = None) -> None:
         self._store = store
         self._env_token = env_token or None
+        # Tokens are never revoked, so a role once found stays true: remembering it keeps
+        # the store (and its lock, held through every fsync) off the request path. Unknown
+        # tokens are looked up each time (`bartop token` may have added them since).
+        self._known: dict[str, Role] = {}
 
     def role_of(self, token: str | None) -> Role | None:
         if not token:
@@ -42,9 +46,14 @@ class Authenticator:
             token.encode(), self._env_token.encode()
         ):
             return "operator"
+        cached = self._known.get(token)
+        if cached is not None:
+            return cached
         role = self._store.token_role(token)
         for known in ROLES:
             if role == known:
+                if len(self._known) < 10_000:  # tokens are few; never let the cache grow large
+                    self._known[token] = known
                 return known
         return None
 

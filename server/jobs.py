@@ -110,20 +110,21 @@ class JobManager:
         except ValidationError as exc:
             raise JobError(422, f"invalid params for task {task!r}: {_errors(exc)}") from None
         digest = body_hash(task, params, on_failure)
-        with self.lock:
-            if idempotency_key is not None:
-                known = self.store.idempotent_job(idempotency_key)
-                if known is not None:
-                    if known[0] != digest:
-                        raise JobError(422, "Idempotency-Key was already used with another body")
-                    return self.get(known[1]), False
-            row = self.store.create_job(
-                task,
-                params,
-                on_failure,
-                None if idempotency_key is None else (idempotency_key, digest),
-                role,
-            )
+        # No job-manager lock: the store commits concurrent submits together (group commit)
+        # and settles a reused Idempotency-Key inside that transaction.
+        found, created = self.store.submit_job(
+            task,
+            params,
+            on_failure,
+            None if idempotency_key is None else (idempotency_key, digest),
+            role,
+        )
+        if not created:
+            if isinstance(found, str):
+                raise JobError(422, "Idempotency-Key was already used with another body")
+            return found, False
+        assert isinstance(found, JobRow)
+        row = found
         self._job_event(row)
         return row, True
 

@@ -87,6 +87,20 @@ class JobRow:
     tree: dict[str, Any] | None
 
 
+@dataclass
+class _Insert:
+    """One caller's job insert, waiting for a group commit."""
+
+    task: str
+    params_json: str
+    params: dict[str, Any]
+    on_failure: str
+    idempotency: tuple[str, str] | None
+    role: str
+    result: tuple[JobRow | str, bool] | None = None
+    error: BaseException | None = None
+
+
 class Store:
     """One connection shared by the API threads and the runtime loop, serialised by a lock."""
 
@@ -96,6 +110,8 @@ class Store:
         self._conn = sqlite3.connect(self.path, check_same_thread=False, isolation_level=None)
         self._conn.row_factory = sqlite3.Row
         self._lock = threading.RLock()
+        self._queue_lock = threading.Lock()
+        self._queued: list[_Insert] = []  # job inserts waiting for the next group commit
         with self._lock:
             self._conn.execute("PRAGMA journal_mode=WAL")
             self._conn.execute("PRAGMA synchronous=FULL")
@@ -167,47 +183,116 @@ class Store:
         row = self._conn.execute("SELECT COALESCE(MAX(queue_seq), 0) + 1 AS s FROM jobs").fetchone()
         return int(row["s"])
 
-    def create_job(
+    def submit_job(
         self,
         task: str,
         params: dict[str, Any],
         on_failure: str,
         idempotency: tuple[str, str] | None = None,
         role: str = "operator",
-    ) -> JobRow:
-        """Insert a queued job, its idempotency key and its audit record in one durable
-        transaction: one fsync per enqueue, not two."""
-        now = time.time()
+    ) -> tuple[JobRow | str, bool]:
+        """Durably enqueue; returns (job, True) once committed, or, when the idempotency key
+        is already taken, (the original job, False) if the body hash matches, else (the stored
+        hash, False).
+
+        Group commit: concurrent callers queue their insert, and whichever takes the write
+        lock first commits everything queued so far in one transaction, one fsync, then every
+        caller returns with its own result. Each result is still committed before it returns.
+        """
+        req = _Insert(task, json.dumps(params), params, on_failure, idempotency, role)
+        with self._queue_lock:
+            self._queued.append(req)
         with self._lock:
-            self._conn.execute("BEGIN IMMEDIATE")
-            try:
-                cur = self._conn.execute(
-                    "INSERT INTO jobs(task, params, on_failure, state, attempt, queue_seq, "
-                    "created_at, updated_at) VALUES(?, ?, ?, 'queued', 1, ?, ?, ?)",
-                    (task, json.dumps(params), on_failure, self._next_seq(), now, now),
-                )
-                job_id = int(cur.lastrowid or 0)
-                if idempotency is not None:
-                    self._conn.execute(
-                        "INSERT INTO idempotency(key, body_hash, job_id, created_at) "
-                        "VALUES(?, ?, ?, ?)",
-                        (idempotency[0], idempotency[1], job_id, time.time()),
-                    )
-                self._conn.execute(
-                    "INSERT INTO audit(t, role, action, target, detail) VALUES(?, ?, ?, ?, ?)",
-                    (
-                        time.time(),
-                        role,
-                        "submit",
-                        f"job:{job_id}",
-                        json.dumps({"task": task, "params": params}),
-                    ),
-                )
-                self._conn.execute("COMMIT")
-            except BaseException:
-                self._conn.execute("ROLLBACK")
-                raise
-            return self.get_job(job_id)  # type: ignore[return-value]
+            if req.result is None and req.error is None:
+                with self._queue_lock:
+                    batch, self._queued = self._queued, []
+                self._commit(batch)
+        if req.error is not None:
+            raise req.error
+        assert req.result is not None
+        return req.result
+
+    def _commit(self, batch: list[_Insert]) -> None:
+        """One transaction for a batch of inserts (held: self._lock). A request that fails
+        (a key taken within the batch is not a failure) fails alone, through a savepoint."""
+        conn = self._conn
+        conn.execute("BEGIN IMMEDIATE")
+        try:
+            seq = self._next_seq()
+            done: list[tuple[_Insert, tuple[JobRow | str, bool]]] = []
+            for req in batch:
+                conn.execute("SAVEPOINT one")
+                try:
+                    done.append((req, self._insert(req, seq)))
+                    conn.execute("RELEASE one")
+                except Exception as exc:
+                    conn.execute("ROLLBACK TO one")
+                    conn.execute("RELEASE one")
+                    req.error = exc
+                    continue
+                if done[-1][1][1]:
+                    seq += 1
+            conn.execute("COMMIT")
+        except BaseException as exc:
+            conn.execute("ROLLBACK")
+            for req in batch:
+                req.error = req.error or exc
+            raise
+        for req, result in done:
+            req.result = result
+
+    def _insert(self, req: _Insert, seq: int) -> tuple[JobRow | str, bool]:
+        conn = self._conn
+        if req.idempotency is not None:
+            known = conn.execute(
+                "SELECT body_hash, job_id FROM idempotency WHERE key=?", (req.idempotency[0],)
+            ).fetchone()
+            if known is not None:
+                if known["body_hash"] != req.idempotency[1]:
+                    return str(known["body_hash"]), False
+                original = conn.execute("SELECT * FROM jobs WHERE id=?", (known["job_id"],))
+                return self._row(original.fetchone()), False
+        now = time.time()
+        cur = conn.execute(
+            "INSERT INTO jobs(task, params, on_failure, state, attempt, queue_seq, "
+            "created_at, updated_at) VALUES(?, ?, ?, 'queued', 1, ?, ?, ?)",
+            (req.task, req.params_json, req.on_failure, seq, now, now),
+        )
+        job_id = int(cur.lastrowid or 0)
+        if req.idempotency is not None:
+            conn.execute(
+                "INSERT INTO idempotency(key, body_hash, job_id, created_at) VALUES(?, ?, ?, ?)",
+                (req.idempotency[0], req.idempotency[1], job_id, now),
+            )
+        conn.execute(
+            "INSERT INTO audit(t, role, action, target, detail) VALUES(?, ?, ?, ?, ?)",
+            (
+                now,
+                req.role,
+                "submit",
+                f"job:{job_id}",
+                json.dumps({"task": req.task, "params": req.params}),
+            ),
+        )
+        # The row as inserted, without reading it back.
+        row = JobRow(
+            id=job_id,
+            task=req.task,
+            params=json.loads(req.params_json),
+            on_failure=req.on_failure,
+            state="queued",
+            attempt=1,
+            queue_seq=seq,
+            created_at=now,
+            updated_at=now,
+            started_at=None,
+            finished_at=None,
+            result=None,
+            error=None,
+            timings=None,
+            tree=None,
+        )
+        return row, True
 
     def idempotent_job(self, key: str) -> tuple[str, int] | None:
         with self._lock:
