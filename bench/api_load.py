@@ -7,7 +7,10 @@ dir, then measures, in order:
   ws_clients/ws_hz/ws_p99_ms   20 websocket clients: state messages per second each and the
                   p99 delivery latency (server wall stamp to client receipt, same host)
   rtf_drop        1 - (real-time factor under the websocket load) / (idle real-time factor)
-Run: `python bench/api_load.py [--jobs 500] [--clients 20] [--seconds 10]`.
+Run: `python bench/api_load.py [--jobs 500] [--clients 20] [--seconds 10] [--steps enqueue]`
+(`--steps` picks a subset: idle,enqueue,get,ws; the summary then holds those keys only).
+The server runs from whatever `server` package PYTHONPATH finds, so the same script measures
+two trees side by side.
 """
 
 from __future__ import annotations
@@ -161,68 +164,66 @@ def main() -> None:
     ap.add_argument("--clients", type=int, default=20)
     ap.add_argument("--seconds", type=float, default=10.0)
     ap.add_argument("--enqueue-clients", dest="enqueue_clients", type=int, default=4)
+    ap.add_argument("--steps", default="idle,enqueue,get,ws", help="comma list of steps to run")
     args = ap.parse_args()
+    steps = set(args.steps.split(","))
+    unknown = steps - {"idle", "enqueue", "get", "ws"}
+    if unknown:
+        ap.error(f"unknown steps {sorted(unknown)}; known: idle, enqueue, get, ws")
+    summary: dict[str, object] = {"summary": True}
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory() as data_dir:
         proc = start_server(port, data_dir)
         try:
             with httpx.Client(base_url=base, headers=H, timeout=10) as client:
-                rtf_idle = rtf_over(client, 3.0)
-                print(json.dumps({"step": "idle", "rtf": round(rtf_idle, 3)}), flush=True)
-                enqueue_1 = bench_enqueue(client, base, args.jobs, 1)
-                enqueue = bench_enqueue(client, base, args.jobs, args.enqueue_clients)
-                print(
-                    json.dumps(
-                        {
-                            "step": "enqueue",
-                            "jobs": args.jobs,
-                            "enqueue_per_s_1_client": round(enqueue_1, 1),
-                            "enqueue_per_s": round(enqueue, 1),
-                            "clients": args.enqueue_clients,
-                        }
-                    ),
-                    flush=True,
-                )
-                get_p99 = bench_get_under_load(client, base, min(args.seconds, 5.0))
-                print(json.dumps({"step": "get", "get_p99_ms": round(get_p99, 2)}), flush=True)
-                rtf_box: list[float] = []
-                sampler = threading.Thread(
-                    target=lambda: rtf_box.append(rtf_over(client, args.seconds - 1.0))
-                )
-                sampler.start()
-                ws_hz, ws_p99 = asyncio.run(bench_ws(port, args.clients, args.seconds))
-                sampler.join()
-                print(
-                    json.dumps(
-                        {
-                            "step": "ws",
-                            "ws_hz": round(ws_hz, 2),
-                            "ws_p99_ms": round(ws_p99, 2),
-                            "rtf": rtf_box[0],
-                        }
-                    ),
-                    flush=True,
-                )
+                rtf_idle = rtf_over(client, 3.0) if steps & {"idle", "ws"} else 0.0
+                if "idle" in steps:
+                    print(json.dumps({"step": "idle", "rtf": round(rtf_idle, 3)}), flush=True)
+                if "enqueue" in steps:
+                    enqueue_1 = bench_enqueue(client, base, args.jobs, 1)
+                    enqueue = bench_enqueue(client, base, args.jobs, args.enqueue_clients)
+                    row = {
+                        "jobs": args.jobs,
+                        "enqueue_per_s_1_client": round(enqueue_1, 1),
+                        "enqueue_per_s": round(enqueue, 1),
+                        "enqueue_clients": args.enqueue_clients,
+                    }
+                    print(json.dumps({"step": "enqueue", **row}), flush=True)
+                    summary.update(row)
+                if "get" in steps:
+                    get_p99 = bench_get_under_load(client, base, min(args.seconds, 5.0))
+                    print(json.dumps({"step": "get", "get_p99_ms": round(get_p99, 2)}), flush=True)
+                    summary["get_p99_ms"] = round(get_p99, 2)
+                if "ws" in steps:
+                    rtf_box: list[float] = []
+                    sampler = threading.Thread(
+                        target=lambda: rtf_box.append(rtf_over(client, args.seconds - 1.0))
+                    )
+                    sampler.start()
+                    ws_hz, ws_p99 = asyncio.run(bench_ws(port, args.clients, args.seconds))
+                    sampler.join()
+                    print(
+                        json.dumps(
+                            {
+                                "step": "ws",
+                                "ws_hz": round(ws_hz, 2),
+                                "ws_p99_ms": round(ws_p99, 2),
+                                "rtf": rtf_box[0],
+                            }
+                        ),
+                        flush=True,
+                    )
+                    summary.update(
+                        ws_clients=args.clients,
+                        ws_hz=round(ws_hz, 2),
+                        ws_p99_ms=round(ws_p99, 2),
+                        rtf_drop=round(max(0.0, 1.0 - rtf_box[0] / rtf_idle), 3),
+                    )
         finally:
             proc.terminate()
             proc.wait(20)
-    print(
-        json.dumps(
-            {
-                "summary": True,
-                "enqueue_per_s": round(enqueue, 1),
-                "enqueue_per_s_1_client": round(enqueue_1, 1),
-                "enqueue_clients": args.enqueue_clients,
-                "get_p99_ms": round(get_p99, 2),
-                "ws_clients": args.clients,
-                "ws_hz": round(ws_hz, 2),
-                "ws_p99_ms": round(ws_p99, 2),
-                "rtf_drop": round(max(0.0, 1.0 - rtf_box[0] / rtf_idle), 3),
-            }
-        ),
-        flush=True,
-    )
+    print(json.dumps(summary), flush=True)
 
 
 if __name__ == "__main__":
