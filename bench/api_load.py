@@ -91,8 +91,19 @@ def _post_jobs(base: str, count: int) -> None:
             assert r.status_code == 201, r.text
 
 
-def bench_enqueue(client: httpx.Client, base: str, n: int, clients: int) -> float:
+def cpu_s(pid: int) -> float:
+    """User + system CPU seconds the process has used (its threads together)."""
+    with open(f"/proc/{pid}/stat") as f:
+        fields = f.read().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def bench_enqueue(
+    client: httpx.Client, base: str, n: int, clients: int, pid: int
+) -> tuple[float, float]:
     """`clients` client processes POST n jobs in all; each 201 means committed with fsync.
+    Returns (jobs per second, server CPU ms per job: its whole process, the simulation
+    loop's share included, so it reads the same on a loaded machine).
 
     Processes, not threads: one Python httpx client spends ~2 ms per request itself, so a
     client in one process measured the client, not the server."""
@@ -100,12 +111,14 @@ def bench_enqueue(client: httpx.Client, base: str, n: int, clients: int) -> floa
     ctx = mp.get_context("spawn")
     with ctx.Pool(clients) as pool:
         pool.apply(time.sleep, (0,))  # the workers are up before the clock starts
-        t0 = time.perf_counter()
+        cpu0, t0 = cpu_s(pid), time.perf_counter()
         pool.starmap(_post_jobs, [(base, n // clients)] * clients)
-        rate = (n // clients) * clients / (time.perf_counter() - t0)
+        done = (n // clients) * clients
+        rate = done / (time.perf_counter() - t0)
+        cpu_ms = (cpu_s(pid) - cpu0) / done * 1e3
     for job in client.get("/api/jobs", params={"state": "queued", "limit": 1000}).json():
         client.post(f"/api/jobs/{job['id']}/cancel")
-    return rate
+    return rate, cpu_ms
 
 
 def bench_get_under_load(client: httpx.Client, base: str, seconds: float) -> float:
@@ -181,13 +194,16 @@ def main() -> None:
                 if "idle" in steps:
                     print(json.dumps({"step": "idle", "rtf": round(rtf_idle, 3)}), flush=True)
                 if "enqueue" in steps:
-                    enqueue_1 = bench_enqueue(client, base, args.jobs, 1)
-                    enqueue = bench_enqueue(client, base, args.jobs, args.enqueue_clients)
+                    enqueue_1, _ = bench_enqueue(client, base, args.jobs, 1, proc.pid)
+                    enqueue, cpu_ms = bench_enqueue(
+                        client, base, args.jobs, args.enqueue_clients, proc.pid
+                    )
                     row = {
                         "jobs": args.jobs,
                         "enqueue_per_s_1_client": round(enqueue_1, 1),
                         "enqueue_per_s": round(enqueue, 1),
                         "enqueue_clients": args.enqueue_clients,
+                        "server_cpu_ms_per_enqueue": round(cpu_ms, 3),
                     }
                     print(json.dumps({"step": "enqueue", **row}), flush=True)
                     summary.update(row)

@@ -161,6 +161,13 @@ def build_parser() -> argparse.ArgumentParser:
     serve.add_argument("--rtf", type=float)
     serve.add_argument("--pacing", choices=["realtime", "fast"])
     serve.add_argument("--data-dir", dest="data_dir")
+    serve.add_argument(
+        "--watchdog-s",
+        dest="watchdog_s",
+        type=float,
+        help="wall budget of one tree tick before a protective stop (default 0.2 realtime, "
+        "5 fast; 0: off)",
+    )
     serve.set_defaults(func=_serve)
 
     run = sub.add_parser("run", help="run one task headless in fast mode")
