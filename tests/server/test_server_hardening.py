@@ -286,3 +286,18 @@ def _rss_mb() -> float:
             if line.startswith("VmRSS:"):
                 return float(line.split()[1]) / 1024.0
     raise RuntimeError("no VmRSS in /proc/self/status")
+
+
+# -- the typed robot state -----------------------------------------------------------------------
+
+
+def test_api_robot_is_a_typed_model(api: Api) -> None:
+    spec = api.client.get("/openapi.json").json()
+    ok = spec["paths"]["/api/robot"]["get"]["responses"]["200"]["content"]["application/json"]
+    name = ok["schema"]["$ref"].rsplit("/", 1)[1]
+    model = spec["components"]["schemas"][name]
+    assert {"t", "arm", "hand", "neck", "ft", "tactile", "ee", "estop"} <= set(model["required"])
+    arm = spec["components"]["schemas"]["ArmState"]
+    assert {"q", "dq", "tau", "q_des", "mode"} <= set(arm["required"])
+    body = api.client.get("/api/robot", headers=api.viewer).json()
+    assert len(body["arm"]["dq"]) == len(ARM_JOINTS) and isinstance(body["estop"], bool)
