@@ -102,8 +102,9 @@ def bench_enqueue(
     client: httpx.Client, base: str, n: int, clients: int, pid: int
 ) -> tuple[float, float]:
     """`clients` client processes POST n jobs in all; each 201 means committed with fsync.
-    Returns (jobs per second, server CPU ms per job: its whole process, the simulation
-    loop's share included, so it reads the same on a loaded machine).
+    Returns (jobs per second, server CPU ms per job: the process's CPU while enqueuing less
+    what it burns idle over the same time, i.e. the simulation loop's share, measured for 2 s
+    first; a figure that a loaded machine distorts less than the rate).
 
     Processes, not threads: one Python httpx client spends ~2 ms per request itself, so a
     client in one process measured the client, not the server."""
@@ -111,11 +112,15 @@ def bench_enqueue(
     ctx = mp.get_context("spawn")
     with ctx.Pool(clients) as pool:
         pool.apply(time.sleep, (0,))  # the workers are up before the clock starts
+        idle0, w0 = cpu_s(pid), time.perf_counter()
+        time.sleep(2.0)
+        idle_per_s = (cpu_s(pid) - idle0) / (time.perf_counter() - w0)
         cpu0, t0 = cpu_s(pid), time.perf_counter()
         pool.starmap(_post_jobs, [(base, n // clients)] * clients)
         done = (n // clients) * clients
-        rate = done / (time.perf_counter() - t0)
-        cpu_ms = (cpu_s(pid) - cpu0) / done * 1e3
+        elapsed = time.perf_counter() - t0
+        rate = done / elapsed
+        cpu_ms = (cpu_s(pid) - cpu0 - idle_per_s * elapsed) / done * 1e3
     for job in client.get("/api/jobs", params={"state": "queued", "limit": 1000}).json():
         client.post(f"/api/jobs/{job['id']}/cancel")
     return rate, cpu_ms
