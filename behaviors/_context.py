@@ -77,11 +77,19 @@ class Context:
         self.live = False  # True while an Executor owns the tree
 
     def bind(self, root: Node) -> bool:
-        """Give every node of the tree an id and this context, in one walk. Returns True when
-        the tree is fresh (every node IDLE, nothing pending, no error): nothing to reset."""
-        nodes = root.subtree()
+        """Give every node of the tree an id and this context. Returns True when the tree is
+        fresh (every node IDLE, nothing pending, no error): nothing to reset.
+
+        One walk collects and checks (nothing changes if a node belongs to a live executor),
+        one tight loop assigns: binding is most of a one-shot ``execute()``'s cost."""
+        nodes: list[Node] = []
+        append = nodes.append
+        stack: list[Node] = [root]
+        pop, push = stack.pop, stack.extend
         fresh = True
-        for node in nodes:
+        while stack:
+            node = pop()
+            append(node)
             other = node._ctx
             if other is not None and other is not self and other.live:
                 raise BehaviorError(
@@ -92,9 +100,12 @@ class Context:
                 node.status is not IDLE or node._pending is not None or node.error is not None
             ):
                 fresh = False
+            kids = node._kids
+            if kids:
+                push(kids[::-1])
         self.root = root
-        self.nodes.clear()
         self.next_id = 0
+        self.nodes.clear()
         self._adopt(nodes)
         return fresh
 
@@ -106,7 +117,7 @@ class Context:
         for i, node in enumerate(nodes, first):
             node.id = i
             node._ctx = self
-        self.nodes.update(zip(range(first, first + len(nodes)), nodes, strict=True))
+        self.nodes.update(enumerate(nodes, first))
         self.next_id = first + len(nodes)
 
     def forget(self, subtree: Node) -> None:
