@@ -8,16 +8,29 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import json
+import logging
 import threading
 from collections import deque
 from typing import Any
 
+log = logging.getLogger(__name__)
+
 Event = dict[str, Any]
+Encoded = str  # an event as its JSON text: encoded once, however many clients receive it
 
 LATEST_WINS = frozenset({"state"})
 CRITICAL = frozenset({"job", "estop", "safety"})
 EVENT_TYPES = ("state", "tree", "tree_delta", "job", "announce", "log", "estop", "error", "safety")
 MAX_CRITICAL = 1024  # undelivered never-dropped events before a client counts as gone
+
+
+def _plain(value: Any) -> Any:
+    """numpy arrays and scalars as JSON values (anything else is a bug: TypeError)."""
+    tolist = getattr(value, "tolist", None)
+    if callable(tolist):
+        return tolist()
+    raise TypeError(f"{type(value).__name__} is not JSON-serialisable")
 
 
 class MailboxOverflow(Exception):
@@ -30,17 +43,16 @@ class Mailbox:
     def __init__(self, loop: asyncio.AbstractEventLoop, maxlen: int = 256) -> None:
         self._loop = loop
         self._lock = threading.Lock()
-        self._latest: dict[str, Event] = {}
-        self._critical: deque[Event] = deque()
-        self._normal: deque[Event] = deque(maxlen=maxlen)
+        self._latest: dict[str, Encoded] = {}
+        self._critical: deque[Encoded] = deque()
+        self._normal: deque[Encoded] = deque(maxlen=maxlen)
         self._wake = asyncio.Event()
         self.dropped = 0
         self.closed = False
         self.overflowed = False  # set once MAX_CRITICAL piled up: the handler disconnects it
 
-    def put(self, event: Event) -> None:
+    def put(self, kind: str, event: Encoded) -> None:
         """Called from any thread; never blocks."""
-        kind = event["type"]
         with self._lock:
             if kind in LATEST_WINS:
                 self.dropped += kind in self._latest
@@ -62,7 +74,7 @@ class Mailbox:
         with self._lock:
             return len(self._critical) + len(self._normal) + len(self._latest)
 
-    def _drain(self) -> list[Event]:
+    def _drain(self) -> list[Encoded]:
         with self._lock:
             out = list(self._critical) + list(self._normal) + list(self._latest.values())
             self._critical.clear()
@@ -71,7 +83,7 @@ class Mailbox:
             self._wake.clear()
         return out
 
-    async def get_batch(self) -> list[Event]:
+    async def get_batch(self) -> list[Encoded]:
         """Wait for at least one event, then return everything pending, in order of urgency."""
         while True:
             if self.overflowed:
@@ -107,10 +119,16 @@ class EventHub:
             return len(self._boxes)
 
     def publish(self, kind: str, t: float, data: Any) -> None:
-        event = {"type": kind, "t": t, "data": data}
         with self._lock:
             boxes = list(self._boxes)
+        if not boxes:
+            return
+        try:
+            text = json.dumps({"type": kind, "t": t, "data": data}, default=_plain)
+        except (TypeError, ValueError):  # a bug in what was published: never the robot's loop
+            log.exception("event %r could not be encoded as JSON; dropped", kind)
+            return
         for box in boxes:
             # RuntimeError: the client's event loop is gone; its handler will unsubscribe.
             with contextlib.suppress(RuntimeError):
-                box.put(event)
+                box.put(kind, text)

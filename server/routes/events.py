@@ -53,8 +53,8 @@ async def events(ws: WebSocket) -> None:
                 # Try-again-later: its client reconnects and re-reads state through REST.
                 await ws.close(code=1013, reason="too slow: reconnect and re-read the jobs")
                 break
-            for event in batch:
-                await ws.send_text(json.dumps(event))
+            for text in batch:
+                await ws.send_text(text)
     except (WebSocketDisconnect, RuntimeError):
         pass
     finally:
