@@ -1,5 +1,5 @@
 """Event fan-out to websocket clients: one mailbox per client, so a slow client drops only its
-own frames. State is latest-wins; job, e-stop and safety events are never dropped, and a client
+own frames. State is latest-wins; job, e-stop and executor events are never dropped, and a client
 so far behind that they pile up past a bound is disconnected instead (it reconnects and re-reads
 the jobs); the rest is bounded. No client can make the publishing thread wait or the server's
 memory grow without bound."""
@@ -20,8 +20,20 @@ Event = dict[str, Any]
 Encoded = str  # an event as its JSON text: encoded once, however many clients receive it
 
 LATEST_WINS = frozenset({"state"})
-CRITICAL = frozenset({"job", "estop", "safety"})
-EVENT_TYPES = ("state", "tree", "tree_delta", "job", "announce", "log", "estop", "error", "safety")
+# executor: pauses and resumes, the watchdog's protective stop among them (rare, and a client
+# must not miss one).
+CRITICAL = frozenset({"job", "estop", "executor"})
+EVENT_TYPES = (
+    "state",
+    "tree",
+    "tree_delta",
+    "job",
+    "announce",
+    "log",
+    "estop",
+    "error",
+    "executor",
+)
 MAX_CRITICAL = 1024  # undelivered never-dropped events before a client counts as gone
 
 

@@ -272,8 +272,8 @@ class JobManager:
         """Stop the robot because the loop thread is stuck inside a tick; returns the paused
         job's id. Runs on the watchdog thread while the stuck tick holds `self.lock`, so it
         touches only what has its own lock: the world (the arm holds), the store (the job row,
-        the audit log) and the event hub. The loop thread pauses the executor itself when the
-        tick returns (`_settle_protective_stop`)."""
+        the audit log) and the event hub (an `executor` event with this reason). The loop
+        thread pauses the executor itself when the tick returns (`_settle_protective_stop`)."""
         self.world.hold()
         self._protective = f"{reason}: {detail}"
         a = self.active
@@ -287,8 +287,17 @@ class JobManager:
         self.store.audit(
             "system", reason, "robot" if job_id is None else f"job:{job_id}", {"detail": detail}
         )
+        # The shape of the executor's own pause events, with this reason.
         self._publish(
-            "safety", self.world.now(), {"reason": reason, "detail": detail, "job_id": job_id}
+            "executor",
+            self.world.now(),
+            {
+                "state": "paused",
+                "paused_on": None,
+                "reason": reason,
+                "detail": detail,
+                "job_id": job_id,
+            },
         )
         return job_id
 

@@ -196,7 +196,6 @@ class Event(BaseModel):
         "error",
         "executor",
         "done",
-        "safety",
     ]
     t: float
     data: Any

@@ -144,8 +144,8 @@ class Runtime:
     def _watchdog_loop(self) -> None:
         """Trips once per stuck tick: a tree tick that overruns its wall budget (a leaf that
         blocks the loop thread) gets a protective stop: the arm holds, the job pauses with
-        reason `watchdog`, a `safety` event and an audit entry. Its own thread, so it runs
-        while the loop thread is stuck; the API's threads never wait on either."""
+        reason `watchdog`, an `executor` event with that reason and an audit entry. Its own
+        thread, so it runs while the loop thread is stuck; the API's threads never wait on it."""
         budget_s = self.settings.watchdog_budget_s()
         poll_s = min(0.02, budget_s / 4.0)
         tripped: float | None = None  # the start time of the tick already stopped for

@@ -1,4 +1,4 @@
-"""The live event stream: state, tree, tree_delta, job, announce, log, estop, safety."""
+"""The live event stream: state, tree, tree_delta, job, announce, log, estop, executor, ..."""
 
 from __future__ import annotations
 

@@ -181,15 +181,14 @@ def test_a_leaf_blocking_2s_trips_the_watchdog(api_factory: Callable[..., Api]) 
         assert rt.watchdog_trips == 1
         row = api.job(job["id"])
         assert row["state"] == "paused" and row["error"].startswith("watchdog:"), row
-        kinds = []
+        notice = None
         for _ in range(5000):
             msg = events.receive_json()
-            kinds.append(msg["type"])
-            if msg["type"] == "safety":
-                assert msg["data"]["reason"] == "watchdog"
-                assert msg["data"]["job_id"] == job["id"]
+            if msg["type"] == "executor" and msg["data"].get("reason") == "watchdog":
+                notice = msg["data"]
                 break
-        assert "safety" in kinds
+        assert notice is not None, "no executor event with reason watchdog reached the client"
+        assert notice["state"] == "paused" and notice["job_id"] == job["id"]
     # After the stall the tree stays paused and the arm holds where it stopped: it does not
     # carry on to the move's goal, though the unblocked tree went on to its next leaf.
     t_sim = rt.world.now()
