@@ -13,12 +13,12 @@ import numpy as np
 import pytest
 import viser
 import websockets.sync.client as ws_client
+from behaviors.tasks import CATALOG, Task, TaskCatalog, TaskContext
 from fastapi.testclient import TestClient
 from pydantic import BaseModel, ConfigDict
 from websockets.exceptions import InvalidStatus
 
 from behaviors import Behavior, Node
-from behaviors.tasks import CATALOG, Task, TaskCatalog, TaskContext
 from robot import ARM_JOINTS
 from server import create_app
 from server.viser_guard import RELAY_HEADER
