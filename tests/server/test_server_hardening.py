@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 import viser
 import websockets.sync.client as ws_client
-from behaviors.tasks import CATALOG, Task, TaskCatalog, TaskContext
 from fastapi.testclient import TestClient
 from pydantic import BaseModel, ConfigDict
 from websockets.exceptions import InvalidStatus
@@ -22,6 +21,7 @@ from behaviors import Behavior, Node
 from robot import ARM_JOINTS
 from server import create_app
 from server.viser_guard import RELAY_HEADER
+from tasks import CATALOG, Task, TaskCatalog, TaskContext
 
 from .conftest import OPERATOR_TOKEN, Api, make_settings
 
