@@ -8,16 +8,18 @@ room), so the ARM-S vectors are exactly what they were before robots became valu
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Literal
+from typing import Literal, TypeVar
 
 import numpy as np
 
 from ._errors import ConfigurationError, UnknownNameError
 
 CameraKind = Literal["rgb", "depth"]
+V = TypeVar("V")
 GripperKind = Literal["barrett_hand", "parallel", "belt"]
 BaseKind = Literal["planar", "free"]
 
@@ -201,6 +203,16 @@ class SceneSpec:
     reach_m: float = field(default=0.80)
     # False keeps every object where the MJCF puts it (a test rig, a staged cluster).
     randomize_layout: bool = True
+
+
+def by_name(kind: str, value: object, table: Mapping[str, V], value_type: type[V]) -> V:
+    """A value of `table` by name (or the value itself), else an UnknownNameError listing the
+    names: how robots and scenes are looked up."""
+    if isinstance(value, value_type):
+        return value
+    if not isinstance(value, str) or value not in table:
+        raise UnknownNameError(kind, value, table)
+    return table[value]
 
 
 @dataclass(frozen=True)

@@ -743,19 +743,20 @@ class World:
 
 def _qpos_addresses(model: mujoco.MjModel, joints: tuple[str, ...]) -> NDArray[np.int_]:
     """qpos indices of the joints, in order (a free joint contributes its 7 numbers)."""
-    out: list[int] = []
-    for name in joints:
-        j = joint_id(model, name)
-        n = 7 if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE else 1
-        out.extend(range(model.jnt_qposadr[j], model.jnt_qposadr[j] + n))
-    return np.array(out, dtype=int)
+    return _addresses(model, joints, model.jnt_qposadr, 7)
 
 
 def _qvel_addresses(model: mujoco.MjModel, joints: tuple[str, ...]) -> NDArray[np.int_]:
     """qvel indices of the joints, in order (a free joint contributes its 6 dofs)."""
+    return _addresses(model, joints, model.jnt_dofadr, 6)
+
+
+def _addresses(
+    model: mujoco.MjModel, joints: tuple[str, ...], start: NDArray[np.int_], n_free: int
+) -> NDArray[np.int_]:
     out: list[int] = []
     for name in joints:
         j = joint_id(model, name)
-        n = 6 if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE else 1
-        out.extend(range(model.jnt_dofadr[j], model.jnt_dofadr[j] + n))
+        n = n_free if model.jnt_type[j] == mujoco.mjtJoint.mjJNT_FREE else 1
+        out.extend(range(start[j], start[j] + n))
     return np.array(out, dtype=int)

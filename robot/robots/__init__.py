@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from .._errors import UnknownNameError
-from .._spec import RobotSpec
+from .._spec import RobotSpec, by_name
 from .apple import APPLE
 from .arms import ARMS
 
@@ -12,11 +11,7 @@ ROBOTS: dict[str, RobotSpec] = {r.name: r for r in (ARMS, APPLE)}
 
 def robot_spec(robot: str | RobotSpec) -> RobotSpec:
     """A robot by name (or the value itself), or an UnknownNameError listing the robots."""
-    if isinstance(robot, RobotSpec):
-        return robot
-    if not isinstance(robot, str) or robot not in ROBOTS:
-        raise UnknownNameError("robot", robot, ROBOTS)
-    return ROBOTS[robot]
+    return by_name("robot", robot, ROBOTS, RobotSpec)
 
 
 __all__ = ["APPLE", "ARMS", "ROBOTS", "RobotSpec", "robot_spec"]

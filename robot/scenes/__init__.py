@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from .._errors import UnknownNameError
-from .._spec import SceneSpec
+from .._spec import SceneSpec, by_name
 from .bench import BENCH, BENCH_OBJECTS, BenchObject
 from .warehouse import WAREHOUSE
 
@@ -12,11 +11,7 @@ SCENES: dict[str, SceneSpec] = {s.name: s for s in (BENCH, WAREHOUSE)}
 
 def scene_spec(scene: str | SceneSpec) -> SceneSpec:
     """A scene by name (or the value itself), or an UnknownNameError listing the scenes."""
-    if isinstance(scene, SceneSpec):
-        return scene
-    if not isinstance(scene, str) or scene not in SCENES:
-        raise UnknownNameError("scene", scene, SCENES)
-    return SCENES[scene]
+    return by_name("scene", scene, SCENES, SceneSpec)
 
 
 __all__ = [
