@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict
 from websockets.exceptions import InvalidStatus
 
 from behaviors import Behavior, Node
-from robot import ARM_JOINTS
+from robot import ARMS
 from server import create_app
 from server.viser_guard import RELAY_HEADER
 from tasks import CATALOG, Task, TaskCatalog, TaskContext
@@ -156,7 +156,7 @@ def test_a_leaf_blocking_2s_trips_the_watchdog(api_factory: Callable[..., Api]) 
     api = api_factory(pacing="realtime", rtf=1.0, watchdog_s=0.2)
     rt = api.client.app.state.runtime  # type: ignore[attr-defined]
     rt.jobs.catalog = _with_stall_task()
-    v_max = rt.world.limits.v_max[: len(ARM_JOINTS)]  # the arm leads the joint order
+    v_max = rt.world.limits.v_max[rt.world.robot_spec.arm_slice]
     with api.client.websocket_connect("/api/events", headers=api.op) as events:
         job = api.submit("stall")
         _wait(lambda: _in_block(rt), 30, "the stall")
@@ -299,4 +299,4 @@ def test_api_robot_is_a_typed_model(api: Api) -> None:
     arm = spec["components"]["schemas"]["ArmState"]
     assert {"q", "dq", "tau", "q_des", "mode"} <= set(arm["required"])
     body = api.client.get("/api/robot", headers=api.viewer).json()
-    assert len(body["arm"]["dq"]) == len(ARM_JOINTS) and isinstance(body["estop"], bool)
+    assert len(body["arm"]["dq"]) == len(ARMS.arm) and isinstance(body["estop"], bool)
