@@ -48,7 +48,7 @@ from behaviors._decorators import (
 )
 from behaviors._events import Subscription
 from behaviors._executor import Clock, Executor, ManualClock
-from behaviors._introspection import render_text
+from behaviors._introspection import flatten_snapshot, render_text
 from behaviors._leaves import Behavior
 from behaviors._status import BehaviorError, Status
 
@@ -76,5 +76,6 @@ __all__ = [
     "Status",
     "Subscription",
     "Timeout",
+    "flatten_snapshot",
     "render_text",
 ]

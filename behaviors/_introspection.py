@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from behaviors._composites import Composite
+from behaviors._composites import AllOf, AnyOf, Composite, Parallel, Selector, Sequence
 from behaviors._core import Node
 from behaviors._status import STATUS_NAMES
 
 MARKS = {"idle": " ", "running": "*", "success": "+", "failure": "x"}
+CHAIN_KINDS = frozenset(c.kind for c in (Sequence, Selector, Parallel, AllOf, AnyOf))
 
 
 def node_dict(node: Node) -> dict[str, Any]:
@@ -55,6 +56,32 @@ def snapshot(node: Node, flatten: bool = False) -> dict[str, Any]:
     else:
         children = list(node.children)
     out["children"] = [snapshot(c, flatten) for c in children]
+    return out
+
+
+def flatten_snapshot(snap: dict[str, Any]) -> dict[str, Any]:
+    """``snapshot(node, flatten=True)`` computed from a stored, unflattened snapshot dict.
+
+    A dict does not say whether a node was named, so a composite whose name equals its kind
+    counts as unnamed (what ``Node.named`` is for: a name that differs from the kind).
+    An already flattened snapshot (it has ``merged_ids``) comes back unchanged.
+    """
+    out = {k: v for k, v in snap.items() if k != "children"}
+    kids = list(snap.get("children") or [])
+    if snap.get("kind") in CHAIN_KINDS and "merged_ids" not in snap:
+        operands: list[dict[str, Any]] = []
+        merged: list[int] = []
+        stack = list(reversed(kids))
+        while stack:
+            child = stack.pop()
+            if child.get("kind") == snap["kind"] and child.get("name") == child.get("kind"):
+                merged.append(child["id"])
+                stack.extend(reversed(child.get("children") or []))
+            else:
+                operands.append(child)
+        out["merged_ids"] = merged
+        kids = operands
+    out["children"] = [flatten_snapshot(c) for c in kids]
     return out
 
 

@@ -10,6 +10,11 @@ import viser
 
 LAYERS = ("point_cloud", "clusters", "objects", "trajectory", "envelopes", "frames", "cameras")
 MAX_CLOUD_POINTS = 8000  # a 50k cloud every frame starves viser's sender (FACTS.md)
+# Line widths in screen pixels. viser's `thickness` defaults to *world* units: the 3.0 once
+# passed here drew 3 m wide ribbons, the "pink surface" that covered the view (issue 21).
+PATH_WIDTH_PX = 3.0
+WIRE_WIDTH_PX = 2.0
+WAYPOINT_SIZE_M = 0.012
 
 
 def downsample(points: np.ndarray, max_points: int, rng: np.random.Generator) -> np.ndarray:
@@ -105,15 +110,32 @@ class Layers:
     def set_trajectory(
         self, points_world_m: np.ndarray, colour: tuple[int, int, int] = (255, 90, 200)
     ) -> None:
-        """The planned tool path as line segments."""
+        """The planned tool path: a thin polyline through its waypoints, and the waypoints."""
         self._clear("trajectory")
         p = np.asarray(points_world_m, dtype=np.float32)
+        if p.ndim != 2 or p.shape[1] != 3:
+            raise ValueError(f"set_trajectory: expected N×3 points [m], got shape {p.shape}")
+        p = p[np.isfinite(p).all(axis=1)]
         if len(p) < 2:
             return
         segs = np.stack([p[:-1], p[1:]], axis=1)
+        scene = self.server.scene
         self._handles["trajectory"].append(
-            self.server.scene.add_line_segments(
-                "/layers/trajectory/path", segs, colour, thickness=3.0
+            scene.add_line_segments(
+                "/layers/trajectory/path",
+                segs,
+                colour,
+                thickness=PATH_WIDTH_PX,
+                thickness_units="screen",
+            )
+        )
+        self._handles["trajectory"].append(
+            scene.add_point_cloud(
+                "/layers/trajectory/waypoints",
+                p,
+                colour,
+                point_size=WAYPOINT_SIZE_M,
+                point_shape="circle",
             )
         )
 
@@ -126,7 +148,11 @@ class Layers:
         if len(segs):
             self._handles["envelopes"].append(
                 self.server.scene.add_line_segments(
-                    "/layers/envelopes/wire", segs, colour, thickness=2.0
+                    "/layers/envelopes/wire",
+                    segs,
+                    colour,
+                    thickness=WIRE_WIDTH_PX,
+                    thickness_units="screen",
                 )
             )
 

@@ -12,6 +12,10 @@ from typing import Any
 Event = dict[str, Any]
 
 LATEST_WINS = frozenset({"state"})
+# What a reloaded page needs to redraw a job's feed; the rest (state, deltas) is live-only.
+HISTORY_TYPES = frozenset({"announce", "log", "error", "executor", "done"})
+HISTORY_PER_JOB = 500
+HISTORY_JOBS = 50
 CRITICAL = frozenset({"job", "estop"})
 EVENT_TYPES = ("state", "tree", "tree_delta", "job", "announce", "log", "estop", "error")
 
@@ -68,6 +72,8 @@ class EventHub:
     def __init__(self) -> None:
         self._lock = threading.Lock()
         self._boxes: list[Mailbox] = []
+        # job id -> its recent discrete events (bounded; the oldest job is forgotten first).
+        self._history: dict[int, deque[Event]] = {}
 
     def subscribe(self, loop: asyncio.AbstractEventLoop) -> Mailbox:
         box = Mailbox(loop)
@@ -86,9 +92,28 @@ class EventHub:
         with self._lock:
             return len(self._boxes)
 
+    def history(self, job_id: int, limit: int | None = None) -> list[Event]:
+        """The job's recent announce/log/error/executor/done events, oldest first."""
+        with self._lock:
+            items = list(self._history.get(job_id, ()))
+        return items[-limit:] if limit is not None else items
+
+    def _record(self, event: Event) -> None:
+        job_id = event["data"].get("job_id") if isinstance(event["data"], dict) else None
+        if not isinstance(job_id, int):
+            return
+        log = self._history.get(job_id)
+        if log is None:
+            while len(self._history) >= HISTORY_JOBS:
+                del self._history[next(iter(self._history))]
+            log = self._history[job_id] = deque(maxlen=HISTORY_PER_JOB)
+        log.append(event)
+
     def publish(self, kind: str, t: float, data: Any) -> None:
         event = {"type": kind, "t": t, "data": data}
         with self._lock:
+            if kind in HISTORY_TYPES:
+                self._record(event)
             boxes = list(self._boxes)
         for box in boxes:
             # RuntimeError: the client's event loop is gone; its handler will unsubscribe.

@@ -12,12 +12,12 @@ import json
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from pydantic import ValidationError
 
-from behaviors import BehaviorError, Executor, Status, Subscription
+from behaviors import BehaviorError, Executor, Status, Subscription, flatten_snapshot
 from behaviors.tasks import CATALOG, TaskCatalog, TaskContext, TaskError
 from robot import World
 
@@ -46,6 +46,8 @@ class ActiveJob:
     sim_start_s: float
     wall_start_s: float
     last_saved_wall_s: float = 0.0
+    #: node id -> its last status seen in the deltas: a breakpoint hits when it leaves idle.
+    breakpoints: dict[int, str] = field(default_factory=dict)
 
 
 def body_hash(task: str, params: dict[str, Any], on_failure: str) -> str:
@@ -78,14 +80,37 @@ class JobManager:
             raise JobError(404, f"job {job_id} not found")
         return row
 
-    def tree(self, job_id: int) -> dict[str, Any]:
+    def tree(self, job_id: int, flatten: bool = False) -> dict[str, Any]:
+        """The job's snapshot; ``flatten`` folds one-operator chains into n-ary nodes."""
         with self.lock:
             row = self.get(job_id)
             if self.active is not None and self.active.id == job_id:
-                return self.active.executor.snapshot()
+                snap = self.active.executor.snapshot(flatten)
+                return {**snap, "breakpoints": sorted(self.active.breakpoints)}
             if row.tree is None:
                 raise JobError(404, f"job {job_id} has no tree yet (state {row.state})")
-            return row.tree
+            tree = dict(row.tree)
+            if flatten and isinstance(tree.get("root"), dict):
+                tree["root"] = flatten_snapshot(tree["root"])
+            return {**tree, "breakpoints": []}
+
+    def set_breakpoint(self, job_id: int, node_id: int, on: bool, role: str) -> list[int]:
+        """Pause the job when node ``node_id`` starts (checked after each tick); returns the
+        job's breakpoints."""
+        with self.lock:
+            self._require(job_id, {"running", "paused"}, "set a breakpoint on")
+            assert self.active is not None
+            try:
+                node = self.active.executor.node(node_id)
+            except (BehaviorError, KeyError, IndexError):
+                raise JobError(404, f"job {job_id} has no node {node_id}") from None
+            bps = self.active.breakpoints
+            if on:
+                bps[node_id] = node.status.value
+            else:
+                bps.pop(node_id, None)
+            self.store.audit(role, "breakpoint", f"job:{job_id}/node:{node_id}", {"on": on})
+            return sorted(bps)
 
     # -- commands from the API ----------------------------------------------------------------
     def submit(
@@ -281,11 +306,35 @@ class JobManager:
         )
 
     def _forward_events(self, a: ActiveJob) -> None:
+        hit: int | None = None
         for ev in a.sub.drain():
             data = ev["data"]
             if isinstance(data, dict):
                 data = {**data, "job_id": a.id}
             self._publish(ev["type"], ev["t"], data)
+            if a.breakpoints and ev["type"] == "tree_delta":
+                for node_id, status, _ in ev["data"]["changes"]:
+                    last = a.breakpoints.get(node_id)
+                    if last is not None:
+                        if last == "idle" and status != "idle" and hit is None:
+                            hit = node_id
+                        a.breakpoints[node_id] = str(status)
+        if hit is not None and not a.executor.done and not a.executor.paused:
+            self._break(a, hit)
+
+    def _break(self, a: ActiveJob, node_id: int) -> None:
+        """A breakpoint's node started during the last tick: pause before the next one."""
+        name = a.executor.node(node_id).name
+        a.executor.pause()
+        t = self.world.now()
+        self._publish(
+            "log", t, {"message": f"breakpoint: paused at node {node_id} {name}", "job_id": a.id}
+        )
+        self._job_event(
+            self.store.update_job(
+                a.id, state="paused", error=f"paused at breakpoint on node {node_id} ({name})"
+            )
+        )
 
     def _finish(self, state: str, error: str | None) -> JobRow:
         a = self.active

@@ -129,6 +129,30 @@ class CameraInfo(BaseModel):
     width: int
     height: int
     kind: Literal["rgb", "depth"]
+    depth_range_m: tuple[float, float] | None = Field(
+        None, description="depth cameras: the [near, far] metres the colour map spans"
+    )
+
+
+class Detection(BaseModel):
+    """A localised object projected into a camera image (pixels, origin top-left)."""
+
+    name: str
+    score: float
+    box_px: tuple[float, float, float, float] = Field(..., description="u0, v0, u1, v1")
+    outline_px: list[tuple[float, float]] = Field(
+        ..., description="the object's box corners (8, in box order) in the image"
+    )
+    edges: list[tuple[int, int]] = Field(..., description="pairs of outline_px indices")
+
+
+class BreakpointSet(Strict):
+    on: bool
+
+
+class Breakpoints(BaseModel):
+    job_id: int
+    breakpoints: list[int] = Field(..., description="node ids that pause the job when started")
 
 
 class EstopStatus(BaseModel):

@@ -3,17 +3,28 @@
 from __future__ import annotations
 
 import io
+import itertools
 from typing import Annotated, Any, Literal
 
 import numpy as np
 from fastapi import APIRouter, HTTPException, Path, Response
 from PIL import Image
 
-from robot import CAMERAS
+from robot import CAMERAS, quat_wxyz_to_matrix
 
 from ..auth import CurrentViewer
-from ..models import AUTH_RESPONSES, CameraInfo, ErrorBody
+from ..models import AUTH_RESPONSES, CameraInfo, Detection, ErrorBody
+from ..runtime import Runtime
 from ._deps import RuntimeDep
+
+DEPTH_NEAR_M, DEPTH_FAR_M = 0.3, 2.0  # the colour map's span (the console draws its legend)
+# A box's 8 corners as sign triples and its 12 edges (corner pairs differing in one axis).
+CORNER_SIGNS = np.array(list(itertools.product((-1, 1), repeat=3)), dtype=float)
+BOX_EDGES = [
+    (i, j)
+    for i, j in itertools.combinations(range(8), 2)
+    if (np.abs(CORNER_SIGNS[i] - CORNER_SIGNS[j]) > 0).sum() == 1
+]
 
 router = APIRouter(tags=["cameras"], responses=AUTH_RESPONSES)
 CameraName = Annotated[str, Path(min_length=1, max_length=64)]
@@ -30,7 +41,9 @@ def _camera(name: str, kind: Literal["rgb", "depth"] | None = None) -> None:
         raise HTTPException(404, f"camera {name!r} has no depth; depth cameras: {', '.join(depth)}")
 
 
-def colour_map_depth(depth_m: np.ndarray, near_m: float = 0.3, far_m: float = 2.0) -> np.ndarray:
+def colour_map_depth(
+    depth_m: np.ndarray, near_m: float = DEPTH_NEAR_M, far_m: float = DEPTH_FAR_M
+) -> np.ndarray:
     """Depth as an RGB image (near = warm, far = cool, missing = black)."""
     x = np.clip((np.nan_to_num(depth_m, nan=far_m) - near_m) / (far_m - near_m), 0.0, 1.0)
     rgb = np.stack([1.0 - x, 1.0 - np.abs(2.0 * x - 1.0), x], axis=-1)
@@ -41,9 +54,66 @@ def colour_map_depth(depth_m: np.ndarray, near_m: float = 0.3, far_m: float = 2.
 @router.get("/api/cameras", response_model=list[CameraInfo])
 def list_cameras(_: CurrentViewer) -> list[CameraInfo]:
     return [
-        CameraInfo(name=c.name, width=c.width, height=c.height, kind=c.kind)
+        CameraInfo(
+            name=c.name,
+            width=c.width,
+            height=c.height,
+            kind=c.kind,
+            depth_range_m=(DEPTH_NEAR_M, DEPTH_FAR_M) if c.kind == "depth" else None,
+        )
         for c in CAMERAS.values()
     ]
+
+
+def project_detections(rt: Runtime, name: str) -> list[Detection]:
+    """The running job's localised objects as box outlines in camera `name`'s image.
+
+    Projected through the true camera pose (the pose the image is rendered from), so a
+    calibration or localisation error shows as an outline off the object."""
+    job = rt.jobs.active
+    localized = job.ctx.blackboard.get("localized", None) if job is not None else None
+    if not localized:
+        return []
+    world = rt.world
+    if world.cameras is None:
+        return []
+    K = world.cameras.intrinsics(name)
+    T_cam_world = np.linalg.inv(world.T_world_camera(name, believed=False))
+    sizes = {o.name: np.asarray(o.size_m, dtype=float) for o in world.objects_info()}
+    out = []
+    for obj, loc in dict(localized).items():
+        pose = loc["pose"]
+        T = np.eye(4)
+        T[:3, :3] = quat_wxyz_to_matrix(np.asarray(pose["quat_wxyz"], dtype=float))
+        T[:3, 3] = pose["pos"]
+        half = sizes.get(obj, np.full(3, 0.05)) / 2.0
+        corners_obj = CORNER_SIGNS * half
+        corners_world = corners_obj @ T[:3, :3].T + T[:3, 3]
+        p_cam = corners_world @ T_cam_world[:3, :3].T + T_cam_world[:3, 3]
+        if np.any(p_cam[:, 2] >= -1e-3):
+            continue  # a corner behind the camera: no meaningful outline
+        u = K.cx + K.f_px * p_cam[:, 0] / -p_cam[:, 2]
+        v = K.cy - K.f_px * p_cam[:, 1] / -p_cam[:, 2]
+        if u.max() < 0 or v.max() < 0 or u.min() > K.width or v.min() > K.height:
+            continue  # entirely outside the image
+        out.append(
+            Detection(
+                name=obj,
+                score=float(loc.get("score", 0.0)),
+                box_px=(float(u.min()), float(v.min()), float(u.max()), float(v.max())),
+                outline_px=[(float(a), float(b)) for a, b in zip(u, v, strict=True)],
+                edges=BOX_EDGES,
+            )
+        )
+    return out
+
+
+@router.get("/api/cameras/{name}/detections", response_model=list[Detection], responses=NOT_FOUND)
+def detections(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> list[Detection]:
+    """The running job's localised objects drawn into this camera's image (empty when no job
+    has localised anything)."""
+    _camera(name)
+    return project_detections(rt, name)
 
 
 @router.get(

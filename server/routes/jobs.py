@@ -8,7 +8,16 @@ from fastapi import APIRouter, Header, HTTPException, Path, Query, Response
 
 from ..auth import CurrentOperator, CurrentViewer
 from ..jobs import JobError, job_public
-from ..models import AUTH_RESPONSES, ErrorBody, JobCreate, JobPublic, JobState
+from ..models import (
+    AUTH_RESPONSES,
+    Breakpoints,
+    BreakpointSet,
+    ErrorBody,
+    Event,
+    JobCreate,
+    JobPublic,
+    JobState,
+)
 from ._deps import RuntimeDep
 
 router = APIRouter(tags=["jobs"], responses=AUTH_RESPONSES)
@@ -72,12 +81,48 @@ def get_job(job_id: JobId, rt: RuntimeDep, _: CurrentViewer) -> Any:
 
 
 @router.get("/api/jobs/{job_id}/tree", responses=NOT_FOUND)
-def get_tree(job_id: JobId, rt: RuntimeDep, _: CurrentViewer) -> dict[str, Any]:
-    """The job's behavior-tree snapshot: live while it runs, final afterwards."""
+def get_tree(
+    job_id: JobId, rt: RuntimeDep, _: CurrentViewer, flatten: bool = False
+) -> dict[str, Any]:
+    """The job's behavior-tree snapshot: live while it runs, final afterwards. `flatten` shows
+    each chain of one operator as one n-ary node (`merged_ids` lists the folded ones)."""
     try:
-        return rt.jobs.tree(job_id)
+        return rt.jobs.tree(job_id, flatten)
     except JobError as exc:
         raise _fail(exc) from None
+
+
+@router.get("/api/jobs/{job_id}/events", response_model=list[Event], responses=NOT_FOUND)
+def get_events(
+    job_id: JobId, rt: RuntimeDep, _: CurrentViewer, limit: int = Query(200, ge=1, le=500)
+) -> Any:
+    """The job's recent announce, log, error, executor and done events, oldest first, as the
+    websocket sent them (kept in memory by this server process: a restart forgets them)."""
+    try:
+        rt.jobs.get(job_id)
+    except JobError as exc:
+        raise _fail(exc) from None
+    return rt.hub.history(job_id, limit)
+
+
+@router.post(
+    "/api/jobs/{job_id}/nodes/{node_id}/breakpoint",
+    response_model=Breakpoints,
+    responses={**NOT_FOUND, **CONFLICT},
+)
+def set_breakpoint(
+    job_id: JobId,
+    node_id: Annotated[int, Path(ge=0, le=1_000_000)],
+    body: BreakpointSet,
+    rt: RuntimeDep,
+    who: CurrentOperator,
+) -> Any:
+    """Pause the running job when that node starts (at the end of the tick it started in)."""
+    try:
+        bps = rt.jobs.set_breakpoint(job_id, node_id, body.on, who.role)
+    except JobError as exc:
+        raise _fail(exc) from None
+    return Breakpoints(job_id=job_id, breakpoints=bps)
 
 
 def _job_action(action: Literal["pause", "resume", "cancel", "retry"], doc: str) -> None:

@@ -76,6 +76,22 @@ def test_feeder_draws_the_running_jobs_overlays(world: World, scene: ConsoleScen
     feeder._overlays()
     handles = scene.layers._handles
     assert len(handles["clusters"]) == 1 and len(handles["objects"]) == 2  # box + label
-    assert len(handles["trajectory"]) == 1 and len(handles["frames"]) == 2
+    assert len(handles["trajectory"]) == 2 and len(handles["frames"]) == 2  # line + waypoints
     assert len(handles["envelopes"]) == 1
     assert set(LAYERS) == set(handles)
+
+
+def test_paths_are_thin_screen_space_lines_with_waypoints(scene: ConsoleScene) -> None:
+    """viser's line thickness defaults to world units: 3.0 there drew a 3 m pink ribbon over
+    the whole view. Paths and wires are a few pixels wide, and the waypoints are drawn."""
+    path = np.array([[0.4, 0.0, 1.0], [0.5, 0.0, 0.9], [0.55, 0.05, 0.85]])
+    scene.layers.set_trajectory(path)
+    line, points = scene.layers._handles["trajectory"]
+    assert line.thickness_units == "screen" and 0.5 <= line.thickness <= 5.0
+    assert np.allclose(points.points, path, atol=1e-3)
+    assert points.point_size < 0.03  # metres: a dot, not a ball
+    scene.layers.set_envelope(np.zeros((2, 2, 3)) + [[[0, 0, 0], [0, 0, 0.1]]])
+    (wire,) = scene.layers._handles["envelopes"]
+    assert wire.thickness_units == "screen" and wire.thickness <= 5.0
+    with pytest.raises(ValueError, match="expected N×3 points"):
+        scene.layers.set_trajectory(np.zeros((4, 2)))
