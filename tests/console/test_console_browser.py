@@ -155,11 +155,11 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
     for i, v in enumerate(("0.55", "0.05", "0.95")):
         page.fill(f'#params input[name="position.{i}"]', v)
     page.click("#submit-job")
-    page.wait_for_selector("#tree .status.running", timeout=30_000)
+    page.wait_for_selector("#tree .chip.running", timeout=30_000)
     _shot(page, "03-tree-running")
     page.wait_for_function(
-        "() => { const r = document.querySelector('#tree > .node > .row > .status');"
-        " return r && r.textContent === 'success'; }",
+        "() => { const r = document.querySelector('#tree > .tn > .tr > .chip');"
+        " return r && r.classList.contains('success'); }",
         timeout=60_000,
     )
     _shot(page, "04-tree-success")

@@ -15,12 +15,13 @@ from starlette.testclient import WebSocketDenialResponse
 from server import Settings, create_app
 from server.models import Event
 
-APP_JS = Path(__file__).resolve().parents[2] / "static" / "app.js"
+STATIC = Path(__file__).resolve().parents[2] / "static"
+API_JS, EVENTS_JS, MAIN_JS = STATIC / "api.js", STATIC / "events.js", STATIC / "main.js"
 
 
 def _client_paths() -> set[str]:
-    """The API block of app.js: literal paths and `(id) => \\`...\\`` templates as OpenAPI paths."""
-    block = APP_JS.read_text().split("const API = {", 1)[1].split("};", 1)[0]
+    """The API block of api.js: literal paths and `(id) => \\`...\\`` templates as OpenAPI paths."""
+    block = API_JS.read_text().split("export const API = {", 1)[1].split("};", 1)[0]
     paths = set(re.findall(r'"(/api/[^"]*)"', block))
     for args, template in re.findall(r"\(([^)]*)\) => `([^`]*)`", block):
         names = [a.strip() for a in args.split(",")]
@@ -39,7 +40,7 @@ def _schema_paths() -> set[str]:
 def test_every_request_the_client_makes_is_in_the_openapi_schema() -> None:
     schema = _schema_paths()
     client = _client_paths()
-    assert len(client) >= 12
+    assert len(client) >= 16
     job_actions = {"pause", "resume", "cancel", "retry"}
     missing = []
     for p in client:
@@ -53,15 +54,14 @@ def test_every_request_the_client_makes_is_in_the_openapi_schema() -> None:
             missing += sorted(expected - schema)
         elif p not in schema:
             missing.append(p)
-    assert not missing, f"app.js calls routes the server doesn't document: {missing}"
+    assert not missing, f"api.js calls routes the server doesn't document: {missing}"
 
 
 def test_every_event_type_the_client_handles_is_one_the_server_sends() -> None:
-    text = APP_JS.read_text()
-    listed = re.search(r"const EVENT_TYPES = \[([^\]]*)\]", text)
+    listed = re.search(r"export const EVENT_TYPES = \[([^\]]*)\]", EVENTS_JS.read_text())
     assert listed is not None
     client_types = set(re.findall(r'"([a-z_]+)"', listed.group(1)))
-    cases = set(re.findall(r'case "([a-z_]+)":', text))
+    cases = set(re.findall(r'case "([a-z_]+)":', MAIN_JS.read_text()))
     server_types = set(typing.get_args(Event.model_fields["type"].annotation))
     assert cases <= client_types, "a case is missing from EVENT_TYPES"
     assert client_types == server_types, client_types ^ server_types

@@ -1,0 +1,49 @@
+// The REST routes the console uses (checked against the OpenAPI schema by a test) and one
+// request helper that turns failures into a notice instead of an exception.
+import { notice } from "./dom.js";
+
+export const API = {
+  tasks: "/api/tasks",
+  jobs: "/api/jobs",
+  job: (id) => `/api/jobs/${id}`,
+  jobAction: (id, action) => `/api/jobs/${id}/${action}`,
+  tree: (id) => `/api/jobs/${id}/tree`,
+  jobEvents: (id) => `/api/jobs/${id}/events`,
+  nodeAction: (id, node, action) => `/api/jobs/${id}/nodes/${node}/${action}`,
+  breakpoint: (id, node) => `/api/jobs/${id}/nodes/${node}/breakpoint`,
+  robot: "/api/robot",
+  estop: "/api/robot/estop",
+  release: "/api/robot/release",
+  health: "/api/health",
+  executor: "/api/executor",
+  cameras: "/api/cameras",
+  cameraImage: (name) => `/api/cameras/${name}/image.jpg`,
+  detections: (name) => `/api/cameras/${name}/detections`,
+  events: "/api/events",
+};
+
+export const LOGIN_HINT = "Not logged in, or the session is no longer valid: open the URL `bartop serve` printed (…/?token=…).";
+
+// method, url, JSON body; returns the parsed answer or null (having said why in the notice).
+// quiet: a 404 is an expected answer (no tree yet), not worth a notice.
+export async function request(method, url, body, { quiet = false } = {}) {
+  let resp;
+  try {
+    resp = await fetch(url, { method, headers: body ? { "content-type": "application/json" } : {},
+      body: body ? JSON.stringify(body) : undefined, credentials: "same-origin" });
+  } catch (err) {
+    notice("The server is not answering (restarting?). The console reconnects by itself.");
+    return null;
+  }
+  let data = null;
+  try { data = await resp.json(); } catch (err) { data = null; }
+  if (resp.status === 401) { notice(LOGIN_HINT); return null; }
+  if (!resp.ok) {
+    if (!(quiet && resp.status === 404)) {
+      const detail = data && data.detail ? data.detail : `${resp.status} ${resp.statusText}`;
+      notice(`${method} ${url}: ${detail}`);
+    }
+    return null;
+  }
+  return data;
+}

@@ -1,0 +1,91 @@
+// Camera tiles from /api/cameras: an RGB view with the running job's detections drawn over it,
+// and a depth view with its colour legend in metres.
+import { $, el } from "./dom.js";
+import { API, request } from "./api.js";
+
+const OVERLAY = "#ffe14a";
+
+// The server's depth colour map (server/routes/cameras.py): near warm, far cool, none black.
+function depthColour(x) {
+  return `rgb(${Math.round(255 * (1 - x))}, ${Math.round(255 * (1 - Math.abs(2 * x - 1)))}, ${Math.round(255 * x)})`;
+}
+
+function legend(range) {
+  const [near, far] = range;
+  const canvas = el("canvas", { width: 240, height: 12, class: "legend-bar", "aria-hidden": "true" });
+  const ctx = canvas.getContext("2d");
+  for (let i = 0; i < canvas.width; i++) { ctx.fillStyle = depthColour(i / (canvas.width - 1)); ctx.fillRect(i, 0, 1, 12); }
+  const mid = (near + far) / 2;
+  return el("div", { class: "legend", "data-range": `${near},${far}` }, canvas,
+    el("div", { class: "legend-ticks" }, el("span", {}, `${near.toFixed(1)} m`), el("span", {}, `${mid.toFixed(2)} m`),
+      el("span", {}, `${far.toFixed(1)} m`)),
+    el("div", { class: "hint" }, "depth along the optical axis; black: no return"));
+}
+
+function tile(kind, cams) {
+  const select = el("select", { "aria-label": `${kind} camera` });
+  for (const c of cams) select.append(el("option", { value: c.name }, `${c.name} ${c.width}×${c.height}`));
+  const img = el("img", { alt: `${kind} camera image` });
+  const overlay = el("canvas", { class: "overlay", "aria-hidden": "true" });
+  const fig = el("figure", { class: `cam ${kind}` }, el("div", { class: "frame" }, img, overlay),
+    el("figcaption", {}, select));
+  return { fig, select, img, overlay, cams: new Map(cams.map((c) => [c.name, c])) };
+}
+
+function drawDetections(t, dets) {
+  const cam = t.cams.get(t.select.value);
+  const w = t.img.clientWidth, h = t.img.clientHeight;
+  t.overlay.width = w; t.overlay.height = h;
+  const ctx = t.overlay.getContext("2d");
+  ctx.clearRect(0, 0, w, h);
+  if (!cam || !w) return;
+  const s = w / cam.width;
+  ctx.strokeStyle = OVERLAY; ctx.fillStyle = OVERLAY; ctx.lineWidth = 1.5;
+  ctx.font = "11px system-ui, sans-serif";
+  for (const d of dets) {
+    ctx.beginPath();
+    for (const [i, j] of d.edges) {
+      ctx.moveTo(d.outline_px[i][0] * s, d.outline_px[i][1] * s);
+      ctx.lineTo(d.outline_px[j][0] * s, d.outline_px[j][1] * s);
+    }
+    ctx.stroke();
+    const x = Math.max(2, Math.min(w - 60, d.box_px[0] * s)), y = Math.max(12, d.box_px[1] * s - 3);
+    ctx.fillText(`${d.name} ${d.score.toFixed(2)}`, x, y);
+  }
+  t.overlay.dataset.count = String(dets.length);
+}
+
+export function createCameraPanel() {
+  const box = $("#cams");
+  const list = $("#detections");
+  let tiles = [];
+  return {
+    async load() {
+      if (tiles.length) return;
+      const cams = await request("GET", API.cameras);
+      if (!cams) return;
+      box.replaceChildren();
+      tiles = [];
+      for (const kind of ["rgb", "depth"]) {
+        const of = cams.filter((c) => c.kind === kind);
+        if (!of.length) continue;
+        const t = tile(kind, of);
+        if (kind === "depth" && of[0].depth_range_m) t.fig.append(legend(of[0].depth_range_m));
+        t.img.addEventListener("error", () => {});
+        box.append(t.fig);
+        tiles.push(t);
+      }
+    },
+    // Polled: new images for the chosen cameras, and the detections over the RGB one.
+    async refresh() {
+      const stamp = Date.now();
+      for (const t of tiles) {
+        t.img.src = `${API.cameraImage(t.select.value)}?t=${stamp}`;
+        if (!t.fig.classList.contains("rgb")) continue;
+        const dets = (await request("GET", API.detections(t.select.value), undefined, { quiet: true })) || [];
+        drawDetections(t, dets);
+        list.replaceChildren(...dets.map((d) => el("li", {}, `${d.name} · score ${d.score.toFixed(2)}`)));
+      }
+    },
+  };
+}

@@ -1,0 +1,85 @@
+// bartop operator console: wires the panels to the REST API and the /api/events stream.
+// Each panel owns its own state; this module only routes events and answers between them.
+import { API, request } from "./api.js";
+import { connect } from "./events.js";
+import { createFeed } from "./feed.js";
+import { createHeader } from "./header.js";
+import { createJobsPanel, LIVE } from "./jobs.js";
+import { createTreePanel } from "./tree.js";
+import { createCameraPanel } from "./cameras.js";
+import { createSensorPanel } from "./plots.js";
+
+const feed = createFeed();
+const header = createHeader(feed);
+const sensors = createSensorPanel();
+const cameras = createCameraPanel();
+let currentId = null; // the job the header, tree and feed show
+let tree = null;
+let historyFor = null;
+
+// The console follows a job: the live one, else the newest that ran. A reload picks the same
+// one from the API and replays its feed from GET /api/jobs/{id}/events.
+async function follow(job) {
+  const switching = currentId !== job.id;
+  if (switching && currentId !== null && !LIVE.has(job.state)) {
+    const cur = jobs.get(currentId);
+    if (cur && LIVE.has(cur.state)) return; // a queued or old job doesn't take over a live one
+  }
+  if (job.state === "queued" && currentId !== null) return;
+  currentId = job.id;
+  header.setJob(job);
+  if (job.state === "queued") return;
+  tree.show(job);
+  if (historyFor !== job.id) {
+    historyFor = job.id;
+    const events = await request("GET", `${API.jobEvents(job.id)}?limit=200`, undefined, { quiet: true });
+    if (events) feed.load(events);
+  }
+}
+
+const jobs = createJobsPanel((job) => {
+  if (job.id === currentId || LIVE.has(job.state) || currentId === null) follow(job);
+  if (["failed", "interrupted"].includes(job.state) && job.error) feed.add("error", 0, `job ${job.id}: ${job.error}`, `job-error|${job.id}|${job.error}`);
+});
+tree = createTreePanel((job) => jobs.upsert(job));
+
+function onEvent(ev) {
+  const d = ev.data || {};
+  switch (ev.type) {
+    case "state": header.setSimTime(ev.t); header.setEstop(Boolean(d.estop)); sensors.onState(ev.t, d); break;
+    case "tree": if (d.job_id !== undefined && d.job_id === tree.jobId()) tree.refresh(); break;
+    case "tree_delta": tree.applyDelta(d); break;
+    case "job": jobs.upsert(d); break;
+    case "announce": case "log": case "error": if (d.job_id === undefined || d.job_id === currentId) feed.addEvent(ev); break;
+    case "estop": header.setEstop(Boolean(d.estop)); break;
+    case "executor": case "done": if (d.job_id === tree.jobId()) { tree.refresh(); feed.addEvent(ev); } break;
+    default: break;
+  }
+}
+
+const stream = connect({
+  async open() {
+    await jobs.loadTasks();
+    await cameras.load();
+    const job = await jobs.load();
+    if (job) follow(job); else header.setJob(null);
+  },
+  event: onEvent,
+});
+
+async function poll() {
+  const h = await fetch(API.health).then((r) => (r.ok ? r.json() : null)).catch(() => null);
+  if (h) { header.setRtf(h.rtf); header.setEstop(h.estop); }
+  const j = currentId !== null ? jobs.get(currentId) : null;
+  if (j && LIVE.has(j.state)) tree.refresh(); // counters and ticks are not in the deltas
+}
+
+// Alt+1..6 jump to a panel; the tree panel hands focus on to its rows.
+document.addEventListener("keydown", (e) => {
+  if (!e.altKey || e.ctrlKey || e.metaKey) return;
+  const panel = document.querySelectorAll("main > .panel")[Number(e.key) - 1];
+  if (panel) { e.preventDefault(); (panel.querySelector("[data-focus]") || panel).focus(); }
+});
+
+setInterval(() => { if (stream.isOpen()) cameras.refresh(); }, 1000);
+setInterval(poll, 1000);
