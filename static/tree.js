@@ -146,17 +146,17 @@ export function createTreePanel(onJob) {
     const buttons = el("div", { class: "actions" });
     if (live) buttons.append(el("button", { class: "small", "data-node-action": "breakpoint", "aria-pressed": String(bpOn),
       onclick: () => command(API.breakpoint(job.id, d.id), { on: !bpOn }) }, bpOn ? "clear breakpoint" : "break when it starts"));
-    if (paused && (d.id === snap.paused_on || d.status === "running" || d.status === "failure")) {
-      for (const a of ["retry", "skip"]) buttons.append(el("button", { class: "small", "data-node-action": a,
-        onclick: () => command(API.nodeAction(job.id, d.id, a)) }, a));
-    }
-    details.replaceChildren(
+    // Retry needs a failure pause (the failed node); skip also takes a running node of any pause.
+    const verbs = !paused ? [] : d.id === snap.paused_on ? ["retry", "skip"] : d.status === "running" ? ["skip"] : [];
+    for (const a of verbs) buttons.append(el("button", { class: "small", "data-node-action": a,
+      onclick: () => command(API.nodeAction(job.id, d.id, a)) }, a));
+    details.replaceChildren(...[
       el("div", { class: "dn" }, el("span", { class: `chip ${d.status}` }, CHIPS[d.status]), " ", nodeLabel(d)),
       el("div", { class: "muted" }, `${d.kind} #${d.id} · ${d.status} since ${fmtT(d.last_change_t)} s · ticks ${d.ticks} · ✓${d.successes} ✗${d.failures}`
         + (d.merged_ids && d.merged_ids.length ? ` · folds #${d.merged_ids.join(", #")}` : "")),
       extra ? el("div", { class: "muted" }, extra) : null,
       d.error ? el("div", { class: "err" }, `${d.error.type || "error"}: ${d.error.message || ""}`) : null,
-      buttons);
+      buttons].filter(Boolean));
   }
 
   function select(id, focus = false) {

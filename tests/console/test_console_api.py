@@ -62,7 +62,9 @@ def test_flatten_snapshot_of_a_dict_matches_the_engines_flattening() -> None:
 
 
 def test_breakpoint_pauses_when_its_node_starts_and_history_survives(client: TestClient) -> None:
-    r = client.post("/api/jobs", json={"task": "grasp_and_place", "params": {"object": "hammer"}}, headers=AUTH)
+    r = client.post(
+        "/api/jobs", json={"task": "grasp_and_place", "params": {"object": "hammer"}}, headers=AUTH
+    )
     assert r.status_code == 201, r.text
     job_id = r.json()["id"]
     _until(lambda: client.get(f"/api/jobs/{job_id}").json()["state"] == "running", "running")
@@ -84,8 +86,9 @@ def test_breakpoint_pauses_when_its_node_starts_and_history_survives(client: Tes
     assert client.post(f"/api/jobs/{job_id}/resume", headers=AUTH).status_code == 200
 
     job = _until(
-        lambda: (j := client.get(f"/api/jobs/{job_id}").json())["state"] in ("paused", "failed")
-        and j,
+        lambda: (
+            (j := client.get(f"/api/jobs/{job_id}").json())["state"] in ("paused", "failed") and j
+        ),
         "the breakpoint",
     )
     assert job["state"] == "paused" and "breakpoint" in job["error"], job

@@ -8,118 +8,34 @@ free of errors from our page.
 
 from __future__ import annotations
 
-import os
-import socket
-import subprocess
-import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import httpx
 import numpy as np
 import pytest
 from PIL import Image
-from playwright.sync_api import ConsoleMessage, Page, sync_playwright
+from playwright.sync_api import Page
 
 TOKEN = "browser-test-token"
-CHROMIUM = "/usr/bin/chromium"
 ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts" / "console"
-FLAGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--use-angle=swiftshader",
-    "--enable-unsafe-swiftshader",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--disable-quic",
-]
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-class Server:
-    """`bartop serve` in a subprocess, restartable on the same ports and data dir."""
-
-    def __init__(self, data_dir: Path) -> None:
-        self.port, self.viser_port = _free_port(), _free_port()
-        self.data_dir = data_dir
-        self.url = f"http://127.0.0.1:{self.port}"
-        self.proc: subprocess.Popen[bytes] | None = None
-
-    def start(self) -> None:
-        args = [
-            "--port",
-            str(self.port),
-            "--viser-port",
-            str(self.viser_port),
-            "--data-dir",
-            str(self.data_dir),
-            "--realism",
-            "ideal",
-            "--rtf",
-            "0.25",
-        ]
-        self.proc = subprocess.Popen(
-            [sys.executable, "-m", "server.cli", "serve", *args],
-            env={**os.environ, "BARTOP_TOKEN": TOKEN},
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
-        )
-        deadline = time.monotonic() + 60
-        while True:
-            assert self.proc.poll() is None, "bartop serve exited"
-            try:
-                if httpx.get(f"{self.url}/api/health", timeout=1).status_code == 200:
-                    return
-            except httpx.HTTPError:
-                pass
-            assert time.monotonic() < deadline, "bartop serve did not start"
-            time.sleep(0.2)
-
-    def stop(self) -> None:
-        if self.proc is not None and self.proc.poll() is None:
-            self.proc.terminate()
-            self.proc.wait(20)
 
 
 @pytest.fixture(scope="module")
-def served(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Server]:
-    s = Server(tmp_path_factory.mktemp("browser"))
-    s.start()
-    yield s
-    s.stop()
+def served(start_server: Callable[..., Any]) -> Any:
+    return start_server(TOKEN, rtf=0.25)
 
 
 @pytest.fixture(scope="module")
-def server(served: Server) -> str:
+def server(served: Any) -> str:
     return served.url
 
 
 @pytest.fixture(scope="module")
-def page(server: str) -> Iterator[Page]:
-    assert Path(CHROMIUM).exists(), "Debian's chromium is missing: run scripts/setup-system.sh"
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    with sync_playwright() as pw:
-        browser = pw.chromium.launch(executable_path=CHROMIUM, headless=True, args=FLAGS)
-        pg = browser.new_page(viewport={"width": 1500, "height": 1000})
-        pg.errors = []  # type: ignore[attr-defined]
-
-        def on_console(msg: ConsoleMessage) -> None:
-            # Our page's errors only: viser's own client (in the iframe) logs WebGL chatter.
-            if msg.type == "error" and "/viser/" not in (msg.location.get("url") or ""):
-                pg.errors.append(msg.text)  # type: ignore[attr-defined]
-
-        pg.on("console", on_console)
-        pg.on("pageerror", lambda exc: pg.errors.append(str(exc)))  # type: ignore[attr-defined]
-        yield pg
-        browser.close()
+def page(server: str, new_page: Callable[..., Page]) -> Page:
+    return new_page(1500, 1000)
 
 
 def _shot(page: Page, name: str) -> None:
@@ -208,7 +124,7 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
     assert not page.errors, page.errors  # type: ignore[attr-defined]
 
 
-def test_page_recovers_from_a_server_restart(page: Page, served: Server) -> None:
+def test_page_recovers_from_a_server_restart(page: Page, served: Any) -> None:
     """Runs after the session above, on the same logged-in page."""
     page.wait_for_selector('#conn[data-state="open"]', timeout=30_000)
     served.stop()

@@ -90,7 +90,7 @@ def test_paths_are_thin_screen_space_lines_with_waypoints(scene: ConsoleScene) -
     assert line.thickness_units == "screen" and 0.5 <= line.thickness <= 5.0
     assert np.allclose(points.points, path, atol=1e-3)
     assert points.point_size < 0.03  # metres: a dot, not a ball
-    scene.layers.set_envelope(np.zeros((2, 2, 3)) + [[[0, 0, 0], [0, 0, 0.1]]])
+    scene.layers.set_envelope(np.array([[[0, 0, 0], [0, 0, 0.1]]] * 2))
     (wire,) = scene.layers._handles["envelopes"]
     assert wire.thickness_units == "screen" and wire.thickness <= 5.0
     with pytest.raises(ValueError, match="expected N×3 points"):
