@@ -71,7 +71,12 @@ async function poll() {
   const h = await fetch(API.health).then((r) => (r.ok ? r.json() : null)).catch(() => null);
   if (h) { header.setRtf(h.rtf); header.setEstop(h.estop); }
   const j = currentId !== null ? jobs.get(currentId) : null;
-  if (j && LIVE.has(j.state)) tree.refresh(); // counters and ticks are not in the deltas
+  if (j && LIVE.has(j.state)) {
+    tree.refresh(); // counters and ticks are not in the deltas
+    // A job event lost while the socket was down must not leave the header stale.
+    const fresh = await request("GET", API.job(j.id), undefined, { quiet: true });
+    if (fresh) jobs.upsert(fresh);
+  }
 }
 
 // Alt+1..6 jump to a panel; the tree panel hands focus on to its rows.

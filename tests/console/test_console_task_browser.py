@@ -1,0 +1,269 @@
+"""A real task in the console: grasp_and_place of the hammer, in headless chromium at 1280x800.
+
+One browser session (first WebGL frames are slow here) checks, in order: the tree panel at a
+breakpoint (the running node inside the panel, no horizontal overflow, one row per node of the
+engine's flattened snapshot), the trajectory layer (a line: on vs off differs in < 5 % of the
+3-D view's pixels), a reload while the job runs, the running screenshot (also docs/console.png),
+then the finished job and a reload after it.
+"""
+
+from __future__ import annotations
+
+import shutil
+import time
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import numpy as np
+import pytest
+from PIL import Image
+from playwright.sync_api import Page
+
+TOKEN = "task-browser-token"
+ROOT = Path(__file__).resolve().parents[2]
+ARTIFACTS = ROOT / "artifacts" / "console"
+AUTH = {"Authorization": f"Bearer {TOKEN}"}
+LOAD_S = 240  # a loaded 2-core machine renders viser's first frames through SwiftShader
+VIEW_DIFF_MAX = 0.05
+
+pytestmark = pytest.mark.slow
+
+# The deepest running row's name, and whether it lies inside the tree panel's box.
+RUNNING_ROW_JS = """() => {
+  const box = document.querySelector('#tree').getBoundingClientRect();
+  let best = null, depth = -1;
+  for (const chip of document.querySelectorAll('#tree .tr > .chip.running')) {
+    const row = chip.parentElement;
+    if (row.offsetParent === null) continue;
+    let d = 0;
+    for (let e = row; e; e = e.parentElement) if (e.classList && e.classList.contains('tn')) d++;
+    if (d > depth) { depth = d; best = row; }
+  }
+  if (!best) return null;
+  const r = best.querySelector('.nm').getBoundingClientRect();
+  return { id: Number(best.dataset.id), name: best.querySelector('.nm').textContent,
+    inside: r.width > 0 && r.left >= box.left - 0.5 && r.right <= box.right + 0.5
+      && r.top >= box.top - 0.5 && r.bottom <= box.bottom + 0.5 };
+}"""
+
+OVERFLOW_JS = """() => {
+  const tree = document.querySelector('#tree'), panel = document.querySelector('#tree-panel');
+  const right = tree.getBoundingClientRect().right + 0.5;
+  const out = [...tree.querySelectorAll('.tr')].filter((r) => r.offsetParent !== null
+    && r.getBoundingClientRect().right > right).length;
+  return { tree: tree.scrollWidth - tree.clientWidth, panel: panel.scrollWidth - panel.clientWidth,
+    rowsOutside: out,
+    page: document.documentElement.scrollWidth - document.documentElement.clientWidth };
+}"""
+
+# Click a layer's checkbox in viser's GUI (its label is a sibling, not a <label for>).
+LAYER_JS = """(name) => {
+  const leaf = [...document.querySelectorAll('body *')].find(
+    (e) => e.children.length === 0 && e.textContent.trim() === name);
+  if (!leaf) return null;
+  for (let e = leaf; e; e = e.parentElement) {
+    const box = e.querySelector('input[type=checkbox]');
+    if (box) { box.click(); return box.checked; }
+  }
+  return null;
+}"""
+
+
+@pytest.fixture(scope="module")
+def served(start_server: Callable[..., Any]) -> Any:
+    return start_server(TOKEN, rtf=1.0)
+
+
+@pytest.fixture(scope="module")
+def page(served: Any, new_page: Callable[..., Page]) -> Iterator[Page]:
+    yield new_page(1280, 800)
+
+
+def _walk(node: dict[str, Any]) -> Iterator[dict[str, Any]]:
+    yield node
+    for c in node["children"]:
+        yield from _walk(c)
+
+
+def _flat(url: str, job_id: int) -> dict[str, Any]:
+    r = httpx.get(f"{url}/api/jobs/{job_id}/tree", params={"flatten": True}, headers=AUTH)
+    r.raise_for_status()
+    return dict(r.json())
+
+
+def _until(cond: Callable[[], Any], what: str, timeout_s: float = LOAD_S) -> Any:
+    deadline = time.monotonic() + timeout_s
+    while True:
+        got = cond()
+        if got:
+            return got
+        assert time.monotonic() < deadline, f"timed out waiting for {what}"
+        time.sleep(0.2)
+
+
+def _view(page: Page, name: str) -> np.ndarray:
+    path = ARTIFACTS / f"{name}.png"
+    # The iframe's box from the page: an element screenshot waits for the canvas to be
+    # "stable" over animation frames, which a SwiftShader-bound page may not give it.
+    box = page.locator("#viser").bounding_box()
+    assert box is not None
+    page.screenshot(path=str(path), clip=box, timeout=120_000)
+    return np.asarray(Image.open(path).convert("RGB"), dtype=np.int16)
+
+
+def _wait_rendered(page: Page) -> None:
+    canvas = page.frame_locator("#viser").locator("canvas").first
+    canvas.wait_for(timeout=LOAD_S * 1000)
+    deadline = time.monotonic() + LOAD_S
+    while True:
+        pixels = _view(page, "task-00-3d").mean(axis=2)
+        if pixels.std() > 8.0 and len(np.unique(pixels.round(-1))) > 5:
+            return
+        assert time.monotonic() < deadline, "the 3-D view never rendered the scene"
+        page.wait_for_timeout(2000)
+
+
+def _check_tree_panel(page: Page, url: str, job_id: int) -> None:
+    """The running node is named and visible in the panel; no overflow; one row per node."""
+    flat = _flat(url, job_id)
+    size = len(list(_walk(flat["root"])))
+    page.wait_for_function(
+        f"() => document.querySelectorAll('#tree .tr').length === {size}", timeout=120_000
+    )
+    running = page.wait_for_function(
+        f"() => {{ const r = ({RUNNING_ROW_JS})(); return r && r.inside && r; }}", timeout=120_000
+    )
+    row = running.json_value()
+    names = {n["id"]: n for n in _walk(_flat(url, job_id)["root"])}
+    assert row["id"] in names and not names[row["id"]]["children"], row  # a leaf, by its skill
+    assert row["name"] == names[row["id"]]["name"], row
+    overflow = page.evaluate(OVERFLOW_JS)
+    assert overflow == {"tree": 0, "panel": 0, "rowsOutside": 0, "page": 0}, overflow
+
+
+def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
+    url = served.url
+    page.goto(f"{url}/?token={TOKEN}")
+    page.wait_for_selector('#conn[data-state="open"]', timeout=LOAD_S * 1000)
+    _wait_rendered(page)
+
+    # Queue it from the generated form; stop it where the planned path is on the blackboard.
+    page.select_option("#task-select", "grasp_and_place")
+    page.select_option('#params select[name="object"]', "hammer")
+    page.click("#submit-job")
+    job_id = _until(
+        lambda: next(
+            (j["id"] for j in httpx.get(f"{url}/api/jobs", headers=AUTH).json()
+             if j["task"] == "grasp_and_place" and j["state"] == "running"),
+            None,
+        ),
+        "the job to run",
+    )  # fmt: skip
+    approach = next(n["id"] for n in _walk(_flat(url, job_id)["root"]) if n["name"] == "approach")
+    r = httpx.post(
+        f"{url}/api/jobs/{job_id}/nodes/{approach}/breakpoint", json={"on": True}, headers=AUTH
+    )
+    assert r.status_code == 200, r.text
+    _until(
+        lambda: httpx.get(f"{url}/api/jobs/{job_id}", headers=AUTH).json()["state"] == "paused",
+        "the breakpoint on approach",
+    )
+    page.wait_for_function(
+        "(id) => document.querySelector('#current-job').textContent.includes(`job ${id}`)"
+        " && document.querySelector('#current-job').textContent.includes('paused')",
+        arg=job_id,
+        timeout=120_000,
+    )
+    _check_tree_panel(page, url, job_id)
+    page.wait_for_selector(f'#tree .tr.has-bp[data-id="{approach}"]', timeout=120_000)
+    page.wait_for_selector("#tree-details [data-node-action=skip]", timeout=120_000)
+    assert "approach" in page.inner_text("#tree-details")
+    page.screenshot(path=str(ARTIFACTS / "task-01-breakpoint.png"))
+
+    # The trajectory layer is a line: with the robot holding still, on vs off differs little.
+    frame = next(f for f in page.frames if "/viser/" in f.url)
+    assert frame.evaluate(LAYER_JS, "point cloud") is False  # its resampling would flicker
+    page.wait_for_timeout(3000)
+    on = _view(page, "task-02-trajectory-on")
+    assert frame.evaluate(LAYER_JS, "trajectory") is False
+    page.wait_for_timeout(3000)
+    off = _view(page, "task-03-trajectory-off")
+    assert frame.evaluate(LAYER_JS, "trajectory") is True
+    assert frame.evaluate(LAYER_JS, "point cloud") is True
+    changed = float((np.abs(on - off).max(axis=2) > 24).mean())
+    assert 0.0 < changed < VIEW_DIFF_MAX, f"trajectory layer changes {changed:.1%} of the view"
+
+    # Reload while it runs: header, tree and the announcements made before come back.
+    page.reload()
+    page.wait_for_selector('#conn[data-state="open"]', timeout=LOAD_S * 1000)
+    page.wait_for_function(
+        "(h) => document.querySelector('#current-job').textContent === h",
+        arg=f"job {job_id} grasp_and_place: paused",
+        timeout=120_000,
+    )
+    page.wait_for_function(
+        "() => document.querySelector('#feed').textContent.includes('Search for hammer')",
+        timeout=120_000,
+    )
+    _check_tree_panel(page, url, job_id)
+
+    # Resume from the job table and watch it run: the running screenshot is the docs one.
+    page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=resume]')
+    page.wait_for_function(
+        "() => document.querySelector('#current-job').textContent.endsWith(': running')",
+        timeout=120_000,
+    )
+    page.wait_for_function(
+        f"() => {{ const r = ({RUNNING_ROW_JS})(); return r && r.inside && r.id !== {approach}; }}",
+        timeout=120_000,
+    )
+    page.wait_for_timeout(1500)  # the camera tiles and plots catch up
+    running_png = ARTIFACTS / "grasp_and_place-running.png"
+    page.screenshot(path=str(running_png))
+    shutil.copyfile(running_png, ROOT / "docs" / "console.png")
+
+    final = _until(
+        lambda: (
+            (j := httpx.get(f"{url}/api/jobs/{job_id}", headers=AUTH).json())["state"]
+            in ("succeeded", "failed")
+            and j
+        ),
+        "the job to finish",
+        timeout_s=600,
+    )
+    header = f"job {job_id} grasp_and_place: {final['state']}"
+    page.wait_for_function(
+        "(h) => document.querySelector('#current-job').textContent === h",
+        arg=header,
+        timeout=120_000,
+    )
+    page.wait_for_timeout(1500)
+    page.screenshot(path=str(ARTIFACTS / "grasp_and_place-finished.png"))
+
+    # Reload after it ended: the same job, its state, its announcements, its final tree.
+    page.reload()
+    page.wait_for_selector('#conn[data-state="open"]', timeout=LOAD_S * 1000)
+    page.wait_for_function(
+        "(h) => document.querySelector('#current-job').textContent === h",
+        arg=header,
+        timeout=120_000,
+    )
+    events = httpx.get(f"{url}/api/jobs/{job_id}/events", headers=AUTH).json()
+    announced = sorted({e["data"]["message"] for e in events if e["type"] == "announce"})
+    assert "Search for hammer" in announced, announced
+    page.wait_for_function(
+        "(ms) => ms.every((m) => document.querySelector('#feed').textContent.includes(m))",
+        arg=announced,
+        timeout=120_000,
+    )
+    size = len(list(_walk(_flat(url, job_id)["root"])))
+    page.wait_for_function(
+        f"() => document.querySelectorAll('#tree .tr').length === {size}", timeout=120_000
+    )
+    root_chip = page.locator("#tree > .tn > .tr > .chip").first
+    assert root_chip.get_attribute("class") == (
+        "chip success" if final["state"] == "succeeded" else "chip failure"
+    )
+    assert not page.errors, page.errors  # type: ignore[attr-defined]
