@@ -3,6 +3,7 @@ grasp envelopes, coordinate frames and camera frustums."""
 
 from __future__ import annotations
 
+import json
 from typing import Any
 
 import numpy as np
@@ -39,6 +40,10 @@ class Layers:
                 box = server.gui.add_checkbox(name.replace("_", " "), self._visible[name])
                 box.on_update(self._toggle(name, box))
         self._handles: dict[str, list[Any]] = {n: [] for n in LAYERS}
+        # What each layer last drew: the feeder re-sends overlays at 2 Hz, and re-creating
+        # unchanged nodes made them flicker (a frame without them) and cost messages.
+        self._drawn: dict[str, bytes] = {}
+        self._cameras: dict[str, Any] = {}
 
     def _toggle(self, name: str, box: Any) -> Any:
         def cb(_: Any) -> None:
@@ -58,6 +63,17 @@ class Layers:
         for h in self._handles[name]:
             h.remove()
         self._handles[name] = []
+        self._drawn.pop(name, None)
+        if name == "cameras":
+            self._cameras.clear()
+
+    def _unchanged(self, name: str, key: bytes) -> bool:
+        """True if the layer already shows exactly this; else remember it as drawn next."""
+        if self._drawn.get(name) == key:
+            return True
+        self._clear(name)
+        self._drawn[name] = key
+        return False
 
     def set_point_cloud(
         self, points_world_m: np.ndarray, colour: tuple[int, int, int] = (80, 200, 255)
@@ -72,7 +88,8 @@ class Layers:
 
     def set_clusters(self, clusters: list[dict[str, Any]]) -> None:
         """Perception candidates: {points: [[x, y, z], ...], verified: bool}, one colour each."""
-        self.clear("clusters")
+        if self._unchanged("clusters", json.dumps(clusters, default=list).encode()):
+            return
         for i, c in enumerate(clusters):
             pts = np.asarray(c.get("points", []), dtype=np.float32)
             if len(pts) == 0:
@@ -86,7 +103,8 @@ class Layers:
 
     def set_objects(self, objects: list[dict[str, Any]]) -> None:
         """Localised objects: {name, pose: {pos, quat_wxyz}, size: [x, y, z], score}."""
-        self._clear("objects")
+        if self._unchanged("objects", json.dumps(objects, sort_keys=True, default=list).encode()):
+            return
         for o in objects:
             base = f"/layers/objects/{o['name']}"
             pose = o["pose"]
@@ -111,10 +129,11 @@ class Layers:
         self, points_world_m: np.ndarray, colour: tuple[int, int, int] = (255, 90, 200)
     ) -> None:
         """The planned tool path: a thin polyline through its waypoints, and the waypoints."""
-        self._clear("trajectory")
         p = np.asarray(points_world_m, dtype=np.float32)
         if p.ndim != 2 or p.shape[1] != 3:
             raise ValueError(f"set_trajectory: expected N×3 points [m], got shape {p.shape}")
+        if self._unchanged("trajectory", p.tobytes() + bytes(colour)):
+            return
         p = p[np.isfinite(p).all(axis=1)]
         if len(p) < 2:
             return
@@ -143,8 +162,9 @@ class Layers:
         self, segments_world_m: np.ndarray, colour: tuple[int, int, int] = (120, 255, 120)
     ) -> None:
         """A grasp envelope drawn as wire segments (N×2×3)."""
-        self._clear("envelopes")
         segs = np.asarray(segments_world_m, dtype=np.float32)
+        if self._unchanged("envelopes", segs.tobytes() + bytes(colour)):
+            return
         if len(segs):
             self._handles["envelopes"].append(
                 self.server.scene.add_line_segments(
@@ -158,9 +178,11 @@ class Layers:
 
     def set_frames(self, frames: dict[str, np.ndarray]) -> None:
         """Named coordinate frames (4×4 world transforms)."""
-        self._clear("frames")
         from robot import matrix_to_quat_wxyz
 
+        key = b"".join(n.encode() + np.asarray(T, dtype=float).tobytes() for n, T in frames.items())
+        if self._unchanged("frames", key):
+            return
         for name, T in frames.items():
             self._handles["frames"].append(
                 self.server.scene.add_frame(
@@ -185,6 +207,14 @@ class Layers:
         # viser frustums look along +z; MuJoCo cameras along −z: flip about x.
         T = T_world_cam.copy()
         T[:3, 1:3] *= -1
+        known = self._cameras.get(name)
+        if known is not None and image is None:  # move it: re-adding made it flicker
+            known.position = tuple(T[:3, 3])
+            known.wxyz = tuple(matrix_to_quat_wxyz(T[:3, :3]))
+            return
+        if known is not None:
+            known.remove()
+            self._handles["cameras"].remove(known)
         handle = self.server.scene.add_camera_frustum(
             f"/layers/cameras/{name}",
             fov=fov_rad,
@@ -195,3 +225,4 @@ class Layers:
             wxyz=tuple(matrix_to_quat_wxyz(T[:3, :3])),
         )
         self._handles["cameras"].append(handle)
+        self._cameras[name] = handle

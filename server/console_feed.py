@@ -37,7 +37,6 @@ class ConsoleFeeder:
         if self._steps % CLOUD_EVERY == 0 and layers.visible("point_cloud"):
             layers.set_point_cloud(world.point_cloud("tof", noisy=True, believed=True))
         if self._steps % CAMERA_EVERY == 0 and layers.visible("cameras"):
-            layers.clear("cameras")
             for name in ("tof", "head_rgb"):
                 spec = CAMERAS[name]
                 assert world.cameras is not None

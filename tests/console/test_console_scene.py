@@ -95,3 +95,23 @@ def test_paths_are_thin_screen_space_lines_with_waypoints(scene: ConsoleScene) -
     assert wire.thickness_units == "screen" and wire.thickness <= 5.0
     with pytest.raises(ValueError, match="expected N×3 points"):
         scene.layers.set_trajectory(np.zeros((4, 2)))
+
+
+def test_unchanged_overlays_are_not_redrawn(world: World, scene: ConsoleScene) -> None:
+    """The feeder re-sends overlays at 2 Hz: re-creating unchanged nodes made them flicker."""
+    layers = scene.layers
+    objs = [{"name": "hammer", "pose": {"pos": [0.5, 0, 0.8], "quat_wxyz": [1, 0, 0, 0]}}]
+    layers.set_objects(objs)
+    first = list(layers._handles["objects"])
+    layers.set_objects([dict(o) for o in objs])
+    assert layers._handles["objects"] == first
+    layers.set_objects([{**objs[0], "score": 0.5}])
+    assert layers._handles["objects"] != first
+    T = world.T_world_camera("tof", believed=True)
+    layers.set_camera("tof", T, 1.0, 1.2)
+    (cam,) = layers._handles["cameras"]
+    T2 = T.copy()
+    T2[2, 3] += 0.1
+    layers.set_camera("tof", T2, 1.0, 1.2)
+    assert layers._handles["cameras"] == [cam]
+    assert np.allclose(cam.position, T2[:3, 3])

@@ -78,7 +78,9 @@ def served(start_server: Callable[..., Any]) -> Any:
 
 @pytest.fixture(scope="module")
 def page(served: Any, new_page: Callable[..., Page]) -> Iterator[Page]:
-    yield new_page(1280, 800)
+    pg = new_page(1280, 800)
+    pg.set_default_timeout(180_000)  # every step waits on a page that SwiftShader starves
+    yield pg
 
 
 def _walk(node: dict[str, Any]) -> Iterator[dict[str, Any]]:
@@ -107,6 +109,7 @@ def _view(page: Page, name: str) -> np.ndarray:
     path = ARTIFACTS / f"{name}.png"
     # The iframe's box from the page: an element screenshot waits for the canvas to be
     # "stable" over animation frames, which a SwiftShader-bound page may not give it.
+    page.evaluate("window.scrollTo(0, 0)")  # clip is in page, the box in viewport coordinates
     box = page.locator("#viser").bounding_box()
     assert box is not None
     page.screenshot(path=str(path), clip=box, timeout=120_000)
@@ -152,7 +155,7 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
     # Queue it from the generated form; stop it where the planned path is on the blackboard.
     page.select_option("#task-select", "grasp_and_place")
     page.select_option('#params select[name="object"]', "hammer")
-    page.click("#submit-job")
+    page.click("#submit-job", no_wait_after=True)
     job_id = _until(
         lambda: next(
             (j["id"] for j in httpx.get(f"{url}/api/jobs", headers=AUTH).json()
@@ -210,7 +213,7 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
     _check_tree_panel(page, url, job_id)
 
     # Resume from the job table and watch it run: the running screenshot is the docs one.
-    page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=resume]')
+    page.click(f'#jobs tr[data-job="{job_id}"] button[data-action=resume]', no_wait_after=True)
     page.wait_for_function(
         "() => document.querySelector('#current-job').textContent.endsWith(': running')",
         timeout=120_000,
