@@ -9,6 +9,7 @@ then the finished job and a reload after it.
 
 from __future__ import annotations
 
+import io
 import shutil
 import time
 from collections.abc import Callable, Iterator
@@ -106,14 +107,20 @@ def _until(cond: Callable[[], Any], what: str, timeout_s: float = LOAD_S) -> Any
 
 
 def _view(page: Page, name: str) -> np.ndarray:
-    path = ARTIFACTS / f"{name}.png"
-    # The iframe's box from the page: an element screenshot waits for the canvas to be
-    # "stable" over animation frames, which a SwiftShader-bound page may not give it.
-    page.evaluate("window.scrollTo(0, 0)")  # clip is in page, the box in viewport coordinates
-    box = page.locator("#viser").bounding_box()
-    assert box is not None
-    page.screenshot(path=str(path), clip=box, timeout=120_000)
-    return np.asarray(Image.open(path).convert("RGB"), dtype=np.int16)
+    """The 3-D view's pixels: a viewport screenshot cropped to the iframe, measured before and
+    after (an element screenshot waits for the canvas to be "stable" over animation frames,
+    which a SwiftShader-bound page may not give it)."""
+    for _ in range(5):
+        page.evaluate("window.scrollTo(0, 0)")
+        before = page.locator("#viser").bounding_box()
+        shot = page.screenshot(timeout=120_000)
+        if before is not None and page.locator("#viser").bounding_box() == before:
+            break
+    assert before is not None
+    x, y, w, h = (round(before[k]) for k in ("x", "y", "width", "height"))
+    img = Image.open(io.BytesIO(shot)).convert("RGB").crop((x, y, x + w, y + h))
+    img.save(ARTIFACTS / f"{name}.png")
+    return np.asarray(img, dtype=np.int16)
 
 
 def _wait_rendered(page: Page) -> None:
