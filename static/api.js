@@ -22,6 +22,8 @@ export const API = {
   events: "/api/events",
 };
 
+const REQUEST_TIMEOUT_MS = 15000;
+
 export const LOGIN_HINT = "Not logged in, or the session is no longer valid: open the URL `bartop serve` printed (…/?token=…).";
 
 // method, url, JSON body; returns the parsed answer or null (having said why in the notice).
@@ -29,8 +31,10 @@ export const LOGIN_HINT = "Not logged in, or the session is no longer valid: ope
 export async function request(method, url, body, { quiet = false } = {}) {
   let resp;
   try {
+    // A bounded wait: a request that never answers must not block the panel that polls it.
     resp = await fetch(url, { method, headers: body ? { "content-type": "application/json" } : {},
-      body: body ? JSON.stringify(body) : undefined, credentials: "same-origin" });
+      body: body ? JSON.stringify(body) : undefined, credentials: "same-origin",
+      signal: AbortSignal.timeout(REQUEST_TIMEOUT_MS) });
   } catch (err) {
     notice("The server is not answering (restarting?). The console reconnects by itself.");
     return null;

@@ -40,7 +40,8 @@ export function createTreePanel(onJob) {
   let pending = null; // a scheduled layout pass
   let fetching = null;
 
-  function autoFolded(n) { return n.status === "success" && n.children.length > 0; }
+  // The root stays open, so a finished job still shows its top-level steps.
+  function autoFolded(n) { return n.status === "success" && n.children.length > 0 && n !== snap.root; }
   function isFolded(id) {
     const v = folded.get(id);
     return v !== undefined ? v : autoFolded(nodes.get(id).data);
@@ -97,13 +98,17 @@ export function createTreePanel(onJob) {
   }
   function schedule(scroll = true) { if (!pending) pending = requestAnimationFrame(() => layout(scroll)); }
 
+  // The running path from the root: a running node's first running child, down to a leaf.
+  // Following the path (not any node marked running) keeps a stale status of a node in a
+  // finished subtree (a delta the server dropped for a slow client) from taking the focus.
   function runningLeaf() {
-    let best = null;
-    for (const n of nodes.values()) {
-      if (n.data.status !== "running") continue;
-      if (!best || n.depth > best.depth) best = n;
+    let at = snap && snap.root && snap.root.status === "running" ? snap.root : null;
+    while (at) {
+      const next = at.children.find((c) => c.status === "running");
+      if (!next) break;
+      at = next;
     }
-    return best;
+    return at ? nodes.get(at.id) : null;
   }
 
   function visibleRow(n) {

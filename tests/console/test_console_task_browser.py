@@ -233,6 +233,7 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
     running_png = ARTIFACTS / "grasp_and_place-running.png"
     page.screenshot(path=str(running_png))
     shutil.copyfile(running_png, ROOT / "docs" / "console.png")
+    page.screenshot(path=str(ARTIFACTS / "grasp_and_place-running-full.png"), full_page=True)
 
     final = _until(
         lambda: (
