@@ -278,3 +278,99 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
         "chip success" if final["state"] == "succeeded" else "chip failure"
     )
     assert not page.errors, page.errors  # type: ignore[attr-defined]
+
+
+def _big_tree() -> dict[str, Any]:
+    """A real engine snapshot of a 200+-node tree, paused with one deep leaf running: ten
+    announced stages of 19 skills, long names, and a chain of nested named groups."""
+    from behaviors import Announce, Behavior, Executor, Node, Sequence
+
+    def wait() -> Any:
+        while True:
+            yield
+
+    stages: list[Node] = []
+    for s in range(10):
+        skills: list[Node] = [
+            Behavior(
+                lambda: True, name=f"stage_{s}_skill_{k}" + ("_with_a_long_name" * 4) * (k == 3)
+            )
+            for k in range(19)
+        ]
+        if s == 8:
+            skills[12] = Behavior(wait, name="the_running_skill")
+        seq = skills[0]
+        for b in skills[1:]:
+            seq = seq & b
+        stages.append(Announce(seq, f"Stage {s}: a task-given message"))
+    deep: Node = Behavior(lambda: True, name="innermost")
+    for d in range(18):
+        deep = Sequence(Behavior(lambda: True, name=f"level_{d}"), deep).named(f"group {d}")
+    root = stages[0]
+    for st in [*stages[1:9], deep, stages[9]]:
+        root = root & st
+    ex = Executor(root)
+    for _ in range(3):
+        ex.step()
+    snap = ex.snapshot(flatten=True)
+    ex.close()  # halts; the snapshot above keeps the running statuses
+    return {**snap, "state": "running", "breakpoints": []}
+
+
+def test_a_200_node_tree_at_1280x800_and_the_keyboard(
+    served: Any, new_page: Callable[..., Page]
+) -> None:
+    """The tree panel with a big tree (served to the page in place of a job's): one row per
+    node, the running skill scrolled into the panel, nothing overflows; panels, tree rows and
+    the e-stop work from the keyboard."""
+    url = served.url
+    snap = _big_tree()
+    size = len(list(_walk(snap["root"])))
+    assert size >= 200
+    job = {
+        "id": 999999, "task": "big_tree", "params": {}, "on_failure": "fail", "state": "running",
+        "attempt": 1, "created_at": 0.0, "updated_at": 1e12, "started_at": 0.0,
+        "finished_at": None, "result": None, "error": None, "timings": None,
+    }  # fmt: skip
+    pg = new_page(1280, 800)
+    pg.set_default_timeout(120_000)
+    pg.route("**/viser/**", lambda route: route.abort())  # no WebGL: this is about the tree
+    pg.route("**/api/jobs?limit=25", lambda route: route.fulfill(json=[job]))
+    pg.route("**/api/jobs/999999", lambda route: route.fulfill(json=job))
+    pg.route("**/api/jobs/999999/tree?flatten=true", lambda route: route.fulfill(json=snap))
+    pg.route("**/api/jobs/999999/events?limit=200", lambda route: route.fulfill(json=[]))
+    pg.goto(f"{url}/?token={TOKEN}")
+    pg.wait_for_selector('#conn[data-state="open"]')
+    pg.wait_for_function(f"() => document.querySelectorAll('#tree .tr').length === {size}")
+    row = pg.wait_for_function(
+        f"() => {{ const r = ({RUNNING_ROW_JS})(); return r && r.inside && r; }}"
+    ).json_value()
+    assert row["name"] == "the_running_skill", row
+    overflow = pg.evaluate(OVERFLOW_JS)
+    assert overflow == {"tree": 0, "panel": 0, "rowsOutside": 0, "page": 0}, overflow
+    pg.screenshot(path=str(ARTIFACTS / "tree-200-nodes.png"))
+
+    # Keyboard: Alt+2 reaches the tree, arrows walk its rows, Enter shows a node's details.
+    pg.keyboard.press("Alt+2")
+    assert pg.evaluate("() => document.activeElement.classList.contains('tr')")
+    first = pg.evaluate("() => document.activeElement.dataset.id")
+    pg.keyboard.press("ArrowDown")
+    second = pg.evaluate("() => document.activeElement.dataset.id")
+    assert second != first
+    pg.keyboard.press("Enter")
+    pg.wait_for_function(
+        "(id) => document.querySelector('#tree-details').textContent.includes(`#${id}`)",
+        arg=second,
+    )
+    for n, panel in enumerate(("view", "tree-panel", "jobs-panel", "camera-panel"), start=1):
+        pg.keyboard.press(f"Alt+{n}")
+        inside = f"() => document.querySelector('#{panel}').contains(document.activeElement)"
+        assert pg.evaluate(inside), panel
+    assert "Esc" in pg.inner_text("#estop")
+    pg.keyboard.press("Escape")  # the e-stop, from wherever the focus is
+    pg.wait_for_selector("#estop-banner:not([hidden])")
+    assert httpx.get(f"{url}/api/health").json()["estop"] is True
+    pg.click("#release", no_wait_after=True)
+    pg.wait_for_selector("#estop-banner", state="hidden")
+    assert httpx.get(f"{url}/api/health").json()["estop"] is False
+    assert not pg.errors, pg.errors  # type: ignore[attr-defined]
