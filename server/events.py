@@ -16,7 +16,8 @@ LATEST_WINS = frozenset({"state"})
 HISTORY_TYPES = frozenset({"announce", "log", "error", "executor", "done"})
 HISTORY_PER_JOB = 500
 HISTORY_JOBS = 50
-CRITICAL = frozenset({"job", "estop"})
+# Rare and meant for people: a slow client's flood of deltas must never push these out.
+CRITICAL = frozenset({"job", "estop", "announce", "log", "error", "executor", "done"})
 EVENT_TYPES = ("state", "tree", "tree_delta", "job", "announce", "log", "estop", "error")
 
 

@@ -233,7 +233,6 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
     running_png = ARTIFACTS / "grasp_and_place-running.png"
     page.screenshot(path=str(running_png))
     shutil.copyfile(running_png, ROOT / "docs" / "console.png")
-    page.screenshot(path=str(ARTIFACTS / "grasp_and_place-running-full.png"), full_page=True)
 
     final = _until(
         lambda: (
@@ -252,6 +251,7 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
     )
     page.wait_for_timeout(1500)
     page.screenshot(path=str(ARTIFACTS / "grasp_and_place-finished.png"))
+    page.screenshot(path=str(ARTIFACTS / "grasp_and_place-finished-full.png"), full_page=True)
 
     # Reload after it ended: the same job, its state, its announcements, its final tree.
     page.reload()
