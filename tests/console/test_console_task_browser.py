@@ -74,7 +74,8 @@ LAYER_JS = """(name) => {
 
 @pytest.fixture(scope="module")
 def served(start_server: Callable[..., Any]) -> Any:
-    return start_server(TOKEN, rtf=1.0)
+    # Half real time: the last 15 s of the task then take 30 s, time for a slow screenshot.
+    return start_server(TOKEN, rtf=0.5)
 
 
 @pytest.fixture(scope="module")
@@ -229,9 +230,10 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
         f"() => {{ const r = ({RUNNING_ROW_JS})(); return r && r.inside && r.id !== {approach}; }}",
         timeout=120_000,
     )
-    page.wait_for_timeout(1500)  # the camera tiles and plots catch up
     running_png = ARTIFACTS / "grasp_and_place-running.png"
     page.screenshot(path=str(running_png))
+    state = httpx.get(f"{url}/api/jobs/{job_id}", headers=AUTH).json()["state"]
+    assert state == "running", f"the job was {state} by the time the screenshot was taken"
     shutil.copyfile(running_png, ROOT / "docs" / "console.png")
 
     final = _until(
