@@ -30,11 +30,15 @@ async function follow(job) {
   header.setJob(job);
   if (job.state === "queued") return;
   tree.show(job);
-  if (historyFor !== job.id) {
-    historyFor = job.id;
-    const events = await request("GET", `${API.jobEvents(job.id)}?limit=200`, undefined, { quiet: true });
-    if (events) feed.load(events);
-  }
+  loadHistory();
+}
+
+// The current job's feed from the API; retried by the poll until it has answered once.
+async function loadHistory() {
+  const id = currentId;
+  if (id === null || historyFor === id) return;
+  const events = await request("GET", `${API.jobEvents(id)}?limit=200`, undefined, { quiet: true });
+  if (events && currentId === id && historyFor !== id) { historyFor = id; feed.load(events); }
 }
 
 const jobs = createJobsPanel((job) => {
@@ -70,6 +74,7 @@ const stream = connect({
 async function poll() {
   const h = await fetch(API.health).then((r) => (r.ok ? r.json() : null)).catch(() => null);
   if (h) { header.setRtf(h.rtf); header.setEstop(h.estop); }
+  loadHistory();
   const j = currentId !== null ? jobs.get(currentId) : null;
   if (j && LIVE.has(j.state)) {
     tree.refresh(); // counters and ticks are not in the deltas

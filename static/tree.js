@@ -141,8 +141,17 @@ export function createTreePanel(onJob) {
       : snap.paused_on !== null && nodes.has(snap.paused_on) ? snap.paused_on
         : (runningLeaf() || { data: { id: null } }).data.id;
     const n = id !== null ? nodes.get(id) : null;
-    if (!n) { details.replaceChildren(el("span", { class: "muted" }, "Select a node (click, or arrows and Enter).")); return; }
+    if (!n) {
+      details.dataset.sig = "";
+      details.replaceChildren(el("span", { class: "muted" }, "Select a node (click, or arrows and Enter)."));
+      return;
+    }
     const d = n.data;
+    // Rebuilt only when something it shows changed: layout runs on every tick's deltas.
+    const sig = [d.id, d.status, d.ticks, d.successes, d.failures, d.last_change_t, Boolean(d.error),
+      (snap.breakpoints || []).join(), snap.paused_on, job && job.state].join("|");
+    if (details.dataset.sig === sig) return;
+    details.dataset.sig = sig;
     const live = job && (job.state === "running" || job.state === "paused");
     const paused = job && job.state === "paused";
     const bpOn = (snap.breakpoints || []).includes(d.id);

@@ -86,7 +86,7 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
     for q in (
         ("2.4", "1.2", "2.5", "2.8", "1.0", "1.4", "2.8"),
         ("-2.4", "-1.2", "-2.5", "1.0", "-1.0", "-1.4", "-2.8"),
-    ) * 2:
+    ) * 3:
         for i, v in enumerate(q[:7]):
             page.fill(f'#params input[name="q.{i}"]', v)
         page.click("#submit-job")
@@ -94,7 +94,7 @@ def test_operator_session_in_a_real_browser(page: Page, server: str) -> None:
     page.wait_for_selector(f"{running} button[data-action=pause]", timeout=60_000)
     job_id = page.locator(running).first.get_attribute("data-job")
     try:
-        page.click(f"{running} button[data-action=pause]", timeout=30_000)
+        page.click(f"{running} button[data-action=pause]", timeout=60_000, no_wait_after=True)
     finally:
         _shot(page, "05a-pause-clicked")
     paused = "#jobs tr:has(td.state.paused)"
