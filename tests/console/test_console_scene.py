@@ -76,6 +76,42 @@ def test_feeder_draws_the_running_jobs_overlays(world: World, scene: ConsoleScen
     feeder._overlays()
     handles = scene.layers._handles
     assert len(handles["clusters"]) == 1 and len(handles["objects"]) == 2  # box + label
-    assert len(handles["trajectory"]) == 1 and len(handles["frames"]) == 2
+    assert len(handles["trajectory"]) == 2 and len(handles["frames"]) == 2  # line + waypoints
     assert len(handles["envelopes"]) == 1
     assert set(LAYERS) == set(handles)
+
+
+def test_paths_are_thin_screen_space_lines_with_waypoints(scene: ConsoleScene) -> None:
+    """viser's line thickness defaults to world units: 3.0 there drew a 3 m pink ribbon over
+    the whole view. Paths and wires are a few pixels wide, and the waypoints are drawn."""
+    path = np.array([[0.4, 0.0, 1.0], [0.5, 0.0, 0.9], [0.55, 0.05, 0.85]])
+    scene.layers.set_trajectory(path)
+    line, points = scene.layers._handles["trajectory"]
+    assert line.thickness_units == "screen" and 0.5 <= line.thickness <= 5.0
+    assert np.allclose(points.points, path, atol=1e-3)
+    assert points.point_size < 0.03  # metres: a dot, not a ball
+    scene.layers.set_envelope(np.array([[[0, 0, 0], [0, 0, 0.1]]] * 2))
+    (wire,) = scene.layers._handles["envelopes"]
+    assert wire.thickness_units == "screen" and wire.thickness <= 5.0
+    with pytest.raises(ValueError, match="expected N×3 points"):
+        scene.layers.set_trajectory(np.zeros((4, 2)))
+
+
+def test_unchanged_overlays_are_not_redrawn(world: World, scene: ConsoleScene) -> None:
+    """The feeder re-sends overlays at 2 Hz: re-creating unchanged nodes made them flicker."""
+    layers = scene.layers
+    objs = [{"name": "hammer", "pose": {"pos": [0.5, 0, 0.8], "quat_wxyz": [1, 0, 0, 0]}}]
+    layers.set_objects(objs)
+    first = list(layers._handles["objects"])
+    layers.set_objects([dict(o) for o in objs])
+    assert layers._handles["objects"] == first
+    layers.set_objects([{**objs[0], "score": 0.5}])
+    assert layers._handles["objects"] != first
+    T = world.T_world_camera("tof", believed=True)
+    layers.set_camera("tof", T, 1.0, 1.2)
+    (cam,) = layers._handles["cameras"]
+    T2 = T.copy()
+    T2[2, 3] += 0.1
+    layers.set_camera("tof", T2, 1.0, 1.2)
+    assert layers._handles["cameras"] == [cam]
+    assert np.allclose(cam.position, T2[:3, 3])
