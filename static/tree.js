@@ -39,6 +39,7 @@ export function createTreePanel(onJob) {
   let selected = null;
   let pending = null; // a scheduled layout pass
   let fetching = null;
+  let again = false; // a refresh was asked for while one was in flight
 
   // The root stays open, so a finished job still shows its top-level steps.
   function autoFolded(n) { return n.status === "success" && n.children.length > 0 && n !== snap.root; }
@@ -236,12 +237,15 @@ export function createTreePanel(onJob) {
   async function refresh() {
     if (!job || job.state === "queued") return; // no tree until it starts
     const id = job.id;
-    if (fetching === id) return;
+    // A refresh asked for while one is in flight runs again after it: the in-flight answer may
+    // predate the news (the job finishing), and nothing else would fetch the final tree.
+    if (fetching === id) { again = true; return; }
     fetching = id;
     try {
       const next = await request("GET", `${API.tree(id)}?flatten=true`, undefined, { quiet: true });
       if (next && job && job.id === id) update(next);
     } finally { fetching = null; }
+    if (again) { again = false; refresh(); }
   }
 
   return {
