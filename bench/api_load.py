@@ -20,10 +20,7 @@ import asyncio
 import json
 import multiprocessing as mp
 import os
-import socket
 import statistics
-import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -31,47 +28,10 @@ import time
 import httpx
 import numpy as np
 import websockets
+from _server import free_port, start_server
 
 TOKEN = "bench-token"
 H = {"Authorization": f"Bearer {TOKEN}"}
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def start_server(port: int, data_dir: str) -> subprocess.Popen[bytes]:
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "server.cli",
-            "serve",
-            "--port",
-            str(port),
-            "--data-dir",
-            data_dir,
-            "--realism",
-            "ideal",
-            "--rtf",
-            "1",
-        ],
-        env={**os.environ, "BARTOP_TOKEN": TOKEN},
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    deadline = time.monotonic() + 60
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
-                return proc
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.2)
-    proc.kill()
-    raise RuntimeError("bartop serve did not start")
 
 
 def rtf_over(client: httpx.Client, seconds: float) -> float:
@@ -192,7 +152,7 @@ def main() -> None:
     port = free_port()
     base = f"http://127.0.0.1:{port}"
     with tempfile.TemporaryDirectory() as data_dir:
-        proc = start_server(port, data_dir)
+        proc = start_server(port, data_dir, TOKEN)
         try:
             with httpx.Client(base_url=base, headers=H, timeout=10) as client:
                 rtf_idle = rtf_over(client, 3.0) if steps & {"idle", "ws"} else 0.0

@@ -20,9 +20,6 @@ import argparse
 import asyncio
 import json
 import os
-import socket
-import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -31,51 +28,12 @@ from pathlib import Path
 import httpx
 import numpy as np
 import websockets
+from _server import free_port, start_server
 
 TOKEN = "soak-token"
 H = {"Authorization": f"Bearer {TOKEN}"}
 # A short move from the home pose (robot/assets/arms_robot.xml keyframe) and back.
 HOME_NEAR = [-1.5, 0.5, 0.9, 1.6, -0.5, 1.0, -2.0]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
-def start_server(port: int, data_dir: str, rtf: float) -> subprocess.Popen[bytes]:
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "server.cli",
-            "serve",
-            "--port",
-            str(port),
-            "--data-dir",
-            data_dir,
-            "--realism",
-            "ideal",
-            "--rtf",
-            str(rtf),
-            "--viser-port",
-            str(free_port()),
-        ],
-        env={**os.environ, "BARTOP_TOKEN": TOKEN},
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-    )
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"http://127.0.0.1:{port}/api/health", timeout=1).status_code == 200:
-                return proc
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.2)
-    proc.kill()
-    raise RuntimeError("bartop serve did not start")
 
 
 def rss_mb(pid: int) -> float:
@@ -152,7 +110,7 @@ def main() -> None:
     rtfs: list[float] = []
     states: dict[str, int] = {}
     with tempfile.TemporaryDirectory() as data_dir:
-        proc = start_server(port, data_dir, args.rtf)
+        proc = start_server(port, data_dir, TOKEN, args.rtf)
         clients = EventClients(port, args.clients)
         try:
             with httpx.Client(base_url=f"http://127.0.0.1:{port}", headers=H, timeout=30) as c:

@@ -37,6 +37,7 @@ EVENT_TYPES = (
     "estop",
     "error",
     "executor",
+    "audio",
 )
 MAX_CRITICAL = 1024  # undelivered never-dropped events before a client counts as gone
 

@@ -220,6 +220,7 @@ class Event(BaseModel):
         "error",
         "executor",
         "done",
+        "audio",
     ]
     t: float
     data: Any

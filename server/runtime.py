@@ -17,6 +17,7 @@ from typing import Any
 
 from console import ConsoleScene
 from robot import Pacer, RobotError, World
+from robot.audio import audio_event
 
 from .auth import Authenticator
 from .console_feed import ConsoleFeeder
@@ -30,6 +31,8 @@ log = logging.getLogger(__name__)
 
 TICK_PERIOD_S = 0.02  # the behavior tree's 50 Hz, in simulated time
 STATE_PERIOD_S = 1.0 / 30.0  # state events, in wall time
+AUDIO_PERIOD_S = 0.25  # audio events (spectrum and drill class), in wall time, while watched
+AUDIO_WINDOW_S = 0.5  # the audio each event summarises
 
 
 class Runtime:
@@ -70,6 +73,7 @@ class Runtime:
         self.rtf = 0.0  # achieved real-time factor over the last ~2 s
         self._rtf_window: deque[tuple[float, float]] = deque(maxlen=60)
         self._next_state_wall = 0.0
+        self._next_audio_wall = 0.0
         self.error: str | None = None
 
     # -- lifecycle ------------------------------------------------------------------------------
@@ -111,6 +115,14 @@ class Runtime:
     def running(self) -> bool:
         return self._thread is not None and self._thread.is_alive()
 
+    def _publish_audio(self) -> None:
+        """The console's `audio` event: the last half second's spectrum (64 log bands) and the
+        drill-speed class with its margin, from the robot's microphones; never raw audio."""
+        mics = self.world.microphones
+        if mics is None or mics.heard_s() < AUDIO_WINDOW_S:
+            return
+        self.hub.publish("audio", self.world.now(), audio_event(mics.recent(AUDIO_WINDOW_S)))
+
     def _loop(self) -> None:
         world, jobs = self.world, self.jobs
         fast = self.settings.pacing == "fast"
@@ -134,6 +146,9 @@ class Runtime:
                     self._rtf_window.append((now, world.sim_time_s))
                     w0, s0 = self._rtf_window[0]
                     self.rtf = (world.sim_time_s - s0) / (now - w0) if now > w0 else 0.0
+                if now >= self._next_audio_wall and self.hub.clients > 0:
+                    self._next_audio_wall = now + AUDIO_PERIOD_S
+                    self._publish_audio()
                 wait = self._pacer.wait_s(world.sim_time_s)
                 if wait > 0:
                     self._stop.wait(wait)

@@ -56,6 +56,7 @@ function onEvent(ev) {
     case "job": jobs.upsert(d); break;
     case "announce": case "log": case "error": if (d.job_id === undefined || d.job_id === currentId) feed.addEvent(ev); break;
     case "estop": header.setEstop(Boolean(d.estop)); break;
+    case "audio": sensors.onAudio(d); break;
     case "executor": case "done": if (d.job_id === tree.jobId()) { tree.refresh(); feed.addEvent(ev); } break;
     default: break;
   }

@@ -38,6 +38,27 @@ function drawTactile(tactile) {
   }
 }
 
+// The microphones' spectrum (64 log bands, dB re full scale) and the drill-speed class.
+function drawAudio(d) {
+  const box = $("#audio");
+  box.hidden = false;
+  const canvas = $("#audio-spectrum");
+  const ctx = canvas.getContext("2d");
+  const w = canvas.width, h = canvas.height, bands = d.spectrum_db || [];
+  ctx.fillStyle = "#16191e";
+  ctx.fillRect(0, 0, w, h);
+  const lo = -110, hi = -10; // dBFS drawn bottom to top
+  const bw = w / Math.max(bands.length, 1);
+  ctx.fillStyle = "#4fa3e0";
+  bands.forEach((db, i) => {
+    const v = Math.max(0, Math.min(1, (db - lo) / (hi - lo)));
+    ctx.fillRect(i * bw, h - v * h, Math.max(bw - 1, 1), v * h);
+  });
+  const edges = d.spectrum_edges_hz || [];
+  const span = edges.length ? `${Math.round(edges[0])} Hz – ${Math.round(edges[edges.length - 1] / 1000)} kHz` : "";
+  $("#audio-class").textContent = `drill: ${d.band} (margin ${Number(d.margin).toFixed(2)}), level ${Number(d.level_dbfs).toFixed(0)} dBFS · ${span}`;
+}
+
 export function createSensorPanel() {
   let ft = null, tau = null, last = 0;
   return {
@@ -51,5 +72,6 @@ export function createSensorPanel() {
       if (tau) push(tau, t, s.arm.tau);
       drawTactile(s.tactile);
     },
+    onAudio(d) { drawAudio(d); },
   };
 }
