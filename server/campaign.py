@@ -26,10 +26,8 @@ import csv
 import json
 import re
 import sqlite3
-import struct
 import sys
 import time
-import zlib
 from collections.abc import Callable, Iterable
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from dataclasses import dataclass
@@ -563,34 +561,14 @@ def _chart(per: dict[str, Any], objects: list[str], path: Path) -> None:
         return
     except ImportError:
         pass
-    try:
-        from PIL import Image, ImageDraw
+    # Without matplotlib, Pillow (a dependency) draws plain bars.
+    from PIL import Image, ImageDraw
 
-        img = Image.new("RGB", (60 * len(objects) + 20, 220), "white")
-        d = ImageDraw.Draw(img)
-        for i, (p, o) in enumerate(zip(paper, ours, strict=True)):
-            x = 20 + 60 * i
-            d.rectangle([x, 200 - 180 * p, x + 22, 200], fill=(120, 120, 200))
-            d.rectangle([x + 24, 200 - 180 * o, x + 46, 200], fill=(230, 130, 40))
-            d.text((x, 205), objects[i][:8], fill="black")
-        img.save(path)
-    except ImportError:
-        _tiny_png(path, [(p, o) for p, o in zip(paper, ours, strict=True)])
-
-
-def _tiny_png(path: Path, bars: list[tuple[float, float]]) -> None:
-    """A bar chart as a raw PNG (no imaging library at all)."""
-    w, h = 20 * len(bars) + 4, 104
-    px = [[(255, 255, 255)] * w for _ in range(h)]
-    for i, (p, o) in enumerate(bars):
-        for k, (v, col) in enumerate(((p, (120, 120, 200)), (o, (230, 130, 40)))):
-            for y in range(h - 2 - int(100 * v), h - 2):
-                for x in range(4 + 20 * i + 8 * k, 4 + 20 * i + 8 * k + 7):
-                    px[y][x] = col
-    raw = b"".join(b"\x00" + bytes(c for rgb in row for c in rgb) for row in px)
-
-    def chunk(t: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + t + data + struct.pack(">I", zlib.crc32(t + data))
-
-    png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-    path.write_bytes(png + chunk(b"IDAT", zlib.compress(raw)) + chunk(b"IEND", b""))
+    img = Image.new("RGB", (60 * len(objects) + 20, 220), "white")
+    d = ImageDraw.Draw(img)
+    for i, (p, o) in enumerate(zip(paper, ours, strict=True)):
+        x = 20 + 60 * i
+        d.rectangle([x, 200 - 180 * p, x + 22, 200], fill=(120, 120, 200))
+        d.rectangle([x + 24, 200 - 180 * o, x + 46, 200], fill=(230, 130, 40))
+        d.text((x, 205), objects[i][:8], fill="black")
+    img.save(path)
