@@ -564,14 +564,6 @@ class World:
         with self.lock:
             self.controller.set_arm_velocity(qd_arm_rad_s, q_arm_rad, stiffness_scale)
 
-    def hold_arm_at(
-        self, q_arm_rad: FloatArray, stiffness_Nm_rad: FloatArray | None = None
-    ) -> None:
-        """Hold the arm at q_arm_rad: stiffly, or as a joint spring of that stiffness."""
-        self._refuse_when_stopped()
-        with self.lock:
-            self.controller.hold_arm(np.asarray(q_arm_rad, dtype=float), stiffness_Nm_rad)
-
     def hold_reference(self) -> None:
         """Hold the arm at the controller's current hold reference (not the measured pose)."""
         with self.lock:

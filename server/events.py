@@ -27,18 +27,6 @@ HISTORY_JOBS = 50
 # Rare and meant for people: a slow client's flood of deltas must never push these out
 # (executor: pauses and resumes, the watchdog's protective stop among them).
 CRITICAL = frozenset({"job", "estop", "announce", "log", "error", "executor", "done"})
-EVENT_TYPES = (
-    "state",
-    "tree",
-    "tree_delta",
-    "job",
-    "announce",
-    "log",
-    "estop",
-    "error",
-    "executor",
-    "audio",
-)
 MAX_CRITICAL = 1024  # undelivered never-dropped events before a client counts as gone
 
 
