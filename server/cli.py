@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import faulthandler
 import json
 import os
+import signal
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -50,8 +52,18 @@ def _serve(args: argparse.Namespace) -> int:
         token = Authenticator(store).issue("operator")
         store.close()
     app = create_app(settings)
+    # `kill -USR1 <pid>` prints every thread's stack to stderr: how a hung server is diagnosed.
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     print(f"bartop console: http://{settings.host}:{settings.port}/?token={token}", flush=True)
-    uvicorn.run(app, host=settings.host, port=settings.port, log_level="warning")
+    # Open websockets (the console's events and 3-D relay) get 3 s to close on SIGTERM; without
+    # a bound uvicorn waits for them forever.
+    uvicorn.run(
+        app,
+        host=settings.host,
+        port=settings.port,
+        log_level="warning",
+        timeout_graceful_shutdown=3,
+    )
     return EXIT_OK
 
 

@@ -97,6 +97,7 @@ async def viser_ws(ws: WebSocket) -> None:
         subprotocols=protocols or None,
         max_size=None,
         compression=None,
+        close_timeout=1.0,  # viser is in-process: a close it does not answer in 1 s never comes
         additional_headers={RELAY_HEADER: rt.viser_secret},
     ) as upstream:
         await ws.accept(subprotocol=upstream.subprotocol)

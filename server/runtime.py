@@ -33,6 +33,7 @@ TICK_PERIOD_S = 0.02  # the behavior tree's 50 Hz, in simulated time
 STATE_PERIOD_S = 1.0 / 30.0  # state events, in wall time
 AUDIO_PERIOD_S = 0.25  # audio events (spectrum and drill class), in wall time, while watched
 AUDIO_WINDOW_S = 0.5  # the audio each event summarises
+STOP_BUDGET_S = 5.0  # wall time the loop threads get to finish on stop, all together
 
 
 class Runtime:
@@ -95,18 +96,33 @@ class Runtime:
             self._watchdog_thread.start()
 
     def stop(self) -> None:
+        """Stop the loops, interrupt the running job, close the store. Bounded: the threads
+        share one STOP_BUDGET_S. One still busy past it (a leaf stuck in its tick, a slow
+        drawing step) is named in the log and dies with the process (daemon); the store is
+        then left as after a crash, so the next start marks the job interrupted and holds the
+        queue, rather than this stop waiting on a lock that thread holds."""
         self._stop.set()
-        if self._watchdog_thread is not None:
-            self._watchdog_thread.join(timeout=10.0)
-            self._watchdog_thread = None
-        if self._thread is not None:
-            self._thread.join(timeout=10.0)
-            self._thread = None
-        if self._console_thread is not None:
-            self._console_thread.join(timeout=10.0)
-            self._console_thread = None
+        deadline = time.monotonic() + STOP_BUDGET_S
+        stuck: list[str] = []
+        for attr in ("_watchdog_thread", "_thread", "_console_thread"):
+            thread: threading.Thread | None = getattr(self, attr)
+            if thread is None:
+                continue
+            thread.join(timeout=max(0.0, deadline - time.monotonic()))
+            if thread.is_alive():
+                stuck.append(thread.name)
+            setattr(self, attr, None)
+        if stuck:
+            log.error(
+                "stop: threads %s did not finish within %.0f s; the next start will find the "
+                "running job interrupted",
+                ", ".join(stuck),
+                STOP_BUDGET_S,
+            )
         if self.console is not None:
             self.console.close()
+        if stuck:
+            return
         self.jobs.shutdown()
         self.store.set_flag("clean_shutdown", "1")
         self.store.close()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -45,6 +46,7 @@ class Server:
         self.rtf = rtf
         self.url = f"http://127.0.0.1:{self.port}"
         self.proc: subprocess.Popen[bytes] | None = None
+        self.stop_s = 0.0  # how long the last stop took, SIGTERM to exit
 
     def start(self) -> None:
         args = [
@@ -59,11 +61,13 @@ class Server:
             "--rtf",
             str(self.rtf),
         ]
+        # The server's own log, kept with its data: a test that fails on it can be read after.
+        self.log = open(self.data_dir / "serve.log", "ab")  # noqa: SIM115 (closed in stop)
         self.proc = subprocess.Popen(
             [sys.executable, "-m", "server.cli", "serve", *args],
             env={**os.environ, "BARTOP_TOKEN": self.token},
-            stdout=subprocess.DEVNULL,
-            stderr=subprocess.DEVNULL,
+            stdout=self.log,
+            stderr=subprocess.STDOUT,
         )
         deadline = time.monotonic() + 60
         while True:
@@ -77,9 +81,24 @@ class Server:
             time.sleep(0.2)
 
     def stop(self) -> None:
+        """SIGTERM, as an operator's Ctrl-C or a service manager would; a server that takes
+        over 20 s to go fails the test with every thread's stack from its log."""
         if self.proc is not None and self.proc.poll() is None:
+            began = time.monotonic()
             self.proc.terminate()
-            self.proc.wait(20)
+            try:
+                self.proc.wait(20)
+            except subprocess.TimeoutExpired:
+                self.proc.send_signal(signal.SIGUSR1)  # faulthandler: dump the stacks
+                time.sleep(1.0)
+                self.proc.kill()
+                self.proc.wait(10)
+                self.log.close()
+                tail = (self.data_dir / "serve.log").read_text(errors="replace")[-12_000:]
+                pytest.fail(f"bartop serve ignored SIGTERM for 20 s; its log:\n{tail}")
+            self.stop_s = time.monotonic() - began
+        if self.proc is not None:
+            self.log.close()
 
 
 @pytest.fixture(scope="module")

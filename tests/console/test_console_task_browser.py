@@ -189,8 +189,13 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
     )
     _check_tree_panel(page, url, job_id)
     page.wait_for_selector(f'#tree .tr.has-bp[data-id="{approach}"]', timeout=120_000)
-    page.wait_for_selector("#tree-details [data-node-action=skip]", timeout=120_000)
-    assert "approach" in page.inner_text("#tree-details")
+    # The details follow the paused-on node once the tree's snapshot names it; until then they
+    # show the running leaf, which has a skip button too.
+    page.wait_for_function(
+        "() => document.querySelector('#tree-details').textContent.includes('approach')"
+        " && document.querySelector('#tree-details [data-node-action=skip]') !== null",
+        timeout=120_000,
+    )
     page.screenshot(path=str(ARTIFACTS / "task-01-breakpoint.png"))
 
     # The trajectory layer is a line: with the robot holding still, on vs off differs little.
