@@ -23,6 +23,8 @@ from ._spec import SceneSpec
 
 PLACEMENT_MARGIN_M = 0.03  # free gap kept between objects and from the table edge
 TARGET_CLEARANCE_M = 0.05  # no object is placed this close to a fixture (the target sheet)
+POSES_PER_OBJECT = 300  # seeded poses drawn (and tested together) per object per attempt
+LAYOUT_TRIES = 200  # whole-layout attempts before a scene is declared too crowded
 
 
 def scene_objects(scene: SceneSpec) -> tuple[str, ...]:
@@ -133,22 +135,41 @@ def object_footprint(model: mujoco.MjModel, data: mujoco.MjData, body_id: int) -
     return Footprint(((lo + hi) / 2)[:2] - body_xy, ((hi - lo) / 2)[:2])
 
 
-def _obb_overlap(
+def _overlaps(
     c1: FloatArray, R1: FloatArray, h1: FloatArray, c2: FloatArray, R2: FloatArray, h2: FloatArray
-) -> bool:
-    """Separating-axis test for two 2-D oriented boxes (centres, rotations, half extents)."""
-    d = c2 - c1
-    for axis in (R1[:, 0], R1[:, 1], R2[:, 0], R2[:, 1]):
-        r1 = h1[0] * abs(axis @ R1[:, 0]) + h1[1] * abs(axis @ R1[:, 1])
-        r2 = h2[0] * abs(axis @ R2[:, 0]) + h2[1] * abs(axis @ R2[:, 1])
-        if abs(d @ axis) > r1 + r2:
-            return False
-    return True
+) -> np.ndarray:
+    """Separating-axis test of N candidate 2-D oriented boxes against M placed ones: (N, M)
+    True where they overlap. c1 (N, 2), R1 (N, 2, 2), h1 (2,); c2 (M, 2), R2 (M, 2, 2),
+    h2 (M, 2): centres, rotations and half extents."""
+    n, m = len(c1), len(c2)
+    d = c2[None, :, :] - c1[:, None, :]  # (N, M, 2)
+    # The four candidate separating axes of each pair: both boxes' columns, as rows.
+    axes = np.concatenate(
+        [
+            np.broadcast_to(np.swapaxes(R1, 1, 2)[:, None], (n, m, 2, 2)),
+            np.broadcast_to(np.swapaxes(R2, 1, 2)[None], (n, m, 2, 2)),
+        ],
+        axis=2,
+    )  # (N, M, 4, 2)
+    r1 = np.abs(np.einsum("nmkx,nxc->nmkc", axes, R1)) @ h1  # (N, M, 4)
+    r2 = np.einsum("nmkc,mc->nmk", np.abs(np.einsum("nmkx,mxc->nmkc", axes, R2)), h2)
+    gap = np.abs(np.einsum("nmkx,nmx->nmk", axes, d))
+    return ~np.any(gap > r1 + r2, axis=2)
 
 
-def _rot2(yaw: float) -> FloatArray:
+def _rot2(yaw: FloatArray) -> FloatArray:
+    """(N, 2, 2) rotations for N yaws [rad]."""
     c, s = np.cos(yaw), np.sin(yaw)
-    return np.array([[c, -s], [s, c]])
+    return np.stack([np.stack([c, -s], -1), np.stack([s, c], -1)], -2)
+
+
+@dataclass(frozen=True)
+class _Reach:
+    """An object's reach point (body-relative, world-aligned at rest) and its largest
+    horizontal distance from the shoulder [m]."""
+
+    xy_m: FloatArray
+    reach_m: float
 
 
 @dataclass(frozen=True)
@@ -167,18 +188,23 @@ def place_objects(
     scene: SceneSpec,
 ) -> list[Placement]:
     """Seeded non-overlapping poses on the scene's first surface: yaw and xy vary, resting
-    height is kept, every object within `scene.reach_m` of the arm's first joint.
+    height is kept, and each object's reach point (`scene.reach_points_m`, else its footprint
+    centre) lies within `scene.reach_m` of the arm's first joint.
 
     `data` must hold the scene's nominal poses (after mj_forward at qpos0).
     """
+    reach_points = {r.object: r for r in scene.reach_points}
     nominal = {}
     for name in objects:
         bid = body_id(model, name)
-        nominal[name] = (
-            data.xpos[bid].copy(),
-            data.xquat[bid].copy(),
-            object_footprint(model, data, bid),
-        )
+        fp = object_footprint(model, data, bid)
+        rp = reach_points.get(name)
+        if rp is not None:  # object frame -> body-relative, world-aligned at rest
+            R0 = data.xmat[bid].reshape(3, 3)
+            reach = _Reach((R0 @ np.array([*rp.point_obj_m, 0.0]))[:2], rp.reach_m or scene.reach_m)
+        else:
+            reach = _Reach(fp.center_xy_m, scene.reach_m)
+        nominal[name] = (data.xpos[bid].copy(), data.xquat[bid].copy(), fp, reach)
     if not randomize or not objects:
         return [Placement(n, nominal[n][0], nominal[n][1]) for n in objects]
     if not scene.surfaces:
@@ -197,8 +223,8 @@ def place_objects(
     # Largest footprints first, and whole layouts re-drawn when one gets stuck: a crowded table
     # fills far more reliably than with greedy placement in file order.
     order = sorted(objects, key=lambda n: -float(np.prod(nominal[n][2].half_xy_m)))
-    for _ in range(200):
-        layout = _try_layout(order, nominal, rng, t_c, t_h, shoulder, list(keepout), scene.reach_m)
+    for _ in range(LAYOUT_TRIES):
+        layout = _try_layout(order, nominal, rng, t_c, t_h, shoulder, list(keepout))
         if layout is not None:
             return [layout[n] for n in objects]
     raise ConfigurationError(
@@ -208,34 +234,39 @@ def place_objects(
 
 def _try_layout(
     order: list[str],
-    nominal: dict[str, tuple[FloatArray, FloatArray, Footprint]],
+    nominal: dict[str, tuple[FloatArray, FloatArray, Footprint, _Reach]],
     rng: np.random.Generator,
     t_c: FloatArray,
     t_h: FloatArray,
     shoulder: FloatArray,
     keepout: list[tuple[FloatArray, FloatArray, FloatArray]],
-    reach_m: float,
 ) -> dict[str, Placement] | None:
+    """One attempt at a whole layout: per object, a batch of seeded poses tested at once (on
+    the table, its reach point within reach, clear of everything placed); the first that
+    passes is taken. None when some object has no pose left."""
     out: dict[str, Placement] = {}
     for name in order:
-        pos0, quat0, fp = nominal[name]
+        pos0, quat0, fp, reach = nominal[name]
         half = fp.half_xy_m + PLACEMENT_MARGIN_M / 2
-        for _ in range(300):
-            yaw = rng.uniform(-np.pi, np.pi)
-            xy = t_c + rng.uniform(-t_h, t_h)
-            R = _rot2(yaw)
-            c = xy + R @ fp.center_xy_m
-            if not np.all(np.abs(R) @ fp.half_xy_m <= t_h - np.abs(c - t_c)):
-                continue
-            if np.linalg.norm(c - shoulder) > reach_m:
-                continue
-            if not any(_obb_overlap(c, R, half, c2, R2, h2) for c2, R2, h2 in keepout):
-                break
-        else:
+        yaw = rng.uniform(-np.pi, np.pi, POSES_PER_OBJECT)
+        xy = t_c + rng.uniform(-t_h, t_h, (POSES_PER_OBJECT, 2))
+        R = _rot2(yaw)
+        c = xy + R @ fp.center_xy_m
+        ok = np.all(np.abs(R) @ fp.half_xy_m <= t_h - np.abs(c - t_c), axis=1)
+        ok &= np.linalg.norm(xy + R @ reach.xy_m - shoulder, axis=1) <= reach.reach_m
+        c2 = np.array([k[0] for k in keepout]).reshape(-1, 2)
+        R2 = np.array([k[1] for k in keepout]).reshape(-1, 2, 2)
+        h2 = np.array([k[2] for k in keepout]).reshape(-1, 2)
+        ok &= ~np.any(_overlaps(c, R, half, c2, R2, h2), axis=1)
+        passing = np.flatnonzero(ok)
+        if passing.size == 0:
             return None
-        keepout.append((c, R, half))
-        q_yaw = np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)])
-        out[name] = Placement(name, np.array([xy[0], xy[1], pos0[2]]), _quat_mul(q_yaw, quat0))
+        i = int(passing[0])
+        keepout.append((c[i], R[i], half))
+        q_yaw = np.array([np.cos(yaw[i] / 2), 0.0, 0.0, np.sin(yaw[i] / 2)])
+        out[name] = Placement(
+            name, np.array([xy[i, 0], xy[i, 1], pos0[2]]), _quat_mul(q_yaw, quat0)
+        )
     return out
 
 

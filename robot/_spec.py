@@ -182,6 +182,20 @@ class RobotSpec:
 
 
 @dataclass(frozen=True)
+class ReachPoint:
+    """Where on an object the arm must reach (a handle), and from how far.
+
+    `point_obj_m`: (x, y) in the object's frame; `reach_m`: the largest horizontal distance
+    from the shoulder it may be placed at (None: the scene's `reach_m`); smaller for a grasp
+    high above the table, which the arm reaches less far out.
+    """
+
+    object: str
+    point_obj_m: tuple[float, float] = (0.0, 0.0)
+    reach_m: float | None = None
+
+
+@dataclass(frozen=True)
 class SceneSpec:
     """Where a robot works: the scene MJCF (no robot in it), the robot it hosts and where.
 
@@ -203,6 +217,9 @@ class SceneSpec:
     reach_m: float = field(default=0.80)
     # False keeps every object where the MJCF puts it (a test rig, a staged cluster).
     randomize_layout: bool = True
+    # Objects whose grasp is not at the footprint centre, or sits high: layouts keep their
+    # reach point, not the centre, within reach.
+    reach_points: tuple[ReachPoint, ...] = ()
 
 
 def by_name(kind: str, value: object, table: Mapping[str, V], value_type: type[V]) -> V:

@@ -11,7 +11,7 @@ into pre-grasp and grasp tool poses; `grasp_candidates` ranks them by how the ar
 (`natural_ik`: the shoulder-forward branch).
 """
 
-from ._candidates import grasp_candidates, natural_ik, reachable_above
+from ._candidates import grasp_candidates, natural_ik, reachable_above, unreachable_objects
 from ._compliant import (
     PROX_CLOSED_RAD,
     PROX_OPEN_RAD,
@@ -57,4 +57,5 @@ __all__ = [
     "strategy_for",
     "tool_force_world",
     "top_hand_rotation",
+    "unreachable_objects",
 ]

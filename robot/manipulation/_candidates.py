@@ -2,7 +2,8 @@
 
 `natural_ik` solves a tool pose on the arm's natural (shoulder-forward) branch;
 `grasp_candidates` lists the strategy's (pre-grasp, grasp) pose pairs best first;
-`reachable_above` says whether the hand can get above a table point (a place target).
+`reachable_above` says whether the hand can get above a table point (a place target);
+`unreachable_objects` checks a whole layout.
 """
 
 from __future__ import annotations
@@ -12,8 +13,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from .._ik import solve_ik
-from .._spatial import FloatArray, yaw_matrix
-from ._strategies import GraspStrategy, grasp_frame
+from .._names import joint_id
+from .._spatial import FloatArray, make_transform, quat_wxyz_to_matrix, yaw_matrix
+from ._strategies import GraspStrategy, grasp_frame, strategy_for
 
 if TYPE_CHECKING:
     from .._world import World
@@ -58,6 +60,19 @@ def grasp_candidates(
     """(T_pre, T_grasp) choices, best first: the strategy's hand yaw nearest the arm's
     neutral wrist, then turned by pi where the hand's symmetry allows it; a choice reached only
     on the bent-back branch (see `natural_ik`) goes after those, one the arm cannot reach last."""
+
+    def rank(c: tuple[FloatArray, FloatArray]) -> int:
+        q = natural_ik(world, c[0])
+        return 2 if q is None else (0 if q[1] > 0.0 else 1)
+
+    # stable: the preference order within a rank
+    return sorted(_candidate_frames(world, strategy, T_world_object, height_m), key=rank)
+
+
+def _candidate_frames(
+    world: World, strategy: GraspStrategy, T_world_object: FloatArray, height_m: float
+) -> list[tuple[FloatArray, FloatArray]]:
+    """The strategy's (T_pre, T_grasp) choices in its preference order, unranked."""
     table_z = world.table_height_m()
     if strategy.yaw_free:
         # Round about its vertical axis: the hand may take any yaw; every 20 deg is tried
@@ -70,12 +85,7 @@ def grasp_candidates(
     else:
         refs = [0.0, np.pi] if strategy.yaw_flips else [0.0]
         cands = [grasp_frame(strategy, T_world_object, table_z, height_m, r) for r in refs]
-
-    def rank(c: tuple[FloatArray, FloatArray]) -> int:
-        q = natural_ik(world, c[0])
-        return 2 if q is None else (0 if q[1] > 0.0 else 1)
-
-    return sorted(cands, key=rank)  # stable: the preference order within a rank
+    return cands
 
 
 def reachable_above(world: World, xy: FloatArray) -> bool:
@@ -88,3 +98,24 @@ def reachable_above(world: World, xy: FloatArray) -> bool:
     q = s.q_rad
     res = solve_ik(world.robot, T, q, rng=np.random.default_rng(0))
     return bool(res.success or res.pos_err_m < 0.01)
+
+
+def unreachable_objects(world: World) -> dict[str, float]:
+    """The objects of the world's current layout that the arm cannot grasp: no candidate of
+    their strategy has both its pre-grasp and its grasp pose solved by `natural_ik`. Checked
+    on the true poses, by IK, not by trial. Each maps to its grasp point's horizontal distance
+    from the shoulder [m]; empty when every object is reachable."""
+    model = world.mj_model
+    shoulder_body = model.jnt_bodyid[joint_id(model, world.robot_spec.arm.joints[0])]
+    shoulder_xy = world.body_poses()[0][shoulder_body, :2]
+    out: dict[str, float] = {}
+    for info in world.objects_info():
+        pos, quat = world.object_pose(info.name)
+        T = make_transform(quat_wxyz_to_matrix(quat), pos)
+        cands = _candidate_frames(world, strategy_for(info.name), T, float(info.size_m[2]))
+        if not any(
+            natural_ik(world, pre) is not None and natural_ik(world, at) is not None
+            for pre, at in cands
+        ):
+            out[info.name] = float(np.linalg.norm(cands[0][1][:2, 3] - shoulder_xy))
+    return out

@@ -22,6 +22,7 @@ import numpy as np
 from .._scene import compile_scene
 from .._spatial import FloatArray, make_transform
 from .._spec import SceneSpec
+from ..scenes.bench import HAMMER_GRIP_OBJ_M, PELICAN_HANDLE_OBJ_M
 
 if TYPE_CHECKING:
     from .._world import World
@@ -93,11 +94,13 @@ STRATEGIES: dict[str, GraspStrategy] = {
             close_rate_rad_s=0.8,
             note="the handle at the CoM; soft slow close (a hard pinch squirts it out)",
         ),
-        GraspStrategy("hammer", offset_obj_m=(0.07, 0.0), note="the handle next to the head (CoM)"),
+        GraspStrategy(
+            "hammer", offset_obj_m=HAMMER_GRIP_OBJ_M, note="the handle next to the head (CoM)"
+        ),
         GraspStrategy("shovel", offset_obj_m=(-0.04, 0.0), note="the shaft at the CoM"),
         GraspStrategy(
             "pelican_case",
-            offset_obj_m=(0.0, -0.180),
+            offset_obj_m=PELICAN_HANDLE_OBJ_M,
             hand_yaw_obj_rad=np.pi / 2,
             landing="none",
             palm_height_m=0.150,
