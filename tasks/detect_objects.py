@@ -9,7 +9,7 @@ from pydantic import Field, field_validator
 
 from behaviors import Announce, Behavior, ForceSuccess, Loop, Node
 from robot import BENCH_OBJECTS, make_transform, quat_wxyz_to_matrix
-from robot.perception import Candidate, Localization, pose_errors
+from robot.perception import Candidate, Localization, explained_by, object_models, pose_errors
 
 from ._catalog import Task
 from ._context import TaskContext
@@ -64,14 +64,30 @@ def build(p: DetectObjectsParams, ctx: TaskContext) -> Node:
         for s in steps[1:]:
             survey = survey & s
     current = {"i": -1}
+    models = object_models(ctx.world.scene)
 
     def pop() -> bool:
-        q = ctx.blackboard.get("queue", [])
-        if not q:
-            return False
-        current["i"] = q[0]
-        ctx.blackboard["queue"] = q[1:]
-        return True
+        """The next candidate to verify; candidates already explained by an object localised
+        before them (largest first: a handle after its case) are parts of it, not objects,
+        and are marked `part_of` rather than localised on their own."""
+        q = list(ctx.blackboard.get("queue", []))
+        cands: list[Candidate] = ctx.blackboard["candidate_objects"]
+        found: dict[str, Localization] = ctx.blackboard.get("localizations", {})
+        while q:
+            i = q.pop(0)
+            owner = next(
+                (n for n, loc in found.items() if explained_by(cands[i], loc, models[n])), None
+            )
+            if owner is None:
+                current["i"] = i
+                ctx.blackboard["queue"] = q
+                return True
+            entries = list(ctx.blackboard["candidates"])
+            entries[i] = {**entries[i], "part_of": owner}
+            ctx.blackboard["candidates"] = entries
+            ctx.result["n_parts"] = ctx.result.get("n_parts", 0) + 1
+        ctx.blackboard["queue"] = q
+        return False
 
     def queue_empty() -> bool:
         return not ctx.blackboard.get("queue", [])

@@ -15,8 +15,10 @@ Functions over world-frame point clouds, composed into the paper's three layers:
 - localisation: `localize(candidate, camera_centre, table, models)` — height-map templates
   over yaw (`load_library`, cached on disk by model hash under `default_cache_dir()` or
   ``$BARTOP_TEMPLATE_CACHE``), then viewpoint-constrained 4-DoF ICP (`refine_pose`), the
-  best score wins → `Localization`. Colour (`colour_score`) joins the score when an RGB
-  frame is available; `find_red_dot` finds a red patch's 3-D point in RGB + depth.
+  best score wins → `Localization`; `explained_by` says when another candidate is only a
+  part of an object already localised (a handle seen apart from its body). Colour
+  (`colour_score`) joins the score when an RGB frame is available; `find_red_dot` finds a
+  red patch's 3-D point in RGB + depth.
 
 Bad input raises `PerceptionError` (a RobotError) with a `reason`: ``unknown_object``,
 ``no_depth``, ``no_table``, ``bad_input``, ``not_detected``.
@@ -67,6 +69,7 @@ from ._pipeline import (
     Localization,
     SegmentedView,
     detect,
+    explained_by,
     localize,
     make_candidate,
     segment_view,
@@ -109,6 +112,7 @@ __all__ = [
     "detect",
     "edge_samples",
     "estimate_camera_correction",
+    "explained_by",
     "extent_compatible",
     "find_red_dot",
     "fit_edges",

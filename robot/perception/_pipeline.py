@@ -361,6 +361,36 @@ def score_of(icp: IcpResult, colour: float | None) -> float:
     return geometric ** (1 - COLOUR_WEIGHT) * colour**COLOUR_WEIGHT
 
 
+EXPLAINED_MARGIN_M = 0.015  # explained_by: slack around the model's box (noise, pose error)
+EXPLAINED_FRACTION = 0.9  # explained_by: share of a cluster's points that must fall inside
+
+
+def explained_by(
+    candidate: Candidate,
+    localization: Localization,
+    model: ObjectModel,
+    margin_m: float = EXPLAINED_MARGIN_M,
+) -> bool:
+    """True when the candidate's points lie within the localised object's body-frame box
+    (grown by `margin_m`): the cluster is a part of that object, not an object of its own.
+
+    Connectivity can't join what the depth camera sees apart: the pelican case's handle
+    bar stands 30 mm off its shell on two mounts that the shell hides from the head, so the
+    bar comes out as a cluster of its own. Once the shell is localised, its model says
+    where the bar is."""
+    if model.name != localization.name:
+        raise ValueError(f"model {model.name!r} is not the localised {localization.name!r}")
+    pts = np.asarray(candidate.points_world_m, dtype=float)
+    if len(pts) == 0:
+        return False
+    T = np.asarray(localization.T_world_object, dtype=float)
+    p_obj = (pts - T[:3, 3]) @ T[:3, :3]  # world -> object frame: R^T (p - t)
+    lo = model.points_body_m.min(axis=0) - margin_m
+    hi = model.points_body_m.max(axis=0) + margin_m
+    inside = np.all((p_obj >= lo) & (p_obj <= hi), axis=1)
+    return float(inside.mean()) >= EXPLAINED_FRACTION
+
+
 def localize(
     candidate: Candidate,
     camera_centre_world_m: FloatArray,
