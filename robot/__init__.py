@@ -44,7 +44,7 @@ from ._spec import (
     TactileSpec,
 )
 from ._state import RobotState
-from ._trajectory import JointTrajectory, TrajectorySample
+from ._trajectory import JointTrajectory, TrajectorySample, rest_to_rest_time_s
 from ._world import ObjectInfo, World
 from .robots import APPLE, ARMS, ROBOTS, robot_spec
 from .scenes import BENCH, BENCH_OBJECTS, SCENES, BenchObject, scene_spec
@@ -118,6 +118,7 @@ __all__ = [
     "pose_error",
     "quat_wxyz_to_matrix",
     "realism_preset",
+    "rest_to_rest_time_s",
     "robot_joint_limits",
     "robot_spec",
     "rotation_angle_rad",

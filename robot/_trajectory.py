@@ -1,4 +1,5 @@
-"""Smooth joint trajectories through waypoints, time-scaled to respect speed and accel limits."""
+"""Smooth joint trajectories through waypoints, time-scaled to respect speed and accel limits;
+and the time-optimal rest-to-rest bound those limits allow."""
 
 from __future__ import annotations
 
@@ -9,6 +10,41 @@ from scipy.interpolate import CubicSpline
 
 from ._errors import LimitError
 from ._spatial import FloatArray
+
+
+def rest_to_rest_time_s(
+    q_start: FloatArray, q_goal: FloatArray, v_max: FloatArray, a_max: FloatArray
+) -> float:
+    """The least time [s] any motion from rest at q_start to rest at q_goal can take when each
+    joint j is bounded by |qd_j| <= v_max[j] and |qdd_j| <= a_max[j] (joints independent).
+
+    Joint j alone needs a bang-bang profile over d_j = |q_goal[j] - q_start[j]|: triangular,
+    t_j = 2 sqrt(d_j / a_j), while it never reaches v_j (d_j <= v_j^2 / a_j); trapezoidal,
+    t_j = d_j / v_j + v_j / a_j, otherwise. The joints can be slowed to finish together, so the
+    bound is max_j t_j. It holds for every path, not only the straight one: no joint can cover
+    its own d_j faster. Units follow the inputs (rad, rad/s, rad/s^2 for the arm).
+
+    Raises LimitError (a ValueError) on mismatched shapes, non-finite values or limits <= 0.
+    """
+    q0 = np.asarray(q_start, dtype=float)
+    q1 = np.asarray(q_goal, dtype=float)
+    v = np.asarray(v_max, dtype=float)
+    a = np.asarray(a_max, dtype=float)
+    if q0.ndim != 1 or q1.shape != q0.shape or v.shape != q0.shape or a.shape != q0.shape:
+        raise LimitError(
+            "q_start, q_goal, v_max and a_max must be 1-D arrays of one length; got shapes "
+            f"{q0.shape}, {q1.shape}, {v.shape}, {a.shape}"
+        )
+    if not (np.all(np.isfinite(q0)) and np.all(np.isfinite(q1))):
+        raise LimitError("q_start and q_goal must be finite")
+    if not (np.all(np.isfinite(v)) and np.all(v > 0) and np.all(np.isfinite(a)) and np.all(a > 0)):
+        raise LimitError(f"v_max and a_max must be finite and > 0; got {v} and {a}")
+    if q0.size == 0:
+        return 0.0
+    d = np.abs(q1 - q0)
+    triangular = d <= v * v / a  # the joint is still accelerating when it must start braking
+    t = np.where(triangular, 2.0 * np.sqrt(d / a), d / v + v / a)
+    return float(np.max(t))
 
 
 @dataclass(frozen=True)
