@@ -1,5 +1,5 @@
 """Reactive stack-of-tasks controller: step cost, and time to reach a grasp envelope against the
-three-layer planner.
+three-layer planner, each also measured against the time-optimal bound.
 
 Prints one JSON object per measurement and a summary line with keys step_ms_median (assembly +
 solve of the hierarchy, 7 joints, in process CPU time so that other users of the shared 2-core
@@ -9,7 +9,30 @@ for it), speedup (planned / reactive), pink_ratio (mink's differential-IK step t
 null if mink is not installed); all medians. tau_peak_frac_reactive / _planned: the largest
 arm torque over all reaches as a fraction of the actuator limits (1.0 = saturated).
 
-Run: `python bench/hqp.py [--trials 3] [--repeats 200]`.
+Against the limit (issue #23): `optimal_s` is robot.rest_to_rest_time_s, the least time any
+motion from rest at the start to rest at a goal takes at per-joint speed and acceleration
+limits: for each pipeline, the limits it enforces. The planned pipeline's JointTrajectory obeys
+the World's arm limits (world.limits v_max / a_max); the reactive controller's QP bounds its
+reference at v_max (ReactiveConfig.v_scale = 1) and at ReactiveConfig.accel_scale = 2x a_max, so
+its own bound (`optimal_s`) uses those, and `world_optimal_s` the World's a_max beside it. The
+goal is, per pipeline, the arm configuration (true joint positions) at the moment its palm first
+entered the envelope, i.e. where the measured motion time ends; not the planner's deep IK goal
+(though the planned arm enters near the end of its path). Per reach line (each pipeline's dict
+carries its bounds) and in the summary (medians; optimal_s_reactive / _planned too):
+- reactive_over_optimal: entered_s / reactive optimal_s (the reactive pipeline has no planning
+  stage; its QP runs inside the control period). reactive_over_world_optimal: over the bound
+  at the World's a_max, the planned pipeline's denominator.
+- planned_over_optimal: motion_s / planned optimal_s, motion only (trajectory start to entry).
+- planned_total_over_optimal: (plan_s + motion_s) / planned optimal_s, what the robot waits for.
+- planned_traj_over_optimal: the trajectory's own duration over the bound to its last waypoint,
+  the time-parameterisation's cost alone (no tracking lag, no early entry).
+A caveat that makes a ratio below 1 possible: the bound is rest-to-rest, while the arm passes the
+entry configuration still moving. With --retime (needs toppra, the `dev` extra), each planned
+path is also re-timed time-optimally along the same geometric path and executed in a fresh World
+of the same seed: the planned dict's `retimed` (retime_s, traj_s, motion_s, its bounds, torque
+peak) and planned_retimed_over_optimal / retimed_traj_over_optimal, tau_peak_frac_retimed.
+
+Run: `python bench/hqp.py [--trials 3] [--repeats 200] [--retime]`.
 """
 
 from __future__ import annotations
@@ -23,11 +46,12 @@ from typing import Any
 import numpy as np
 
 from behaviors import Executor, Status
-from robot import ARMS, JointTrajectory, World, solve_ik
+from robot import ARMS, JointTrajectory, TrajectorySample, World, rest_to_rest_time_s, solve_ik
 from robot.grasping import (
     Envelope,
     EnvelopeTask,
     KinematicState,
+    ReactiveConfig,
     ReactiveController,
     object_envelope,
     rollout,
@@ -118,6 +142,22 @@ def _watch_torque(world: World) -> dict[str, float]:
     return peak
 
 
+def _q_arm(world: World) -> np.ndarray:
+    """The arm's true joint positions (what the bound is taken between)."""
+    return np.asarray(world.true_joint_positions()[:7], dtype=float)
+
+
+def _optimal_s(
+    world: World, q_start: np.ndarray, q_goal: np.ndarray, config: ReactiveConfig | None = None
+) -> float:
+    """The rest-to-rest bound at the World's arm limits, or at the speed and acceleration a
+    reactive controller with `config` lets its reference use (v_scale, accel_scale of those)."""
+    v_max, a_max = world.limits.v_max[:7], world.limits.a_max[:7]
+    if config is not None:
+        v_max, a_max = v_max * config.v_scale, a_max * config.accel_scale
+    return rest_to_rest_time_s(q_start, q_goal, v_max, a_max)
+
+
 def reach_reactive(obj: str, seed: int) -> dict[str, Any]:
     """The reach_envelope leaf in full physics; first entry of the true palm pose."""
     world = World(seed=seed, realism="realistic", use_gl=False)
@@ -126,6 +166,7 @@ def reach_reactive(obj: str, seed: int) -> dict[str, Any]:
     env = object_envelope(world, obj)
     tree = reach_envelope(ctx, env, target=obj)
     entered = None
+    q_start, q_entry = _q_arm(world), None
     with Executor(tree, clock=world, blackboard=ctx.blackboard) as ex:
         t0 = world.now()
         while not ex.done and world.now() - t0 < 10.0:
@@ -133,8 +174,17 @@ def reach_reactive(obj: str, seed: int) -> dict[str, Any]:
             ex.step(world.now())
             if entered is None and _entered(world, env):
                 entered = world.now() - t0
+                q_entry = _q_arm(world)
         ok = ex.result is Status.SUCCESS
-    return {"entered_s": entered, "ok": ok, "settled_s": ctx.result.get("reach_s"), **peak}
+    own = ReactiveConfig()  # the leaf's controller runs the default configuration
+    return {
+        "entered_s": entered,
+        "ok": ok,
+        "settled_s": ctx.result.get("reach_s"),
+        "optimal_s": None if q_entry is None else _optimal_s(world, q_start, q_entry, own),
+        "world_optimal_s": None if q_entry is None else _optimal_s(world, q_start, q_entry),
+        **peak,
+    }
 
 
 def deep_goal(obj: str, seed: int) -> np.ndarray:
@@ -164,15 +214,49 @@ def _planner_path(world: World, obj: str, T_goal: np.ndarray, seed: int) -> tupl
     return np.vstack([q0, ik.q_arm_rad]), "solve_ik"
 
 
-def reach_planned(obj: str, seed: int, T_goal: np.ndarray) -> dict[str, Any]:
-    """Plan (wall time counts: the robot waits for it), execute, first entry of the palm."""
-    world = World(seed=seed, realism="realistic", use_gl=False)
-    peak = _watch_torque(world)
-    env = object_envelope(world, obj)
-    t0 = time.perf_counter()
-    path, layer = _planner_path(world, obj, T_goal, seed)
-    plan_s = time.perf_counter() - t0
-    traj = JointTrajectory(path, world.limits.v_max[:7], world.limits.a_max[:7])
+class ToppraTrajectory(JointTrajectory):
+    """The same geometric path as JointTrajectory's spline through the waypoints, re-timed
+    time-optimally under the same per-joint speed and acceleration limits (toppra: TOPP-RA,
+    bang-bang acceleration along the path, zero speed at both ends). Bench only."""
+
+    def __init__(self, waypoints: np.ndarray, v_max: np.ndarray, a_max: np.ndarray) -> None:
+        import toppra
+
+        super().__init__(waypoints, v_max, a_max)
+        if self._spline is None:
+            self._toppra: Any = None
+            return
+        path = toppra.SplineInterpolator(self._spline.x, self.waypoints, bc_type="clamped")
+        v_lim = np.column_stack([-v_max, v_max])
+        a_lim = np.column_stack([-a_max, a_max])
+        algo = toppra.algorithm.TOPPRA(
+            [
+                toppra.constraint.JointVelocityConstraint(v_lim),
+                toppra.constraint.JointAccelerationConstraint(a_lim),
+            ],
+            path,
+            gridpoints=np.linspace(0.0, float(self._spline.x[-1]), 400),
+            parametrizer="ParametrizeConstAccel",
+        )
+        traj = algo.compute_trajectory(0.0, 0.0)
+        if traj is None:
+            raise RuntimeError("toppra found no parameterisation")
+        self._toppra = traj
+        self.duration_s = float(traj.duration)
+
+    def sample(self, t_s: float) -> TrajectorySample:
+        if self._toppra is None or t_s >= self.duration_s:
+            return super().sample(self.duration_s + 1.0)
+        t = max(t_s, 0.0)
+        tr = self._toppra
+        return TrajectorySample(
+            np.asarray(tr(t), float), np.asarray(tr(t, 1), float), np.asarray(tr(t, 2), float)
+        )
+
+
+def _execute(world: World, env: Envelope, traj: JointTrajectory) -> dict[str, Any]:
+    """Track traj in physics until the palm first enters the envelope (or end + 3 s)."""
+    q_start = _q_arm(world)
     world.execute_trajectory(traj)
     t_start = world.now()
     deadline = t_start + traj.duration_s + 3.0
@@ -182,14 +266,45 @@ def reach_planned(obj: str, seed: int, T_goal: np.ndarray) -> dict[str, Any]:
         if _entered(world, env):
             reached = True
             break
-    motion_s = world.now() - t_start
     return {
-        "plan_s": plan_s,
-        "motion_s": motion_s,
-        "layer": layer,
+        "motion_s": world.now() - t_start,
         "reached": reached,
+        "traj_s": traj.duration_s,
+        "optimal_s": _optimal_s(world, q_start, _q_arm(world)) if reached else None,
+        "traj_optimal_s": _optimal_s(world, q_start, traj.end),
+    }
+
+
+def reach_planned(obj: str, seed: int, T_goal: np.ndarray, retime: bool) -> dict[str, Any]:
+    """Plan (wall time counts: the robot waits for it), execute, first entry of the palm. With
+    retime, the same path again in a fresh World, timed by toppra instead."""
+    world = World(seed=seed, realism="realistic", use_gl=False)
+    peak = _watch_torque(world)
+    env = object_envelope(world, obj)
+    t0 = time.perf_counter()
+    path, layer = _planner_path(world, obj, T_goal, seed)
+    plan_s = time.perf_counter() - t0
+    v_max, a_max = world.limits.v_max[:7], world.limits.a_max[:7]
+    out: dict[str, Any] = {
+        "plan_s": plan_s,
+        "layer": layer,
+        "waypoints": len(path),
+        **_execute(world, env, JointTrajectory(path, v_max, a_max)),
         **peak,
     }
+    if retime:
+        world = World(seed=seed, realism="realistic", use_gl=False)
+        peak = _watch_torque(world)
+        t0 = time.perf_counter()
+        traj = ToppraTrajectory(path, v_max, a_max)
+        retime_s = time.perf_counter() - t0
+        r = _execute(world, object_envelope(world, obj), traj)
+        out["retimed"] = {"retime_s": retime_s, **r, **peak}
+    return out
+
+
+def _ratio(num: float | None, den: float | None) -> float | None:
+    return None if num is None or not den else num / den
 
 
 def mink_step_ms(goals: list[np.ndarray], repeats: int) -> dict[str, float] | None:
@@ -239,20 +354,54 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--trials", type=int, default=4, help="seeds per object for the reach")
     ap.add_argument("--repeats", type=int, default=200, help="timed steps per state")
+    ap.add_argument(
+        "--retime", action="store_true", help="also run each planned path re-timed by toppra"
+    )
     args = ap.parse_args()
 
+    if args.retime:
+        import toppra  # noqa: F401  (imported once here, so retime_s times only the solve)
     step_ms, goals, solver = time_steps(args.repeats)
     reactive, planned, tau_r, tau_p = [], [], [], []
+    tau_q: list[float] = []
+    ratios: dict[str, list[float]] = {}  # per-reach ratios and bounds, for their medians
     for obj in OBJECTS:
         for seed in range(args.trials):
             r = reach_reactive(obj, seed)
-            p = reach_planned(obj, seed, deep_goal(obj, seed))
-            emit({"kind": "reach", "object": obj, "seed": seed, "reactive": r, "planned": p})
+            p = reach_planned(obj, seed, deep_goal(obj, seed), args.retime)
+            per = {
+                "optimal_s_reactive": r["optimal_s"],
+                "optimal_s_planned": p["optimal_s"],
+                "reactive_over_optimal": _ratio(r["entered_s"], r["optimal_s"]),
+                "reactive_over_world_optimal": _ratio(r["entered_s"], r["world_optimal_s"]),
+                "planned_over_optimal": _ratio(p["motion_s"], p["optimal_s"]),
+                "planned_total_over_optimal": _ratio(p["plan_s"] + p["motion_s"], p["optimal_s"]),
+                "planned_traj_over_optimal": _ratio(p["traj_s"], p["traj_optimal_s"]),
+            }
+            if args.retime:
+                q = p["retimed"]
+                per["planned_retimed_over_optimal"] = _ratio(q["motion_s"], q["optimal_s"])
+                per["retimed_traj_over_optimal"] = _ratio(q["traj_s"], q["traj_optimal_s"])
+            emit(
+                {
+                    "kind": "reach",
+                    "object": obj,
+                    "seed": seed,
+                    **per,
+                    "reactive": r,
+                    "planned": p,
+                }
+            )
             if r["entered_s"] is not None and p["reached"]:
                 reactive.append(r["entered_s"])
                 planned.append(p["plan_s"] + p["motion_s"])
+            for key, val in per.items():
+                if val is not None:
+                    ratios.setdefault(key, []).append(val)
             tau_r.append(r["tau_peak_frac"])
             tau_p.append(p["tau_peak_frac"])
+            if args.retime:
+                tau_q.append(p["retimed"]["tau_peak_frac"])
     mink = mink_step_ms(goals, args.repeats)
     r_med = statistics.median(reactive) if reactive else None
     p_med = statistics.median(planned) if planned else None
@@ -262,6 +411,7 @@ def main() -> None:
             "reach_s_reactive": r_med,
             "reach_s_planned": p_med,
             "speedup": None if not (r_med and p_med) else p_med / r_med,
+            **{key: statistics.median(vals) for key, vals in ratios.items()},
             "pink_ratio": None if mink is None else mink["mink_step_ms"] / step_ms,
             "pink_collision_ratio": None
             if mink is None
@@ -270,6 +420,7 @@ def main() -> None:
             "pairs": len(reactive),
             "tau_peak_frac_reactive": max(tau_r, default=None),
             "tau_peak_frac_planned": max(tau_p, default=None),
+            **({"tau_peak_frac_retimed": max(tau_q, default=None)} if args.retime else {}),
             **solver,
         }
     )
