@@ -60,6 +60,11 @@ class Server:
             "ideal",
             "--rtf",
             str(self.rtf),
+            # Software-rendered chromium takes a core of the two: a tick can run 200 ms late
+            # (the realtime default budget) with nothing blocking it. These tests are about
+            # the console; the watchdog has its own (tests/server/test_server_hardening.py).
+            "--watchdog-s",
+            "2.0",
         ]
         # The server's own log, kept with its data: a test that fails on it can be read after.
         self.log = open(self.data_dir / "serve.log", "ab")  # noqa: SIM115 (closed in stop)
