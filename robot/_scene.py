@@ -24,7 +24,7 @@ from ._spec import SceneSpec
 PLACEMENT_MARGIN_M = 0.03  # free gap kept between objects and from the table edge
 TARGET_CLEARANCE_M = 0.05  # no object is placed this close to a fixture (the target sheet)
 POSES_PER_OBJECT = 300  # seeded poses drawn (and tested together) per object per attempt
-LAYOUT_TRIES = 200  # whole-layout attempts before a scene is declared too crowded
+LAYOUT_TRIES = 1000  # whole-layout attempts before a scene is declared too crowded
 
 
 def scene_objects(scene: SceneSpec) -> tuple[str, ...]:
@@ -157,6 +157,17 @@ def _overlaps(
     return ~np.any(gap > r1 + r2, axis=2)
 
 
+def _draw_poses(
+    rng: np.random.Generator, t_c: FloatArray, t_h: FloatArray, n: int
+) -> tuple[FloatArray, FloatArray]:
+    """n (yaw [rad], table xy [m]) draws, bit for bit what n rounds of
+    `rng.uniform(-pi, pi)` then `t_c + rng.uniform(-t_h, t_h)` give."""
+    u = rng.random(3 * n).reshape(n, 3)
+    yaw = -np.pi + (np.pi - -np.pi) * u[:, 0]
+    xy = t_c + ((-t_h) + (t_h - (-t_h)) * u[:, 1:])
+    return yaw, xy
+
+
 def _rot2(yaw: FloatArray) -> FloatArray:
     """(N, 2, 2) rotations for N yaws [rad]."""
     c, s = np.cos(yaw), np.sin(yaw)
@@ -188,8 +199,8 @@ def place_objects(
     scene: SceneSpec,
 ) -> list[Placement]:
     """Seeded non-overlapping poses on the scene's first surface: yaw and xy vary, resting
-    height is kept, and each object's reach point (`scene.reach_points_m`, else its footprint
-    centre) lies within `scene.reach_m` of the arm's first joint.
+    height is kept, every object's footprint centre lies within `scene.reach_m` of the arm's
+    first joint, and every `scene.reach_points` point (a handle) within its own reach.
 
     `data` must hold the scene's nominal poses (after mj_forward at qpos0).
     """
@@ -197,14 +208,18 @@ def place_objects(
     nominal = {}
     for name in objects:
         bid = body_id(model, name)
-        fp = object_footprint(model, data, bid)
         rp = reach_points.get(name)
+        reach = None
         if rp is not None:  # object frame -> body-relative, world-aligned at rest
             R0 = data.xmat[bid].reshape(3, 3)
-            reach = _Reach((R0 @ np.array([*rp.point_obj_m, 0.0]))[:2], rp.reach_m or scene.reach_m)
-        else:
-            reach = _Reach(fp.center_xy_m, scene.reach_m)
-        nominal[name] = (data.xpos[bid].copy(), data.xquat[bid].copy(), fp, reach)
+            xy_m = (R0 @ np.array([*rp.point_obj_m, 0.0]))[:2]
+            reach = _Reach(xy_m, rp.reach_m if rp.reach_m is not None else scene.reach_m)
+        nominal[name] = (
+            data.xpos[bid].copy(),
+            data.xquat[bid].copy(),
+            object_footprint(model, data, bid),
+            reach,
+        )
     if not randomize or not objects:
         return [Placement(n, nominal[n][0], nominal[n][1]) for n in objects]
     if not scene.surfaces:
@@ -224,7 +239,7 @@ def place_objects(
     # fills far more reliably than with greedy placement in file order.
     order = sorted(objects, key=lambda n: -float(np.prod(nominal[n][2].half_xy_m)))
     for _ in range(LAYOUT_TRIES):
-        layout = _try_layout(order, nominal, rng, t_c, t_h, shoulder, list(keepout))
+        layout = _try_layout(order, nominal, rng, t_c, t_h, shoulder, list(keepout), scene.reach_m)
         if layout is not None:
             return [layout[n] for n in objects]
     raise ConfigurationError(
@@ -234,26 +249,30 @@ def place_objects(
 
 def _try_layout(
     order: list[str],
-    nominal: dict[str, tuple[FloatArray, FloatArray, Footprint, _Reach]],
+    nominal: dict[str, tuple[FloatArray, FloatArray, Footprint, _Reach | None]],
     rng: np.random.Generator,
     t_c: FloatArray,
     t_h: FloatArray,
     shoulder: FloatArray,
     keepout: list[tuple[FloatArray, FloatArray, FloatArray]],
+    reach_m: float,
 ) -> dict[str, Placement] | None:
-    """One attempt at a whole layout: per object, a batch of seeded poses tested at once (on
-    the table, its reach point within reach, clear of everything placed); the first that
-    passes is taken. None when some object has no pose left."""
+    """One attempt at a whole layout. Per object, a batch of seeded poses is tested at once (on
+    the table, the centre within `reach_m` and the reach point within its own, clear of
+    everything placed) and the first that passes is taken, as drawing one pose at a time
+    would take it. None when some object has no pose left."""
     out: dict[str, Placement] = {}
     for name in order:
         pos0, quat0, fp, reach = nominal[name]
         half = fp.half_xy_m + PLACEMENT_MARGIN_M / 2
-        yaw = rng.uniform(-np.pi, np.pi, POSES_PER_OBJECT)
-        xy = t_c + rng.uniform(-t_h, t_h, (POSES_PER_OBJECT, 2))
+        before = rng.bit_generator.state
+        yaw, xy = _draw_poses(rng, t_c, t_h, POSES_PER_OBJECT)
         R = _rot2(yaw)
         c = xy + R @ fp.center_xy_m
         ok = np.all(np.abs(R) @ fp.half_xy_m <= t_h - np.abs(c - t_c), axis=1)
-        ok &= np.linalg.norm(xy + R @ reach.xy_m - shoulder, axis=1) <= reach.reach_m
+        ok &= np.linalg.norm(c - shoulder, axis=1) <= reach_m
+        if reach is not None:
+            ok &= np.linalg.norm(xy + R @ reach.xy_m - shoulder, axis=1) <= reach.reach_m
         c2 = np.array([k[0] for k in keepout]).reshape(-1, 2)
         R2 = np.array([k[1] for k in keepout]).reshape(-1, 2, 2)
         h2 = np.array([k[2] for k in keepout]).reshape(-1, 2)
@@ -262,6 +281,11 @@ def _try_layout(
         if passing.size == 0:
             return None
         i = int(passing[0])
+        # Consume only the draws up to the pose taken, as drawing one pose at a time and
+        # stopping at the first that fits does: a scene without reach points is laid out as
+        # it always was.
+        rng.bit_generator.state = before
+        _draw_poses(rng, t_c, t_h, i + 1)
         keepout.append((c[i], R[i], half))
         q_yaw = np.array([np.cos(yaw[i] / 2), 0.0, 0.0, np.sin(yaw[i] / 2)])
         out[name] = Placement(

@@ -24,6 +24,8 @@ from ._tasks import N_ARM, JointLimitTask, KinematicState, PostureTask, Rows
 
 LEVEL_NAMES = ("joint_limits", "collision", "smoothing", "envelope", "posture")
 ENVELOPE_LEVEL = LEVEL_NAMES.index("envelope")
+# The hard group: what is never given up (smoothing, between it and the envelope, yields to it).
+HARD_LEVELS = (LEVEL_NAMES.index("joint_limits"), LEVEL_NAMES.index("collision"))
 
 
 @dataclass(frozen=True)
@@ -84,9 +86,13 @@ class ReactiveCommand:
 
     @property
     def hard_slack(self) -> float:
-        """Largest slack of the hard group (joint limits, collisions)."""
+        """Largest slack of the hard group (joint limits, collisions). The smoothing level's
+        slack is not in it: the acceleration bound yields to a collision distance by design."""
         return float(
-            max((np.max(s, initial=0.0) for s in self.slacks[:ENVELOPE_LEVEL]), default=0.0)
+            max(
+                (np.max(self.slacks[i], initial=0.0) for i in HARD_LEVELS if i < len(self.slacks)),
+                default=0.0,
+            )
         )
 
 

@@ -27,10 +27,12 @@ BENCH_OBJECTS: tuple[str, ...] = get_args(BenchObject)
 # must leave within reach (the grasp strategies hold the objects there). Measured by IK over
 # 200 seeds (bench/layout_reach.py): the hammer's grip 7 cm toward its head and the pelican
 # case's handle 18 cm to its side fell out of reach with only the centres checked, and the
-# floodlight's handle, 15 cm up, is out of reach from 0.79 m.
+# floodlight's handle, 15 cm up, is out of reach from 0.79 m (the case's, hooked from as high,
+# from 0.796 m).
 HAMMER_GRIP_OBJ_M = (0.07, 0.0)
 PELICAN_HANDLE_OBJ_M = (0.0, -0.180)
 FLOODLIGHT_REACH_M = 0.76
+PELICAN_REACH_M = 0.77  # its palm hooks the bar from 15 cm above the table
 
 BENCH = SceneSpec(
     name="bench",
@@ -43,7 +45,7 @@ BENCH = SceneSpec(
     reach_m=0.80,
     reach_points=(
         ReachPoint("hammer", HAMMER_GRIP_OBJ_M),
-        ReachPoint("pelican_case", PELICAN_HANDLE_OBJ_M),
+        ReachPoint("pelican_case", PELICAN_HANDLE_OBJ_M, reach_m=PELICAN_REACH_M),
         ReachPoint("floodlight", reach_m=FLOODLIGHT_REACH_M),
     ),
 )

@@ -149,7 +149,7 @@ def test_box_distances_match_mujoco(world: World, robot: RobotModel) -> None:
     assert len(rows) > 50
     rng = np.random.default_rng(2)
     n_near = 0
-    for _ in range(40):
+    for _ in range(120):  # enough random arms that some come near the objects, in any layout
         q = _q0(world)
         q[robot.arm_idx] += rng.uniform(-1.2, 1.2, 7)
         d.qpos[world.robot_qpos_addresses] = q

@@ -170,16 +170,20 @@ def test_task_joint_bounds_narrow_the_box_and_hold(world: World) -> None:
     env = object_envelope(world, "radio")
     free = rollout(ReactiveController.for_world(world, env, target="radio"), q0, 6.0)
     lo = world.limits.q_lower[:7].copy()
-    # A bound the unconstrained reach crosses (its shoulder dips below where it starts).
-    lo[1] = (q0[1] + free.q[:, 1].min()) / 2
-    assert free.q[:, 1].min() < lo[1]
-    lo[0] = -10.0  # wider than the hardware: ignored
+    # A bound the unconstrained reach crosses: halfway down the joint that dips the most below
+    # where it starts (which one depends on where the layout put the radio).
+    dip = q0[:7] - free.q[:, :7].min(axis=0)
+    j = int(np.argmax(dip))
+    assert dip[j] > 0.05, dip
+    lo[j] = q0[j] - dip[j] / 2
+    k = (j + 1) % 7
+    lo[k] = -10.0  # wider than the hardware: ignored
     ctl = ReactiveController.for_world(world, env, target="radio", q_lower_arm=lo)
-    assert ctl.limit_task.q_lower[1] >= lo[1]  # (plus the task's own small margin)
-    assert ctl.limit_task.q_lower[0] >= world.limits.q_lower[0]
+    assert ctl.limit_task.q_lower[j] >= lo[j]  # (plus the task's own small margin)
+    assert ctl.limit_task.q_lower[k] >= world.limits.q_lower[k]
     r = rollout(ctl, q0, 6.0)
     assert r.reached_s is not None
-    assert r.q[:, 1].min() >= lo[1] - 1e-6
+    assert r.q[:, j].min() >= lo[j] - 1e-6
 
 
 def test_task_joint_bounds_bad_input(world: World) -> None:
