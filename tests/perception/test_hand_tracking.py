@@ -73,7 +73,7 @@ def _wrong_joints(w: World, trans_m: float = 0.01, rot_deg: float = 3.0) -> np.n
 # tracker misses 2 mm / 1 deg in all 12 seeded bench layouts tried (seeds 0-11: up to 3.2 mm /
 # 3.3 deg, mostly 2.0 mm / 2.37 deg, and the same with a single object on the table, so not
 # clutter). It met the bound only on the seed-0 layout drawn before the reach-point change;
-# seeds 1 and 2 of that code missed it too. The "right" pose meets it in every layout.
+# seeds 1 and 2 of that code missed it too. The "right" pose meets it on this seed-0 layout.
 CENTRE_DEFECT = pytest.mark.xfail(
     strict=True,
     reason="hand tracking converges 2.4 deg off at the centre pose (rotation barely corrected)",
