@@ -61,9 +61,9 @@ def test_a_model_of_another_object_is_refused() -> None:
 
 
 def test_detect_objects_reports_the_split_case_once() -> None:
-    """Seed 8, realistic: the survey sees the pelican case's bar as a cluster of its own (10
+    """Seed 4, realistic: the survey sees the pelican case's bar as a cluster of its own (10
     clusters for 9 objects); the task reports nine objects, each once and within 20 mm."""
-    w = World(scene="bench", seed=8, realism="realistic", use_gl=False)
+    w = World(scene="bench", seed=4, realism="realistic", use_gl=False)
     out = execute_in_world(w, "detect_objects", {}, max_sim_s=60)
     assert out.error is None, out.error
     assert out.success, (out.failure_reason, out.result.get("failure_detail"))
