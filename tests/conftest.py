@@ -11,18 +11,20 @@ import pytest
 
 from robot import BaseSpec, CameraSpec, GripperSpec, JointGroup, RobotSpec, SceneSpec
 
-WaitUntil = Callable[..., None]
+WaitUntil = Callable[..., Any]
 
 
 def _wait_until(
-    cond: Callable[[], bool], timeout_s: float = 20.0, poll_s: float = 0.02, what: str = "condition"
-) -> None:
-    """Poll a condition until it holds or the deadline passes (then fail, naming it)."""
+    cond: Callable[[], Any], timeout_s: float = 20.0, poll_s: float = 0.02, what: str = "condition"
+) -> Any:
+    """Poll a condition until it is truthy or the deadline passes (then fail, naming it);
+    returns the truthy value, so a condition can hand back what it waited for."""
     deadline = time.monotonic() + timeout_s
-    while not cond():
+    while not (got := cond()):
         if time.monotonic() > deadline:
             pytest.fail(f"timed out after {timeout_s} s waiting for {what}")
         time.sleep(poll_s)
+    return got
 
 
 @pytest.fixture

@@ -3,7 +3,6 @@ breakpoints, detections projected into a camera, and the depth legend's range.""
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -32,16 +31,6 @@ def client(tmp_path_factory: pytest.TempPathFactory) -> Iterator[TestClient]:
         yield c
 
 
-def _until(cond: Callable[[], Any], what: str, timeout_s: float = 120.0) -> Any:
-    deadline = time.monotonic() + timeout_s
-    while True:
-        got = cond()
-        if got:
-            return got
-        assert time.monotonic() < deadline, f"timed out waiting for {what}"
-        time.sleep(0.05)
-
-
 def _walk(node: dict[str, Any]) -> Iterator[dict[str, Any]]:
     yield node
     for c in node["children"]:
@@ -61,13 +50,20 @@ def test_flatten_snapshot_of_a_dict_matches_the_engines_flattening() -> None:
     assert flatten_snapshot(flat) == flat  # already flat: unchanged
 
 
-def test_breakpoint_pauses_when_its_node_starts_and_history_survives(client: TestClient) -> None:
+def test_breakpoint_pauses_when_its_node_starts_and_history_survives(
+    client: TestClient, wait_until: Callable[..., Any]
+) -> None:
     r = client.post(
         "/api/jobs", json={"task": "grasp_and_place", "params": {"object": "hammer"}}, headers=AUTH
     )
     assert r.status_code == 201, r.text
     job_id = r.json()["id"]
-    _until(lambda: client.get(f"/api/jobs/{job_id}").json()["state"] == "running", "running")
+    wait_until(
+        lambda: client.get(f"/api/jobs/{job_id}").json()["state"] == "running",
+        timeout_s=120.0,
+        poll_s=0.05,
+        what="running",
+    )
     assert client.post(f"/api/jobs/{job_id}/pause", headers=AUTH).status_code == 200
     flat = client.get(f"/api/jobs/{job_id}/tree", params={"flatten": True}).json()
     nodes = {n["name"]: n for n in _walk(flat["root"])}
@@ -85,11 +81,13 @@ def test_breakpoint_pauses_when_its_node_starts_and_history_survives(client: Tes
     assert r.json() == {"job_id": job_id, "breakpoints": [target]}
     assert client.post(f"/api/jobs/{job_id}/resume", headers=AUTH).status_code == 200
 
-    job = _until(
+    job = wait_until(
         lambda: (
             (j := client.get(f"/api/jobs/{job_id}").json())["state"] in ("paused", "failed") and j
         ),
-        "the breakpoint",
+        timeout_s=120.0,
+        poll_s=0.05,
+        what="the breakpoint",
     )
     assert job["state"] == "paused" and "breakpoint" in job["error"], job
     flat = client.get(f"/api/jobs/{job_id}/tree", params={"flatten": True}).json()

@@ -97,16 +97,6 @@ def _flat(url: str, job_id: int) -> dict[str, Any]:
     return dict(r.json())
 
 
-def _until(cond: Callable[[], Any], what: str, timeout_s: float = LOAD_S) -> Any:
-    deadline = time.monotonic() + timeout_s
-    while True:
-        got = cond()
-        if got:
-            return got
-        assert time.monotonic() < deadline, f"timed out waiting for {what}"
-        time.sleep(0.2)
-
-
 def _view(page: Page, name: str) -> np.ndarray:
     """The 3-D view's pixels: a viewport screenshot cropped to the iframe, measured before and
     after (an element screenshot waits for the canvas to be "stable" over animation frames,
@@ -154,7 +144,9 @@ def _check_tree_panel(page: Page, url: str, job_id: int) -> None:
     assert overflow == {"tree": 0, "panel": 0, "rowsOutside": 0, "page": 0}, overflow
 
 
-def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
+def test_grasp_and_place_in_the_console(
+    page: Page, served: Any, wait_until: Callable[..., Any]
+) -> None:
     url = served.url
     page.goto(f"{url}/?token={TOKEN}")
     page.wait_for_selector('#conn[data-state="open"]', timeout=LOAD_S * 1000)
@@ -164,22 +156,24 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
     page.select_option("#task-select", "grasp_and_place")
     page.select_option('#params select[name="object"]', "hammer")
     page.click("#submit-job", no_wait_after=True)
-    job_id = _until(
+    job_id = wait_until(
         lambda: next(
             (j["id"] for j in httpx.get(f"{url}/api/jobs", headers=AUTH).json()
              if j["task"] == "grasp_and_place" and j["state"] == "running"),
             None,
         ),
-        "the job to run",
+        timeout_s=LOAD_S, poll_s=0.2, what="the job to run",
     )  # fmt: skip
     approach = next(n["id"] for n in _walk(_flat(url, job_id)["root"]) if n["name"] == "approach")
     r = httpx.post(
         f"{url}/api/jobs/{job_id}/nodes/{approach}/breakpoint", json={"on": True}, headers=AUTH
     )
     assert r.status_code == 200, r.text
-    _until(
+    wait_until(
         lambda: httpx.get(f"{url}/api/jobs/{job_id}", headers=AUTH).json()["state"] == "paused",
-        "the breakpoint on approach",
+        timeout_s=LOAD_S,
+        poll_s=0.2,
+        what="the breakpoint on approach",
     )
     page.wait_for_function(
         "(id) => document.querySelector('#current-job').textContent.includes(`job ${id}`)"
@@ -241,14 +235,15 @@ def test_grasp_and_place_in_the_console(page: Page, served: Any) -> None:
     assert state == "running", f"the job was {state} by the time the screenshot was taken"
     shutil.copyfile(running_png, ROOT / "docs" / "console.png")
 
-    final = _until(
+    final = wait_until(
         lambda: (
             (j := httpx.get(f"{url}/api/jobs/{job_id}", headers=AUTH).json())["state"]
             in ("succeeded", "failed")
             and j
         ),
-        "the job to finish",
         timeout_s=600,
+        poll_s=0.2,
+        what="the job to finish",
     )
     header = f"job {job_id} grasp_and_place: {final['state']}"
     page.wait_for_function(
