@@ -285,7 +285,7 @@ def _try_layout(
         # stopping at the first that fits does: a scene without reach points is laid out as
         # it always was.
         rng.bit_generator.state = before
-        _draw_poses(rng, t_c, t_h, i + 1)
+        rng.random(3 * (i + 1))  # _draw_poses' three doubles per pose
         keepout.append((c[i], R[i], half))
         q_yaw = np.array([np.cos(yaw[i] / 2), 0.0, 0.0, np.sin(yaw[i] / 2)])
         out[name] = Placement(
