@@ -41,7 +41,7 @@ from ._spec import RobotSpec, SceneSpec, SupportSurface
 from ._state import RobotState
 from ._trajectory import JointTrajectory
 from .audio import AudioScene, WorldMicrophones
-from .fixtures import Fixture
+from .fixtures import EpisodeFixture, Fixture
 from .navigation._drive import ForkliftDrive, OdometrySensor, SlipModel
 from .navigation._lidar import LidarSensor
 from .scenes import scene_spec as _scene_spec
@@ -159,7 +159,7 @@ class World:
             place_floor_objects(model, data, scene, objects, np.random.default_rng([seed, 13]))
         data.qpos[qadr] = self._home_q
         mujoco.mj_forward(model, data)
-        fixtures = self._make_fixtures(model, scene, objects)
+        fixtures = self._make_fixtures(model, data, scene, objects, seed)
 
         limits = self._limits(model, robot, jid, act)
         controller = RobotController(self.robot, limits, model.dof_damping[vadr].copy())
@@ -319,18 +319,29 @@ class World:
 
     @staticmethod
     def _make_fixtures(
-        model: mujoco.MjModel, scene: SceneSpec, objects: tuple[str, ...]
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        scene: SceneSpec,
+        objects: tuple[str, ...],
+        seed: int,
     ) -> dict[str, Fixture]:
         """A fresh, bound and reset `Fixture` per articulated fixture of the scene (a free
-        fixture left out of this episode's `objects` is not in the model, so not built)."""
+        fixture left out of this episode's `objects` is not in the model, so not built); an
+        `EpisodeFixture` then begins this seed's episode (walkers draw their routes)."""
         out: dict[str, Fixture] = {}
+        seeded = False
         for f in scene.fixtures:
             if f.make is None or (f.name in scene.objects and f.name not in objects):
                 continue
             fixture = f.make()
             fixture.bind(model)
             fixture.reset()
+            if isinstance(fixture, EpisodeFixture):
+                fixture.begin_episode(seed, model, data)
+                seeded = True
             out[f.name] = fixture
+        if seeded:
+            mujoco.mj_forward(model, data)
         return out
 
     @staticmethod

@@ -7,6 +7,7 @@ from .bench import BENCH, BENCH_OBJECTS, BenchObject
 from .manip import MANIP
 from .warehouse import (
     ARRANGEMENTS,
+    HALL_WALKER_AREA,
     PRODUCT_NAMES,
     PRODUCTS,
     WAREHOUSE,
@@ -16,7 +17,9 @@ from .warehouse import (
     ProductSpec,
     draw_cluster,
     product_spec,
+    walker_names,
     warehouse_scene,
+    warehouse_with_walkers,
 )
 
 SCENES: dict[str, SceneSpec] = {s.name: s for s in (BENCH, MANIP, WAREHOUSE)}
@@ -31,6 +34,7 @@ __all__ = [
     "ARRANGEMENTS",
     "BENCH",
     "BENCH_OBJECTS",
+    "HALL_WALKER_AREA",
     "MANIP",
     "PRODUCTS",
     "PRODUCT_NAMES",
@@ -45,5 +49,7 @@ __all__ = [
     "draw_cluster",
     "product_spec",
     "scene_spec",
+    "walker_names",
     "warehouse_scene",
+    "warehouse_with_walkers",
 ]

@@ -9,6 +9,7 @@ extent 19-24 cm, i.e. a point spread of 5-7 cm). A campaign trial picks all thre
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import os
@@ -23,6 +24,13 @@ from .._assets import ASSETS_DIR
 from .._errors import UnknownNameError
 from .._seeds import check_seed, derive_seed
 from .._spec import FloorObject, SceneSpec, Zone
+from ..fixtures import (
+    FixtureSpec,
+    WalkerArea,
+    Walkers,
+    retroreflective_material_mjcf,
+    walker_mjcf,
+)
 from ..robots.apple import APPLE
 
 Product = Literal["beer", "coke", "bull"]
@@ -259,3 +267,69 @@ WAREHOUSE = SceneSpec(
     reach_m=1.2,
     randomize_layout=False,  # the cluster stands as packed; warehouse_scene varies it per seed
 )
+
+
+# -- walking people (issue 20) -------------------------------------------------------------------
+# The hall's free floor for walkers: inside the walls, clear of the racks, pillars, the loading
+# platform, the AGV's start pose and the pickup zone's pallets (warehouse_hall.xml's geometry).
+HALL_WALKER_AREA = WalkerArea(
+    bounds=(-11.0, 4.0, -6.0, 6.0),
+    keepouts=(
+        (-9.0, -2.0, 4.35, 5.45),  # rack_north
+        (-9.0, -2.0, -5.45, -4.35),  # rack_south
+        (-4.4, -2.0, -0.5, 0.5),  # rack_island
+        (1.8, 2.2, 3.8, 4.2),  # pillar_ne
+        (1.8, 2.2, -4.2, -3.8),  # pillar_se
+        (0.9, 1.5, -0.4, 0.4),  # loading_platform
+        (-1.45, 0.85, -0.45, 0.45),  # the AGV at its start (forks to x -1.4)
+        (-10.5, -8.7, -4.0, 1.2),  # the pickup zone with its pallets
+    ),
+    # Step-out routes: wait behind a rack (out of sight of an AGV in the aisle beyond it),
+    # then walk round its end into the aisle.
+    hides=(
+        ((-3.2, 0.9), (-4.85, 0.9), (-4.85, -3.0)),  # behind the island, out at its west end
+        ((-3.2, -0.9), (-4.85, -0.9), (-4.85, 3.0)),
+        ((-1.5, -5.3), (-1.5, -2.8)),  # beside rack_south's east end, out northwards
+        ((-1.5, 5.3), (-1.5, 2.8)),  # beside rack_north's east end, out southwards
+        ((-9.5, 5.3), (-9.5, 2.5)),  # beside rack_north's west end
+    ),
+)
+MAX_WALKERS = 12
+
+
+def walker_names(n_walkers: int) -> tuple[str, ...]:
+    return tuple(f"walker_{k}" for k in range(n_walkers))
+
+
+def warehouse_with_walkers(n_walkers: int = 3) -> SceneSpec:
+    """`WAREHOUSE` with `n_walkers` walking people (0: the plain `WAREHOUSE`): mocap bodies
+    `walker_0...` in reflective vests, moved by the `walkers` fixture on routes drawn from the
+    World's seed (`robot.fixtures.Walkers`; `world.fixtures["walkers"]` scripts them)."""
+    if isinstance(n_walkers, bool) or not isinstance(n_walkers, int):
+        raise UnknownNameError("walker count (an int)", n_walkers, [f"0..{MAX_WALKERS}"])
+    if not 0 <= n_walkers <= MAX_WALKERS:
+        raise UnknownNameError("walker count", n_walkers, [f"0..{MAX_WALKERS}"])
+    if n_walkers == 0:
+        return WAREHOUSE
+    names = walker_names(n_walkers)
+    base = WAREHOUSE.mjcf.read_text()
+    include = '<include file="warehouse_hall.xml"/>'
+    if include not in base or "<worldbody>" not in base:
+        raise UnknownNameError("scene_warehouse.xml layout", "include/worldbody", [include])
+    # Park each walker apart at first; the fixture places it on its route before step one.
+    bodies = "\n".join(walker_mjcf(n, (3.0, -5.0 + k * 0.8)) for k, n in enumerate(names))
+    hall = (ASSETS_DIR / "warehouse_hall.xml").resolve()
+    text = base.replace(include, f'<include file="{hall}"/>\n{bodies}').replace(
+        "<worldbody>",
+        f"<asset>\n    {retroreflective_material_mjcf()}\n  </asset>\n  <worldbody>",
+        1,
+    )
+    return dataclasses.replace(
+        WAREHOUSE,
+        mjcf=_write_once(text),
+        fixtures=(
+            *WAREHOUSE.fixtures,
+            FixtureSpec("walkers", make=lambda: Walkers(names, HALL_WALKER_AREA)),
+        ),
+        description=f"{WAREHOUSE.description}; {n_walkers} people walking in the hall",
+    )
