@@ -69,6 +69,9 @@
                mast looking along the forks, down at the pallet pockets. -->
           <site name="lidar_site" pos="0.3 0 0.3"/>
           <camera name="fork_depth" pos="-0.25 0 1.0" xyaxes="0 1 0 -0.5 0 0.866" fovy="60"/>
+          <!-- Human detection (issue 20, APPLE II-B): the safety camera high over the mast,
+               looking ahead (+x) and 15 deg down, 100 deg wide at 320 x 160 (fovy 61.6). -->
+          <camera name="safety_cam" pos="-0.1 0 2.0" xyaxes="0 -1 0 0.258819 0 0.965926" fovy="61.6"/>
           <body name="agv_forks" pos="-0.2 0 0.05">
             <joint name="fork_lift" type="slide" axis="0 0 1" range="0 0.25" damping="100" armature="5"/>
             <inertial pos="-0.6 0 0" mass="60" diaginertia="2 8 8"/>

@@ -49,5 +49,8 @@ APPLE = RobotSpec(
     cameras=(
         CameraSpec("palm_depth", 160, 120, "depth"),
         CameraSpec("fork_depth", 160, 120, "depth", role="navigation"),
+        # safety_cam: the human detection camera (robot.perception.people renders its
+        # active-NIR frames itself; as a depth camera it also serves plain depth).
+        CameraSpec("safety_cam", 320, 160, "depth", role="safety"),
     ),
 )

@@ -301,15 +301,19 @@ def walker_names(n_walkers: int) -> tuple[str, ...]:
     return tuple(f"walker_{k}" for k in range(n_walkers))
 
 
-def warehouse_with_walkers(n_walkers: int = 3) -> SceneSpec:
+def warehouse_with_walkers(n_walkers: int = 3, hall: bool = True) -> SceneSpec:
     """`WAREHOUSE` with `n_walkers` walking people (0: the plain `WAREHOUSE`): mocap bodies
     `walker_0...` in reflective vests, moved by the `walkers` fixture on routes drawn from the
-    World's seed (`robot.fixtures.Walkers`; `world.fixtures["walkers"]` scripts them)."""
+    World's seed (`robot.fixtures.Walkers`; `world.fixtures["walkers"]` scripts them).
+
+    `hall=False` leaves the hall out (walls, racks, pallets): an open floor around the
+    loading platform, for sensor tests that need long clear lines of sight (the hall is 15 m
+    long, and its rack island cuts every longer diagonal)."""
     if isinstance(n_walkers, bool) or not isinstance(n_walkers, int):
         raise UnknownNameError("walker count (an int)", n_walkers, [f"0..{MAX_WALKERS}"])
     if not 0 <= n_walkers <= MAX_WALKERS:
         raise UnknownNameError("walker count", n_walkers, [f"0..{MAX_WALKERS}"])
-    if n_walkers == 0:
+    if n_walkers == 0 and hall:
         return WAREHOUSE
     names = walker_names(n_walkers)
     base = WAREHOUSE.mjcf.read_text()
@@ -318,18 +322,25 @@ def warehouse_with_walkers(n_walkers: int = 3) -> SceneSpec:
         raise UnknownNameError("scene_warehouse.xml layout", "include/worldbody", [include])
     # Park each walker apart at first; the fixture places it on its route before step one.
     bodies = "\n".join(walker_mjcf(n, (3.0, -5.0 + k * 0.8)) for k, n in enumerate(names))
-    hall = (ASSETS_DIR / "warehouse_hall.xml").resolve()
-    text = base.replace(include, f'<include file="{hall}"/>\n{bodies}').replace(
+    hall_file = (ASSETS_DIR / "warehouse_hall.xml").resolve()
+    hall_xml = f'<include file="{hall_file}"/>' if hall else ""
+    text = base.replace(include, f"{hall_xml}\n{bodies}").replace(
         "<worldbody>",
         f"<asset>\n    {retroreflective_material_mjcf()}\n  </asset>\n  <worldbody>",
         1,
     )
+    fixtures = WAREHOUSE.fixtures
+    if names:
+        fixtures = (
+            *fixtures,
+            FixtureSpec("walkers", make=lambda: Walkers(names, HALL_WALKER_AREA)),
+        )
+    where = "in the hall" if hall else "on an open floor (no hall)"
     return dataclasses.replace(
         WAREHOUSE,
         mjcf=_write_once(text),
-        fixtures=(
-            *WAREHOUSE.fixtures,
-            FixtureSpec("walkers", make=lambda: Walkers(names, HALL_WALKER_AREA)),
-        ),
-        description=f"{WAREHOUSE.description}; {n_walkers} people walking in the hall",
+        objects=WAREHOUSE.objects if hall else COKE_CANS,
+        floor_objects=WAREHOUSE.floor_objects if hall else (),
+        fixtures=fixtures,
+        description=f"{WAREHOUSE.description}; {n_walkers} people walking {where}",
     )

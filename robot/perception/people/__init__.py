@@ -1,0 +1,46 @@
+"""Human detection (APPLE II-B): reflective safety garments seen by an active-NIR camera,
+ranged, gated to 1-20 m and the 100 deg field, and tracked with velocities.
+
+- `ReflectiveCamera` renders a `ReflectiveFrame` (intensity where retro-reflective material
+  shows bright under the camera's own illumination, and z-depth), GL-free by ray casting;
+- `detect_people(frame)` → `PersonDetection`s (blob detection, depth ranging, gating);
+- `PeopleTracker` → `Track`s (constant-velocity Kalman filter per track, gating, birth and
+  death): id, world xy position, xy velocity, 4×4 covariance;
+- `PeopleDetector(world)` puts them together on a World's safety camera (`observe()`).
+"""
+
+from ._camera import (
+    RETRO_GAIN,
+    PinholeCamera,
+    ReflectiveCamera,
+    ReflectiveFrame,
+)
+from ._detect import (
+    FIELD_OF_VIEW_RAD,
+    MAX_RANGE_M,
+    MIN_RANGE_M,
+    DetectorConfig,
+    PersonDetection,
+    detect_people,
+)
+from ._system import SAFETY_CAMERA, PeopleDetector, PeopleObservation
+from ._tracker import PeopleTracker, Track, TrackerConfig
+
+__all__ = [
+    "FIELD_OF_VIEW_RAD",
+    "MAX_RANGE_M",
+    "MIN_RANGE_M",
+    "RETRO_GAIN",
+    "SAFETY_CAMERA",
+    "DetectorConfig",
+    "PeopleDetector",
+    "PeopleObservation",
+    "PeopleTracker",
+    "PersonDetection",
+    "PinholeCamera",
+    "ReflectiveCamera",
+    "ReflectiveFrame",
+    "Track",
+    "TrackerConfig",
+    "detect_people",
+]
