@@ -8,8 +8,13 @@ import numpy as np
 import pytest
 
 from robot import World
-from robot.fixtures import Walkers
-from robot.perception.people import PeopleDetector, PeopleTracker, PersonDetection
+from robot.fixtures import Walkers, WalkerTruth
+from robot.perception.people import (
+    PeopleDetector,
+    PeopleObservation,
+    PeopleTracker,
+    PersonDetection,
+)
 from robot.scenes import warehouse_with_walkers
 
 # An open floor: the hall is 15 m long, too short for a 15 m line of sight past its racks.
@@ -23,7 +28,10 @@ def _walkers(w: World) -> Walkers:
     return wk
 
 
-def _run(seed: int, frames: int = 35) -> tuple[World, list, dict]:
+Run = tuple[World, list[PeopleObservation], dict[float, dict[str, WalkerTruth]]]
+
+
+def _run(seed: int, frames: int = 35) -> Run:
     w = World(OPEN_2, seed=seed, realism="realistic", use_gl=False)
     wk = _walkers(w)
     # walker_0 crosses 15 m ahead; walker_1 walks 10 m away at 60-70 deg off the axis,
@@ -39,7 +47,8 @@ def _run(seed: int, frames: int = 35) -> tuple[World, list, dict]:
         1.0,
     )
     det = PeopleDetector(w)
-    obs, truth = [], {}
+    obs: list[PeopleObservation] = []
+    truth: dict[float, dict[str, WalkerTruth]] = {}
     for _ in range(frames):  # 10 Hz
         w.run_for(0.1)
         obs.append(det.observe())
@@ -48,11 +57,11 @@ def _run(seed: int, frames: int = 35) -> tuple[World, list, dict]:
 
 
 @pytest.fixture(scope="module")
-def run_seed_4() -> tuple[World, list, dict]:
+def run_seed_4() -> Run:
     return _run(4)
 
 
-def test_a_walker_at_15_m_is_tracked_with_its_velocity(run_seed_4) -> None:
+def test_a_walker_at_15_m_is_tracked_with_its_velocity(run_seed_4: Run) -> None:
     _, obs, truth = run_seed_4
     checked = 0
     for o in obs[15:]:  # after 1.5 s: up to speed and the track settled
@@ -69,7 +78,7 @@ def test_a_walker_at_15_m_is_tracked_with_its_velocity(run_seed_4) -> None:
     assert len(ids) == 1  # one track throughout, no re-births
 
 
-def test_a_walker_outside_the_100_deg_field_is_not_reported(run_seed_4) -> None:
+def test_a_walker_outside_the_100_deg_field_is_not_reported(run_seed_4: Run) -> None:
     _, obs, truth = run_seed_4
     for o in obs:
         t1 = truth[o.t_s]["walker_1"]
@@ -80,7 +89,7 @@ def test_a_walker_outside_the_100_deg_field_is_not_reported(run_seed_4) -> None:
             assert np.hypot(*(tr.pos_xy_m - t1.pos_xy_m)) > 2.0
 
 
-def test_the_same_seed_gives_the_same_tracks(run_seed_4) -> None:
+def test_the_same_seed_gives_the_same_tracks(run_seed_4: Run) -> None:
     _, a, _ = run_seed_4
     _, b, _ = _run(4, frames=12)
     for oa, ob in zip(a[:12], b, strict=True):

@@ -6,7 +6,8 @@ ranged, gated to 1-20 m and the 100 deg field, and tracked with velocities.
 - `detect_people(frame)` → `PersonDetection`s (blob detection, depth ranging, gating);
 - `PeopleTracker` → `Track`s (constant-velocity Kalman filter per track, gating, birth and
   death): id, world xy position, xy velocity, 4×4 covariance;
-- `PeopleDetector(world)` puts them together on a World's safety camera (`observe()`).
+- `PeopleDetector(world)` puts them together on a World's safety camera (`observe()`);
+- `visible_walkers` is the ground truth that scores it (walkers in coverage and in sight).
 """
 
 from ._camera import (
@@ -25,6 +26,7 @@ from ._detect import (
 )
 from ._system import SAFETY_CAMERA, PeopleDetector, PeopleObservation
 from ._tracker import PeopleTracker, Track, TrackerConfig
+from ._truth import visible_walkers
 
 __all__ = [
     "FIELD_OF_VIEW_RAD",
@@ -43,4 +45,5 @@ __all__ = [
     "Track",
     "TrackerConfig",
     "detect_people",
+    "visible_walkers",
 ]

@@ -55,10 +55,10 @@ def detect_people(
     frame: ReflectiveFrame, config: DetectorConfig | None = None
 ) -> list[PersonDetection]:
     cfg = config or DetectorConfig()
-    I, Z = frame.intensity, frame.depth_m
-    if I.ndim != 2 or I.shape != Z.shape:
-        raise PerceptionError("bad_input", f"intensity {I.shape} and depth {Z.shape} differ")
-    mask = ((cfg.threshold < I) & np.isfinite(Z)).astype(np.uint8)
+    inten, Z = frame.intensity, frame.depth_m
+    if inten.ndim != 2 or inten.shape != Z.shape:
+        raise PerceptionError("bad_input", f"intensity {inten.shape} and depth {Z.shape} differ")
+    mask = ((cfg.threshold < inten) & np.isfinite(Z)).astype(np.uint8)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     K, T = frame.camera, frame.T_world_cam
     cam_xy = T[:2, 3]
