@@ -10,10 +10,12 @@ import pytest
 from robot import World
 from robot.fixtures import Walkers, WalkerTruth
 from robot.perception.people import (
+    DetectorConfig,
     PeopleDetector,
     PeopleObservation,
     PeopleTracker,
     PersonDetection,
+    detect_people,
 )
 from robot.scenes import warehouse_with_walkers
 
@@ -99,11 +101,19 @@ def test_the_same_seed_gives_the_same_tracks(run_seed_4: Run) -> None:
 def test_range_gate_drops_people_beyond_20_m() -> None:
     w = World(OPEN_2, seed=1, realism="ideal", use_gl=False)
     wk = _walkers(w)
-    wk.place("walker_0", (CAM_X_M + 22.0, 0.5))
+    wk.place("walker_0", (CAM_X_M + 21.0, 0.5))  # bright enough to see, but out of range
     wk.place("walker_1", (CAM_X_M + 8.0, -1.0))
     w.run_for(0.1)
-    dets = PeopleDetector(w).observe().detections
+    det = PeopleDetector(w)
+    dets = det.observe().detections
     assert len(dets) == 1 and dets[0].range_m == pytest.approx(8.0, abs=0.25)
+    assert det.last_frame is not None  # both vests are bright: only the gate drops the far one
+    ungated = detect_people(det.last_frame, DetectorConfig(max_range_m=30.0))
+    assert sorted(round(d.range_m) for d in ungated) == [8, 21]
+    wk.place("walker_0", (CAM_X_M + 19.5, 0.5))  # just inside the range
+    w.run_for(0.1)
+    ranges = sorted(d.range_m for d in det.observe().detections)
+    assert ranges == [pytest.approx(8.0, abs=0.25), pytest.approx(19.5, abs=0.4)]
 
 
 def test_tracker_births_and_deaths() -> None:

@@ -7,8 +7,9 @@ from the camera (`mj_multiRay`, as the ray-cast depth fallback does) gives each 
 and the geom it hits; a geom's material decides its reflectance (the `retroreflective`
 material returns `RETRO_GAIN` times what diffuse paint does). The source is at the camera, so
 irradiance falls with 1/r^2 and so does the returned intensity: a vest stays above the
-detection threshold out to ~24 m, and plain surfaces only closer than ~1 m — the system's
-1-20 m range. Sensor noise is added per pixel (and to depth, scaled with range).
+detection threshold (0.6 of full scale) out to ~22 m, and plain surfaces only closer than
+~0.9 m — the system's 1-20 m range. Sensor noise is added per pixel (and to depth, scaled
+with range).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from ..._names import model_id
 from ..._spatial import FloatArray
 from ...fixtures import RETROREFLECTIVE_MATERIAL
 
-RETRO_GAIN = 300.0  # retro-reflective vs diffuse return (garment bands: hundreds of times)
+RETRO_GAIN = 600.0  # retro-reflective vs diffuse return (garment bands: hundreds of times)
 DIFFUSE_REFLECTANCE = 0.5  # at 1 m a diffuse surface returns half of full scale
 MAX_RANGE_M = 30.0  # rays go no farther (the source's reach)
 INTENSITY_NOISE = 0.02  # per-pixel noise, in full-scale units

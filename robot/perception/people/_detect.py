@@ -28,7 +28,7 @@ TORSO_RADIUS_M = 0.19  # the vest's surface to the person's vertical axis
 
 @dataclass(frozen=True)
 class DetectorConfig:
-    threshold: float = 0.5  # intensity (full scale 1) that only retro-reflection exceeds
+    threshold: float = 0.6  # intensity (full scale 1) only retro-reflection exceeds beyond 0.9 m
     min_area_px: int = 3
     merge_m: float = 0.6
     min_range_m: float = MIN_RANGE_M
