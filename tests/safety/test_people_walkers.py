@@ -100,7 +100,7 @@ def test_a_scripted_walker_steps_out_at_its_time() -> None:
     assert wk.route("walker_1") is before
 
 
-def test_the_lidar_sees_a_walker_and_the_agv_cannot_push_it() -> None:
+def test_the_lidar_sees_a_walker() -> None:
     w = World(SCENE_4, seed=2, use_gl=False)
     wk = _walkers(w)
     for k, n in enumerate(wk.names):
@@ -119,3 +119,15 @@ def test_the_lidar_sees_a_walker_and_the_agv_cannot_push_it() -> None:
     assert not (clear.ranges_m[i] < expect + 0.5)
     m = w.mj_model
     assert all(m.body_mocapid[m.body(n).id] >= 0 for n in wk.names)
+
+
+def test_the_agv_cannot_push_a_walker() -> None:
+    w = World(warehouse_with_walkers(1), seed=0, use_gl=False)
+    wk = _walkers(w)
+    wk.place("walker_0", (-2.0, 0.3))  # a leg in line with the left fork, 0.6 m behind its tip
+    for _ in range(20):  # reverse into them for 2 s
+        w.drive_base(-0.5, 0.0)
+        w.run_for(0.1)
+    assert np.allclose(w.body_pose("walker_0")[:2, 3], (-2.0, 0.3))
+    assert w.contact_force_between("agv_forks", "walker_0") > 100.0  # the contact is there
+    assert w.true_base_pose()[0] > -0.6  # and the AGV stopped at it (tip 1.4 m behind base)
