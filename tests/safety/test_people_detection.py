@@ -15,6 +15,8 @@ from robot.perception.people import (
     PeopleObservation,
     PeopleTracker,
     PersonDetection,
+    PinholeCamera,
+    ReflectiveFrame,
     detect_people,
 )
 from robot.scenes import warehouse_with_walkers
@@ -127,3 +129,23 @@ def test_tracker_births_and_deaths() -> None:
     assert trk.update([], 0.6) and not trk.update([], 1.5)  # coasts 1 s, then dies
     with pytest.raises(ValueError, match="before"):
         trk.update([], 1.0)
+
+
+def test_one_blob_over_two_ranges_is_two_people() -> None:
+    """A person half hidden behind another touches them in the image: the range splits them."""
+    K = PinholeCamera(100.0, 49.5, 24.5, 100, 50)
+    # Looking along world +x from 2 m up: camera x = world -y, camera y = world z.
+    T = np.eye(4)
+    T[:3, :3] = np.array([[0.0, 0.0, -1.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    T[:3, 3] = (0.0, 0.0, 2.0)
+    inten = np.zeros((50, 100), np.float32)
+    depth = np.full((50, 100), 30.0, np.float32)
+    inten[20:30, 40:60] = 1.0
+    depth[20:30, 40:50] = 4.0  # the near person's vest, left in the image (+y in the world)
+    depth[20:30, 50:60] = 7.0  # the far one's, touching it
+    frame = ReflectiveFrame(0.0, inten, depth, T, K)
+    dets = sorted(detect_people(frame), key=lambda d: d.range_m)
+    assert [round(d.range_m, 1) for d in dets] == [pytest.approx(4.2), pytest.approx(7.2)]
+    assert dets[0].pos_xy_m[1] > 0 > dets[1].pos_xy_m[1]
+    whole = detect_people(frame, DetectorConfig(range_gap_m=10.0))
+    assert len(whole) == 1  # without the split: one (wrong) person

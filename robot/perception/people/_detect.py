@@ -31,6 +31,7 @@ class DetectorConfig:
     threshold: float = 0.6  # intensity (full scale 1) only retro-reflection exceeds beyond 0.9 m
     min_area_px: int = 3
     merge_m: float = 0.6
+    range_gap_m: float = 0.4  # a jump in range inside one blob: two people
     min_range_m: float = MIN_RANGE_M
     max_range_m: float = MAX_RANGE_M
     field_of_view_rad: float = FIELD_OF_VIEW_RAD
@@ -67,18 +68,24 @@ def detect_people(
     heading = math.atan2(axis[1], axis[0])
     found: list[tuple[FloatArray, int]] = []
     for k in range(1, n):
-        area = int(stats[k, cv2.CC_STAT_AREA])
-        if area < cfg.min_area_px:
+        if int(stats[k, cv2.CC_STAT_AREA]) < cfg.min_area_px:
             continue
         v, u = np.nonzero(labels == k)
         z = Z[v, u].astype(float)
         pts_cam = np.stack([(u - K.cx) / K.f_px * z, -(v - K.cy) / K.f_px * z, -z], axis=1)
-        p = np.median(pts_cam @ T[:3, :3].T + T[:3, 3], axis=0)
-        ray = p[:2] - cam_xy
-        dist = float(np.hypot(*ray))
-        if dist < 1e-6:
-            continue
-        found.append((p[:2] + ray / dist * TORSO_RADIUS_M, area))
+        xy = (pts_cam @ T[:3, :3].T + T[:3, 3])[:, :2]
+        rng = np.hypot(xy[:, 0] - cam_xy[0], xy[:, 1] - cam_xy[1])
+        # Two people one behind the other can touch in the image: split a blob at range gaps.
+        order = np.argsort(rng)
+        cuts = np.nonzero(np.diff(rng[order]) > cfg.range_gap_m)[0] + 1
+        for part in np.split(order, cuts):
+            if part.size < cfg.min_area_px:
+                continue
+            p = np.median(xy[part], axis=0)
+            ray = p - cam_xy
+            dist = float(np.hypot(*ray))
+            if dist > 1e-6:
+                found.append((p + ray / dist * TORSO_RADIUS_M, int(part.size)))
     out: list[PersonDetection] = []
     for xy, area in _merge(found, cfg.merge_m):
         ray = xy - cam_xy
