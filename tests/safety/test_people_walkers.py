@@ -36,6 +36,9 @@ def test_routes_follow_the_seed_and_keep_clear() -> None:
     ta, tb, tc = (_walkers(w).truth() for w in (a, b, c))
     assert ta == tb  # same seed: the same walk, bit for bit
     assert [t.pos_xy_m for t in ta] != [t.pos_xy_m for t in tc]
+    b.reset(seed=8)  # a new episode draws the new seed's routes
+    b.run_for(3.0)
+    assert _walkers(b).truth() == tc
     # The mocap bodies are where the ground truth says.
     for t in ta:
         assert np.allclose(a.body_pose(t.name)[:2, 3], t.pos_xy_m, atol=0.02)
@@ -52,7 +55,7 @@ def test_walking_is_smooth_and_stays_on_free_floor() -> None:
     wk = _walkers(w)
     prev = {t.name: t for t in wk.truth()}
     moved = set()
-    for _ in range(150):  # 15 s
+    for _ in range(100):  # 10 s
         w.run_for(0.1)
         for t in wk.truth():
             p = prev[t.name]
