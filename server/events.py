@@ -20,7 +20,8 @@ log = logging.getLogger(__name__)
 Event = dict[str, Any]
 Encoded = str  # an event as its JSON text: encoded once, however many clients receive it
 
-LATEST_WINS = frozenset({"state"})
+# base: the pose and tracking error at 10 Hz; a slow client skips samples, not the latest.
+LATEST_WINS = frozenset({"state", "base"})
 # What a reloaded page needs to redraw a job's feed; the rest (state, deltas) is live-only.
 HISTORY_TYPES = frozenset({"announce", "log", "error", "executor", "done"})
 HISTORY_PER_JOB = 500

@@ -226,6 +226,7 @@ class Event(BaseModel):
         "executor",
         "done",
         "audio",
+        "base",
     ]
     t: float
     data: Any

@@ -21,6 +21,7 @@ from robot import Pacer, RobotError, World
 from robot.audio import audio_event
 
 from .auth import Authenticator
+from .base_feed import BASE_PERIOD_S, BaseFeed, MapCache
 from .console_feed import ConsoleFeeder
 from .events import EventHub
 from .jobs import JobError, JobManager
@@ -97,6 +98,9 @@ class Runtime:
         self._rtf_window: deque[tuple[float, float]] = deque(maxlen=60)
         self._next_state_wall = 0.0
         self._next_audio_wall = 0.0
+        self._next_base_wall = 0.0
+        self.base_feed = BaseFeed()  # `base` events and GET /api/base
+        self.map_cache = MapCache()  # GET /api/map
         self.error: str | None = None
 
     # -- lifecycle ------------------------------------------------------------------------------
@@ -197,6 +201,11 @@ class Runtime:
                 if now >= self._next_audio_wall and self.hub.clients > 0:
                     self._next_audio_wall = now + AUDIO_PERIOD_S
                     self._publish_audio()
+                if now >= self._next_base_wall and self.hub.clients > 0:
+                    self._next_base_wall = now + BASE_PERIOD_S
+                    base = self.base_feed.event(world, jobs.active)
+                    if base is not None:
+                        self.hub.publish("base", world.now(), base)
                 wait = self._pacer.wait_s(world.sim_time_s)
                 if wait > 0:
                     self._stop.wait(wait)

@@ -40,7 +40,7 @@ from robot.navigation import (
 from ._catalog import Task
 from ._context import TaskContext
 from ._params import Params
-from .navigate_to import localise_skill
+from .navigate_to import NAV_STATUS_KEY, localise_skill
 
 PalletName = Literal["pallet_a", "pallet_b"]  # the warehouse's pallets (SceneSpec.floor_objects)
 
@@ -74,7 +74,8 @@ def _outcome_leaf(ctx: TaskContext, name: str, phase: str, make: object) -> Beha
 
 def build(p: DockPalletParams, ctx: TaskContext) -> Node:
     w = ctx.world
-    nav = Navigator(w)
+    # What the base plans and tracks, for the console (the server's `base` event).
+    nav = Navigator(w, publish=lambda s: ctx.blackboard.set(NAV_STATUS_KEY, s))
     prior = expected_pose(w, p.pallet)
     others = [expected_pose(w, o.name) for o in w.scene_spec.floor_objects if o.name != p.pallet]
     truth: dict[str, np.ndarray] = {}

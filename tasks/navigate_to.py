@@ -26,6 +26,10 @@ from ._catalog import Task
 from ._context import TaskContext
 from ._params import Finite, Params
 
+# The blackboard entry holding the navigator's latest `NavStatus` (the server's `base` event
+# reads it; entries are replaced, never mutated).
+NAV_STATUS_KEY = "nav_status"
+
 ZoneName = Literal["loading", "pickup", "target"]  # the warehouse's zones (SceneSpec.zones)
 
 
@@ -85,7 +89,8 @@ def drive_skill(ctx: TaskContext, nav: Navigator, name: str = "drive") -> Behavi
 
 
 def build(p: NavigateToParams, ctx: TaskContext) -> Node:
-    nav = Navigator(ctx.world)
+    # What the base plans and tracks, for the console (the server's `base` event).
+    nav = Navigator(ctx.world, publish=lambda s: ctx.blackboard.set(NAV_STATUS_KEY, s))
     if p.zone is not None:
         goal = nav.zone_pose(p.zone)
     else:

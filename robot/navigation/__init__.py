@@ -3,7 +3,8 @@
 Public surface: `ForkliftParams`/`FORKLIFT` and the bicycle model (`limit_command`,
 `integrate_pose`); `OccupancyGrid`, `grid_from_boxes`, `Footprint`; `LatticePlanner` (A* over
 forward and reverse primitives; `NoPathError` is `no_path`); `optimise_path` and `Reference`;
-`plan_reference` (both in one call); `TrackingMpc`. Errors are `NavigationError`s.
+`plan_reference` (both in one call); `TrackingMpc`; `NavStatus` (what a `Navigator` plans and
+tracks, published for the console). Errors are `NavigationError`s.
 """
 
 from ._drive import FORK_LIFT_RANGE_M, ForkliftDrive, OdometrySample, OdometrySensor, SlipModel
@@ -51,6 +52,7 @@ from ._smoothing import (
     speed_profile,
     straight_reference,
 )
+from ._status import NavStatus, TrackingSample
 from ._vehicle import (
     FORKLIFT,
     DriveState,
@@ -82,6 +84,7 @@ __all__ = [
     "MpcCommand",
     "MpcConfig",
     "NavStats",
+    "NavStatus",
     "NavigationError",
     "Navigator",
     "NoPathError",
@@ -96,6 +99,7 @@ __all__ = [
     "SmoothingConfig",
     "StartBlockedError",
     "TrackingMpc",
+    "TrackingSample",
     "approach",
     "blend_ends",
     "check_pose",

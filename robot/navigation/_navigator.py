@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Generator
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,6 +29,7 @@ from ._mpc import MpcConfig, TrackingMpc
 from ._pallet import PalletDetection, detect_pallet, fork_camera_points, insertion_pose
 from ._planner import plan_reference
 from ._smoothing import Reference, straight_reference
+from ._status import NavStatus, TrackingSample, pose_tuple, thin_path
 from ._vehicle import FORKLIFT, DriveState, ForkliftParams, check_pose
 
 MAP_RESOLUTION_M = 0.05
@@ -50,7 +51,15 @@ class NavStats:
 
 
 class Navigator:
-    def __init__(self, world: object, params: ForkliftParams = FORKLIFT) -> None:
+    """`publish`, when given, receives every new `NavStatus` (on the caller's thread; it must
+    not block): how a task hands what the base plans and tracks to the console."""
+
+    def __init__(
+        self,
+        world: object,
+        params: ForkliftParams = FORKLIFT,
+        publish: Callable[[NavStatus], None] | None = None,
+    ) -> None:
         import mujoco
 
         self.world, self.params = world, params
@@ -76,6 +85,8 @@ class Navigator:
         self.trace: list[tuple[float, float, float]] = []  # believed poses while tracking
         self.tracking_error_m: list[float] = []
         self.last_detection: PalletDetection | None = None  # the approach's, a dock's prior
+        self._publish = publish
+        self.status = NavStatus(estimate=pose_tuple(self.loc.pose))
 
     # -- names ----------------------------------------------------------------------------------
     def zone_pose(self, name: str) -> FloatArray:
@@ -83,6 +94,12 @@ class Navigator:
         if name not in zones:
             raise UnknownNameError("zone", name, zones)
         return np.array(zones[name].pose, dtype=float)
+
+    # -- status -------------------------------------------------------------------------------
+    def _set_status(self, **changes: object) -> None:
+        self.status = self.status.with_(**changes)
+        if self._publish is not None:
+            self._publish(self.status)
 
     # -- localisation ------------------------------------------------------------------------
     def localise(self) -> None:
@@ -94,6 +111,10 @@ class Navigator:
             self.loc.update(w.read_sensor("lidar"))  # type: ignore[attr-defined]
             true = w.true_base_pose()  # type: ignore[attr-defined]
             self.stats.loc_err_m.append(float(math.hypot(*(self.loc.pose[:2] - true[:2]))))
+            # A scan's fix is news while standing; while tracking, the MPC step publishes it.
+            if self.status.mode != "tracking":
+                mode = "localising" if self.status.mode == "idle" else self.status.mode
+                self._set_status(mode=mode, estimate=pose_tuple(self.loc.pose))
 
     @property
     def pose(self) -> FloatArray:
@@ -131,6 +152,12 @@ class Navigator:
         self.mpc = TrackingMpc(reference, self.params, config or MpcConfig())
         self._t0 = self.world.now()  # type: ignore[attr-defined]
         self._next_mpc_t = -1.0
+        self._set_status(
+            mode="tracking",
+            goal=pose_tuple(reference.poses[-1]),
+            path_xy=thin_path(reference.poses),
+            path_rev=self.status.path_rev + 1,
+        )
 
     def track(self, settle_s: float = 4.0, tol_m: float = 0.005) -> str:
         """One control step: 'running', 'done' (at the end within `tol_m`, or settled as
@@ -147,24 +174,31 @@ class Navigator:
             self.stats.mpc_ms.append(cmd.solve_s * 1e3)
             if not cmd.ok:
                 w.drive_base(0.0, odo.steer_rad)  # type: ignore[attr-defined]
+                self._set_status(mode="lost")
                 return "lost"
             w.drive_base(cmd.speed_m_s, cmd.steer_rad)  # type: ignore[attr-defined]
             self.last_cmd = (cmd.speed_m_s, cmd.steer_rad)
             err = math.hypot(cmd.error_along_m, cmd.error_cross_m)
             self.tracking_error_m.append(err)
             self.trace.append(tuple(self.loc.pose))
+            sample = TrackingSample(now, cmd.error_along_m, cmd.error_cross_m, cmd.error_yaw_rad)
+            self._set_status(estimate=pose_tuple(self.loc.pose), tracking=sample)
             if err > 0.5:
                 w.drive_base(0.0, odo.steer_rad)  # type: ignore[attr-defined]
+                self._set_status(mode="lost")
                 return "lost"
             end = t >= self.reference.duration_s
             if end and (err <= tol_m or t >= self.reference.duration_s + settle_s):
                 w.drive_base(0.0, cmd.steer_rad)  # type: ignore[attr-defined]
+                self._set_status(mode="arrived")
                 return "done"
         return "running"
 
     def halt(self) -> None:
         odo = self.world.read_sensor("odometry")  # type: ignore[attr-defined]
         self.world.drive_base(0.0, odo.steer_rad)  # type: ignore[attr-defined]
+        if self.status.mode == "tracking":
+            self._set_status(mode="stopped")
 
     # -- pallets --------------------------------------------------------------------------------
     def detect_pallet(self, prior: FloatArray) -> PalletDetection | None:
@@ -176,6 +210,8 @@ class Navigator:
         world_pts = np.column_stack([transform_points(self.loc.pose, pts[:, :2]), pts[:, 2]])
         det = detect_pallet(world_pts, prior)
         self.stats.detect_ms.append((time.perf_counter() - t0) * 1e3)
+        if det is not None:
+            self._set_status(detection=(pose_tuple(det.pose), bool(det.usable)))
         return det
 
     def set_lift(self, height_m: float) -> None:

@@ -1,7 +1,7 @@
 """One router per resource."""
 
 from ..replay import job_router as replay_router
-from . import cameras, events, executor, jobs, robot, scene, system, tasks
+from . import cameras, events, executor, jobs, nav, robot, scene, system, tasks
 
 ROUTERS = [
     system.router,
@@ -11,6 +11,7 @@ ROUTERS = [
     scene.router,
     cameras.router,
     executor.router,
+    nav.router,
     events.router,
     replay_router,  # GET /api/jobs/{id}/replay...: a finished job's recording
 ]
