@@ -14,7 +14,9 @@ from ._deps import RuntimeDep
 
 router = APIRouter(tags=["navigation"], responses=AUTH_RESPONSES)
 
-NO_BASE = {404: {"model": ErrorBody, "description": "the scene's robot has no mobile base"}}
+NO_BASE: dict[int | str, dict[str, Any]] = {
+    404: {"model": ErrorBody, "description": "the scene's robot has no mobile base"}
+}
 
 
 class ZonePublic(BaseModel):
