@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from robot import World
-from robot.navigation import NavStatus, static_map
+from robot.navigation import FORKLIFT, NavStatus, footprint_rectangles, pallet_footprint, static_map
 
 BASE_PERIOD_S = 0.1  # `base` events, in wall time: 10 Hz draws a smooth trace and plot
 # tasks.navigate_to.NAV_STATUS_KEY: where the navigation tasks put the navigator's status.
@@ -104,6 +104,9 @@ def _map_payload(world: World) -> dict[str, Any]:
         "extent_m": [float(v) for v in grid.extent_m],
         "encoding": "rle",
         "runs": run_lengths(grid.occupied),
+        # Body-frame rectangles (x_min, x_max, y_min, y_max) [m]: the base and its forks.
+        "footprint_m": [[float(v) for v in r] for r in footprint_rectangles(FORKLIFT)],
+        "pallet_half_xy_m": [float(v) for v in pallet_footprint(np.eye(4))[2:4]],
         "zones": [
             {
                 "name": z.name,

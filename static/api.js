@@ -20,6 +20,8 @@ export const API = {
   cameraImage: (name) => `/api/cameras/${name}/image.jpg`,
   detections: (name) => `/api/cameras/${name}/detections`,
   events: "/api/events",
+  map: "/api/map",
+  base: "/api/base",
   jobReplay: (id) => `/api/jobs/${id}/replay`,
   jobReplayFrame: (id) => `/api/jobs/${id}/replay/frame`,
   jobReplayImage: (id, name) => `/api/jobs/${id}/replay/image/${name}`,

@@ -10,12 +10,15 @@ import { createCameraPanel } from "./cameras.js";
 import { createSensorPanel } from "./plots.js";
 import { createReplay } from "./replay.js";
 import { createFixtureReadout } from "./fixtures.js";
+import { createMapPanel } from "./map.js";
 
 const feed = createFeed();
 const header = createHeader(feed);
 const sensors = createSensorPanel();
 const cameras = createCameraPanel();
 const fixtures = createFixtureReadout();
+// Exported for overlays that draw on the map (`mapPanel.addLayer`, see map.js).
+export const mapPanel = createMapPanel();
 let currentId = null; // the job the header, tree and feed show
 let tree = null;
 let historyFor = null;
@@ -83,6 +86,7 @@ function onEvent(ev) {
     case "announce": case "log": case "error": if (d.job_id === undefined || d.job_id === currentId) feed.addEvent(ev); break;
     case "estop": header.setEstop(Boolean(d.estop)); break;
     case "audio": sensors.onAudio(d); break;
+    case "base": mapPanel.onBase(d); sensors.onBase(d); break;
     case "executor": case "done": if (d.job_id === tree.jobId()) { tree.refresh(); feed.addEvent(ev); } break;
     default: break;
   }

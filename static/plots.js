@@ -1,9 +1,11 @@
 // Sensor plots (uPlot, vendored): wrist F/T, joint torques, gripper motor currents (APPLE's grip
-// motor and belt drives, fractions of full scale), and the finger pressure pads.
+// motor and belt drives, fractions of full scale), the finger pressure pads, and the mobile
+// base's tracking error (the MPC's cross-track and heading errors, from `base` events).
 import uPlot from "./vendor/uplot/uPlot.esm.js";
 import { $, el } from "./dom.js";
 
 const KEEP = 300;
+const KEEP_TRACKING = 1200; // MPC steps: a whole route at the 10 Hz the events sample them
 const PLOT_PERIOD_MS = 66; // ~15 Hz is plenty for a person
 
 function makePlot(target, title, labels) {
@@ -15,10 +17,10 @@ function makePlot(target, title, labels) {
   return { plot, data };
 }
 
-function push(p, t, values) {
+function push(p, t, values, keep = KEEP) {
   p.data[0].push(t);
   values.forEach((v, i) => p.data[i + 1].push(v));
-  if (p.data[0].length > KEEP) for (const s of p.data) s.splice(0, s.length - KEEP);
+  if (p.data[0].length > keep) for (const s of p.data) s.splice(0, s.length - keep);
   p.plot.setData(p.data);
 }
 
@@ -61,8 +63,23 @@ function drawAudio(d) {
 }
 
 export function createSensorPanel() {
-  let ft = null, tau = null, cur = null, last = 0;
+  let ft = null, tau = null, cur = null, last = 0, track = null, lastTrackT = null;
   return {
+    // The base's tracking error per MPC step (sampled by the 10 Hz `base` events), in
+    // simulated time: cross-track [cm] and heading [deg]; a new route continues the plot.
+    onBase(d) {
+      const s = d.tracking;
+      if (!s || s.t_s === lastTrackT) return;
+      if (lastTrackT !== null && s.t_s < lastTrackT && track) { // a scene reset: time restarted
+        track.data = track.data.map(() => []);
+      }
+      lastTrackT = s.t_s;
+      if (!track) {
+        $("#plot-track").hidden = false;
+        track = makePlot($("#plot-track"), "Tracking error (cross cm, heading °)", ["cross [cm]", "heading [°]"]);
+      }
+      push(track, s.t_s, [s.cross_m * 100, (s.heading_rad * 180) / Math.PI], KEEP_TRACKING);
+    },
     onState(t, s) {
       const now = performance.now();
       if (now - last < PLOT_PERIOD_MS) return;

@@ -39,6 +39,8 @@ class MapPublic(BaseModel):
     extent_m: list[float]  # x_min, x_max, y_min, y_max [m]
     encoding: Literal["rle"]
     runs: list[int]
+    footprint_m: list[list[float]]  # the base's body-frame rectangles: x_min, x_max, y_min, y_max
+    pallet_half_xy_m: list[float]  # a pallet's half extents along its own x and y [m]
     zones: list[ZonePublic]
 
 
