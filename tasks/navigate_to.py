@@ -127,7 +127,9 @@ def build(p: NavigateToParams, ctx: TaskContext) -> Node:
 
     return (
         Announce(localise_skill(ctx, nav), "Localising")
-        & Announce(Behavior(plan, name="plan_route"), "Planning the route")
+        # In the worker pool (DESIGN: compute-heavy leaves): a long route's search takes
+        # longer than a tick may block the loop; fast mode's simulated time waits for it.
+        & Announce(Behavior(plan, name="plan_route", worker=True), "Planning the route")
         & Announce(drive_skill(ctx, nav), "Caution, vehicle moving")
         & Behavior(judge, name="judge")
     )

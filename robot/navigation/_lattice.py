@@ -137,16 +137,32 @@ class LatticePlanner:
         # Per-heading configuration-space obstacles: a collision check is one table lookup.
         self._blocked = cspace_obstacles(grid, config.n_headings, params, config.clearance_m)
         self._sample_bins = np.round(self._samples[..., 2] / dth).astype(int) % config.n_headings
+        self._build_search_tables()
+        self._graph: csr_matrix | None = None  # the holonomic heuristic's cell graph (lazy)
+        self._tables: dict[tuple[int, int], FloatArray] = {}  # goal cell -> heuristic table
 
-    def _blocked_at(self, poses: FloatArray, bins: np.ndarray) -> np.ndarray:
-        g = self.grid
+    def _build_search_tables(self) -> None:
+        """Flat lookups for the search's inner loop: one fancy-index per expansion instead of
+        a dozen small array operations (numpy's per-call overhead dominated the search).
+        The blocked table is padded with blocked cells wider than any primitive reaches, so
+        an expansion needs no bounds checks (nodes always lie on the map)."""
+        g, H = self.grid, self.config.n_headings
         ny, nx = g.shape
-        ix = np.floor((poses[..., 0] - g.origin_xy_m[0]) / g.resolution_m).astype(int)
-        iy = np.floor((poses[..., 1] - g.origin_xy_m[1]) / g.resolution_m).astype(int)
-        off = (ix < 0) | (ix >= nx) | (iy < 0) | (iy >= ny)
-        ix[off] = 0
-        iy[off] = 0
-        return off | self._blocked[bins, iy, ix]
+        reach = float(np.abs(self._samples[..., :2]).max())
+        pad = math.ceil(reach / g.resolution_m) + 2
+        self._pad = pad
+        nyp, nxp = ny + 2 * pad, nx + 2 * pad
+        blocked = np.ones((H, nyp, nxp), dtype=bool)
+        blocked[:, pad : pad + ny, pad : pad + nx] = self._blocked
+        self._blocked_flat = blocked.reshape(-1)
+        self._nxp = nxp
+        P = len(self.primitives)
+        k = self._samples.shape[2]
+        self._k = k
+        self._sx = self._samples[..., 0].reshape(H, P * k)
+        self._sy = self._samples[..., 1].reshape(H, P * k)
+        self._sbin_off = (self._sample_bins.reshape(H, P * k) * (nyp * nxp)).astype(np.intp)
+        self._hs = (np.arange(H)[:, None] + self._turns[None, :]) % H  # (H, P) end bins
 
     # -- checks ---------------------------------------------------------------------------------
     def pose_free(self, pose: FloatArray) -> bool:
@@ -183,9 +199,9 @@ class LatticePlanner:
         return p
 
     # -- heuristic ------------------------------------------------------------------------------
-    def _holonomic_table(self, goal_xy: FloatArray) -> FloatArray:
-        """Shortest 8-connected distance [m] from every cell to the goal's cell through the
-        cells the reference point can occupy at some heading (a lower bound on any path)."""
+    def _holonomic_graph(self) -> csr_matrix:
+        """The 8-connected graph [m] of the cells the reference point can occupy at some
+        heading: its shortest distances to the goal's cell bound any path from below."""
         g = self.grid
         ny, nx = g.shape
         # Cells the reference point cannot occupy at any heading are walls for the point too.
@@ -202,14 +218,27 @@ class LatticePlanner:
             cols.append(ib[ok])
             w.append(np.full(int(ok.sum()), math.hypot(dx, dy) * g.resolution_m))
         r, c, ww = np.concatenate(rows), np.concatenate(cols), np.concatenate(w)
-        graph = csr_matrix(
+        return csr_matrix(
             (np.concatenate([ww, ww]), (np.concatenate([r, c]), np.concatenate([c, r]))),
             shape=(nx * ny, nx * ny),
         )
-        gi, gj = g.cell(goal_xy[None])[0]
-        dist = csgraph.dijkstra(graph, indices=int(gj * nx + gi))
-        table = dist.reshape(ny, nx) / OCTILE_OVER_EUCLID - 2 * math.sqrt(2) * g.resolution_m
-        return np.maximum(table, 0.0)
+
+    def _heuristic_table(self, goal_xy: FloatArray) -> FloatArray:
+        """The holonomic table for the goal's cell, cached (re-plans to one goal reuse it)."""
+        g = self.grid
+        ny, nx = g.shape
+        gi, gj = (int(v) for v in g.cell(goal_xy[None])[0])
+        table = self._tables.get((gi, gj))
+        if table is None:
+            if self._graph is None:
+                self._graph = self._holonomic_graph()
+            dist = csgraph.dijkstra(self._graph, indices=gj * nx + gi)
+            table = dist.reshape(ny, nx) / OCTILE_OVER_EUCLID - 2 * math.sqrt(2) * g.resolution_m
+            table = np.maximum(table, 0.0)
+            if len(self._tables) >= 8:
+                self._tables.pop(next(iter(self._tables)))
+            self._tables[(gi, gj)] = table
+        return table
 
     # -- search ---------------------------------------------------------------------------------
     def plan(self, start: FloatArray, goal: FloatArray) -> LatticePath:
@@ -221,7 +250,7 @@ class LatticePlanner:
         goal = self.check_goal(goal, "goal")
         H = cfg.n_headings
         dth = 2 * math.pi / H
-        table = self._holonomic_table(goal[:2])
+        table = self._heuristic_table(goal[:2])
         g = self.grid
         ny, nx = g.shape
 
@@ -250,6 +279,27 @@ class LatticePlanner:
             pos = np.maximum(eu, table[iy, ix]) - cfg.goal_tol_m
             return np.maximum(pos, turn_m[hs])
 
+        # The heuristic's position part as one flat table over the padded grid (lower bound
+        # minus the goal tolerance; padding cells are never read for a node on the map).
+        pad, nxp, k = self._pad, self._nxp, self._k
+        h_table = np.zeros((ny + 2 * pad, nxp))
+        h_table[pad : pad + ny, pad : pad + nx] = table
+        h_flat = h_table.reshape(-1)
+        gx, gy, tol = float(goal[0]), float(goal[1]), cfg.goal_tol_m
+        n_prims = len(self.primitives)
+        reverse = self._reverse.tolist()
+        prim_cost = self._cost.tolist()
+        switch = cfg.switch_cost_m
+        blocked_flat, sbin_off, sx_all, sy_all = (
+            self._blocked_flat,
+            self._sbin_off,
+            self._sx,
+            self._sy,
+        )
+        hs_all = self._hs
+        ends_all = self._ends
+        x_cell0, y_cell0, cell = g.origin_xy_m[0], g.origin_xy_m[1], cfg.cell_m
+
         h0 = round(start[2] / dth) % H
         # The start is snapped onto its heading bin; the optimiser restores its true heading.
         nodes_pose = [np.array([start[0], start[1], h0 * dth])]
@@ -258,8 +308,8 @@ class LatticePlanner:
 
         def key(p: FloatArray, h: int) -> tuple[int, int, int]:
             return (
-                math.floor((p[0] - g.origin_xy_m[0]) / cfg.cell_m),
-                math.floor((p[1] - g.origin_xy_m[1]) / cfg.cell_m),
+                math.floor((p[0] - x_cell0) / cell),
+                math.floor((p[1] - y_cell0) / cell),
                 h,
             )
 
@@ -271,45 +321,55 @@ class LatticePlanner:
         while heap:
             _, n = heapq.heappop(heap)
             p, h = nodes_pose[n], nodes_h[n]
-            k = key(p, h)
-            if k in closed:
+            px, py = float(p[0]), float(p[1])
+            kn = key(p, h)
+            if kn in closed:
                 continue
-            closed.add(k)
+            closed.add(kn)
             # Never the start itself: a path of at least one motion, so a start already near
             # the goal still gets a manoeuvre onto it (the optimiser bends it onto the goal).
-            if (
-                n > 0
-                and h == goal_bin
-                and math.hypot(p[0] - goal[0], p[1] - goal[1]) <= cfg.goal_tol_m
-            ):
+            if n > 0 and h == goal_bin and math.hypot(px - gx, py - gy) <= tol:
                 found = int(n)
                 break
             expansions += 1
             if expansions > cfg.max_expansions:
                 break
-            samp = self._samples[h].copy()
-            samp[..., 0] += p[0]
-            samp[..., 1] += p[1]
-            ok = ~self._blocked_at(samp, self._sample_bins[h]).any(axis=1)
-            ends = samp[:, -1, :]
-            prev_rev = None if nodes_prim[n] < 0 else self._reverse[nodes_prim[n]]
-            hs = (h + self._turns) % H
-            hc = h_cost(ends[:, :2], hs)
-            for j in np.nonzero(ok)[0]:
-                step = self._cost[j]
-                if prev_rev is not None and prev_rev != self._reverse[j]:
-                    step += cfg.switch_cost_m
-                gn = nodes_g[n] + step
-                kk = key(ends[j], int(hs[j]))
+            # Every primitive's samples in one gather: blocked (or off the map) anywhere?
+            ix = np.floor(((sx_all[h] + px) - ox) / res).astype(np.intp)
+            iy = np.floor(((sy_all[h] + py) - oy) / res).astype(np.intp)
+            hit = blocked_flat[sbin_off[h] + (iy + pad) * nxp + (ix + pad)]
+            ok_j = np.flatnonzero(~hit.reshape(n_prims, k).any(axis=1))
+            if not ok_j.size:
+                continue
+            ends = ends_all[h, ok_j].copy()
+            ends[:, 0] += px
+            ends[:, 1] += py
+            hs = hs_all[h, ok_j]
+            ex, ey = ends[:, 0], ends[:, 1]
+            cx = ((ex - ox) / res).astype(np.intp) + pad
+            cy = ((ey - oy) / res).astype(np.intp) + pad
+            eu = np.hypot(ex - gx, ey - gy)
+            hc = np.maximum(np.maximum(eu, h_flat[cy * nxp + cx]) - tol, turn_m[hs]).tolist()
+            kx = np.floor((ex - x_cell0) / cell).astype(np.intp).tolist()
+            ky = np.floor((ey - y_cell0) / cell).astype(np.intp).tolist()
+            prev_rev = None if nodes_prim[n] < 0 else reverse[nodes_prim[n]]
+            g_n = nodes_g[n]
+            for i, j in enumerate(ok_j.tolist()):
+                step = prim_cost[j]
+                if prev_rev is not None and prev_rev != reverse[j]:
+                    step += switch
+                gn = g_n + step
+                hj = int(hs[i])
+                kk = (kx[i], ky[i], hj)
                 if kk in closed or best.get(kk, math.inf) <= gn:
                     continue
                 best[kk] = gn
-                nodes_pose.append(ends[j])
-                nodes_h.append(int(hs[j]))
+                nodes_pose.append(ends[i])
+                nodes_h.append(hj)
                 nodes_parent.append(n)
-                nodes_prim.append(int(j))
+                nodes_prim.append(j)
                 nodes_g.append(gn)
-                heapq.heappush(heap, (gn + float(hc[j]), len(nodes_pose) - 1))
+                heapq.heappush(heap, (gn + hc[i], len(nodes_pose) - 1))
         if found < 0:
             raise NoPathError(
                 f"no_path: no collision-free lattice path from ({start[0]:.2f}, {start[1]:.2f}) "

@@ -86,6 +86,7 @@ class Navigator:
         self.tracking_error_m: list[float] = []
         self.last_detection: PalletDetection | None = None  # the approach's, a dock's prior
         self._publish = publish
+        self._planners: list[tuple[OccupancyGrid, LatticeConfig, LatticePlanner]] = []
         self.status = NavStatus(estimate=pose_tuple(self.loc.pose))
 
     # -- names ----------------------------------------------------------------------------------
@@ -128,17 +129,34 @@ class Navigator:
             return self.map
         return grid_from_boxes(self._boxes + extra, self._extent, MAP_RESOLUTION_M)
 
+    def planner(
+        self, grid: OccupancyGrid | None = None, clearance_m: float | None = None
+    ) -> LatticePlanner:
+        """The lattice planner of a grid, kept for the grids last used: its configuration
+        space (an FFT per heading) and heuristic tables are the costly part of a query, and
+        a task checks, plans and re-plans on the same grid."""
+        g = grid or self.map
+        cfg = LatticeConfig() if clearance_m is None else LatticeConfig(clearance_m=clearance_m)
+        for i, (grid_i, cfg_i, planner) in enumerate(self._planners):
+            if grid_i is g and cfg_i == cfg:
+                self._planners.append(self._planners.pop(i))  # most recently used last
+                return planner
+        planner = LatticePlanner(g, self.params, cfg)
+        self._planners.append((g, cfg, planner))
+        del self._planners[:-3]
+        return planner
+
     def check_goal(self, goal: FloatArray, grid: OccupancyGrid | None = None) -> FloatArray:
-        return LatticePlanner(grid or self.map).check_goal(goal)
+        return self.planner(grid).check_goal(goal)
 
     def plan(self, goal: FloatArray, grid: OccupancyGrid | None = None) -> Reference:
         """A reference from the believed pose to `goal` (NoPathError / NavigationError)."""
-        g, start, goal = grid or self.map, self.pose, check_pose(goal, "goal")
+        start, goal = self.pose, check_pose(goal, "goal")
         try:
-            planned = plan_reference(g, start, goal, self.params)
+            planned = plan_reference(self.planner(grid), start, goal, self.params)
         except StartBlockedError:
             # Stopped close to something: leave it with no margin beyond the cell rounding.
-            planned = plan_reference(g, start, goal, self.params, LatticeConfig(clearance_m=0.0))
+            planned = plan_reference(self.planner(grid, 0.0), start, goal, self.params)
         self.stats.lattice_ms.append(planned.lattice_s * 1e3)
         self.stats.optimise_ms.append(planned.optimise_s * 1e3)
         return planned.reference
