@@ -17,7 +17,8 @@ import { $ } from "./dom.js";
 const TRACE_MAX = 4000; // points per trace (~7 min at 10 Hz), the oldest dropped first
 const TRACE_STEP_M = 0.02; // a new trace point only once the base moved this far
 const JUMP_M = 1.0; // a pose jump (a scene reset, a teleport) breaks the trace line
-const MAX_HEIGHT_PX = 380;
+const MAX_HEIGHT_PX = 420;
+const PATH_WIDTH_PX = 6; // a band under the 1.5 px traces: both stay visible where they coincide
 const COLOURS = {
   free: "#1b1f26", occupied: "#6d7686", zone: "rgba(120, 170, 255, 0.12)", zoneLine: "#5a78a8",
   path: "#4fd1ff", goal: "#4fd1ff", truth: "#f5f7fa", estimate: "#ff9f43",
@@ -129,17 +130,18 @@ export function createMapPanel() {
     }
     const d = last;
     if (d && d.path && d.path.length > 1) {
-      ctx.strokeStyle = COLOURS.path; ctx.lineWidth = 2; ctx.globalAlpha = d.mode === "tracking" ? 1 : 0.6;
+      ctx.strokeStyle = COLOURS.path; ctx.lineWidth = PATH_WIDTH_PX;
       polyline(ctx, view, d.path);
-      ctx.globalAlpha = 1;
     }
     if (d && d.goal) {
       ctx.strokeStyle = COLOURS.goal; ctx.fillStyle = COLOURS.goal; ctx.lineWidth = 2;
       drawArrow(ctx, view, d.goal, 0.6);
     }
-    ctx.lineWidth = 1.5;
+    // The estimate dashed over the true trace: where they agree both stay visible.
+    ctx.lineWidth = 2;
     ctx.strokeStyle = COLOURS.truth; polyline(ctx, view, truth);
-    ctx.strokeStyle = COLOURS.estimate; ctx.setLineDash([5, 4]); polyline(ctx, view, estimate);
+    ctx.lineWidth = 1.5;
+    ctx.strokeStyle = COLOURS.estimate; ctx.setLineDash([4, 6]); polyline(ctx, view, estimate);
     ctx.setLineDash([]);
     if (d && d.detection) {
       const [hx, hy] = map.pallet_half_xy_m;
