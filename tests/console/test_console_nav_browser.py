@@ -9,9 +9,8 @@ not under test here). Leaves artifacts/console/nav-map.png to look at.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
-
 from pathlib import Path
+from typing import Any
 
 import httpx
 import pytest
