@@ -10,9 +10,13 @@ import numpy as np
 from console import ConsoleScene
 from robot import World
 
+from .base_feed import NAV_STATUS_KEY
+
 CLOUD_EVERY = 6  # of the 30 Hz steps: a 5 Hz point cloud
 OVERLAY_EVERY = 15  # 2 Hz overlays from the job's blackboard
 CAMERA_EVERY = 30  # 1 Hz camera frustums
+NAV_PATH_Z_M = 0.02
+NAV_COLOUR = (79, 209, 255)  # the map panel's path colour
 
 
 class ConsoleFeeder:
@@ -82,6 +86,11 @@ class ConsoleFeeder:
             layers.set_trajectory(np.asarray(bb["planned_path_world"], dtype=float))
         elif "plan" in bb and getattr(bb["plan"], "success", False):
             layers.set_trajectory(self._tool_path(np.asarray(bb["plan"].path, dtype=float)))
+        elif (nav := bb.get(NAV_STATUS_KEY, None)) is not None and len(nav.path_xy) >= 2:
+            # The base's reference path on the floor (2 cm up: not z-fighting the floor); the
+            # trajectory layer's thin line, so the same toggle hides it.
+            xy = np.asarray(nav.path_xy, dtype=float)
+            layers.set_trajectory(np.column_stack([xy, np.full(len(xy), NAV_PATH_Z_M)]), NAV_COLOUR)
         if "envelope_segments" in bb:
             layers.set_envelope(np.asarray(bb["envelope_segments"], dtype=float))
         frames = {}
