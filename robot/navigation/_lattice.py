@@ -159,9 +159,16 @@ class LatticePlanner:
         P = len(self.primitives)
         k = self._samples.shape[2]
         self._k = k
-        self._sx = self._samples[..., 0].reshape(H, P * k)
-        self._sy = self._samples[..., 1].reshape(H, P * k)
-        self._sbin_off = (self._sample_bins.reshape(H, P * k) * (nyp * nxp)).astype(np.intp)
+        # Sample offsets as (H, 2, P*k): x and y of every primitive's samples in one array.
+        self._sxy = np.stack(
+            [self._samples[..., 0].reshape(H, P * k), self._samples[..., 1].reshape(H, P * k)],
+            axis=1,
+        )
+        # Flat index of a sample's heading layer, the padding folded in.
+        self._sbin_off = (
+            self._sample_bins.reshape(H, P * k) * (nyp * nxp) + pad * nxp + pad
+        ).astype(np.intp)
+        self._ends_xy = np.ascontiguousarray(self._ends[..., :2])  # (H, P, 2)
         self._hs = (np.arange(H)[:, None] + self._turns[None, :]) % H  # (H, P) end bins
 
     # -- checks ---------------------------------------------------------------------------------
@@ -290,15 +297,13 @@ class LatticePlanner:
         reverse = self._reverse.tolist()
         prim_cost = self._cost.tolist()
         switch = cfg.switch_cost_m
-        blocked_flat, sbin_off, sx_all, sy_all = (
-            self._blocked_flat,
-            self._sbin_off,
-            self._sx,
-            self._sy,
-        )
-        hs_all = self._hs
-        ends_all = self._ends
+        blocked_flat, sbin_off, sxy_all = self._blocked_flat, self._sbin_off, self._sxy
+        hs_all, ends_all = self._hs, self._ends_xy
+        turn_hs = turn_m[hs_all]  # (H, P): each child's turning bound
         x_cell0, y_cell0, cell = g.origin_xy_m[0], g.origin_xy_m[1], cfg.cell_m
+        o_col = np.array([[ox], [oy]])
+        o_row = np.array([ox, oy])
+        c_row = np.array([x_cell0, y_cell0])
 
         h0 = round(start[2] / dth) % H
         # The start is snapped onto its heading bin; the optimiser restores its true heading.
@@ -335,41 +340,39 @@ class LatticePlanner:
             if expansions > cfg.max_expansions:
                 break
             # Every primitive's samples in one gather: blocked (or off the map) anywhere?
-            ix = np.floor(((sx_all[h] + px) - ox) / res).astype(np.intp)
-            iy = np.floor(((sy_all[h] + py) - oy) / res).astype(np.intp)
-            hit = blocked_flat[sbin_off[h] + (iy + pad) * nxp + (ix + pad)]
-            ok_j = np.flatnonzero(~hit.reshape(n_prims, k).any(axis=1))
-            if not ok_j.size:
+            u = np.floor(((sxy_all[h] + np.array([[px], [py]])) - o_col) / res).astype(np.intp)
+            hit = blocked_flat[sbin_off[h] + u[1] * nxp + u[0]]
+            ok = ~hit.reshape(n_prims, k).any(axis=1)
+            if not ok.any():
                 continue
-            ends = ends_all[h, ok_j].copy()
-            ends[:, 0] += px
-            ends[:, 1] += py
-            hs = hs_all[h, ok_j]
-            ex, ey = ends[:, 0], ends[:, 1]
-            cx = ((ex - ox) / res).astype(np.intp) + pad
-            cy = ((ey - oy) / res).astype(np.intp) + pad
-            eu = np.hypot(ex - gx, ey - gy)
-            hc = np.maximum(np.maximum(eu, h_flat[cy * nxp + cx]) - tol, turn_m[hs]).tolist()
-            kx = np.floor((ex - x_cell0) / cell).astype(np.intp).tolist()
-            ky = np.floor((ey - y_cell0) / cell).astype(np.intp).tolist()
+            # Every child's heuristic and closed-set key at once (the blocked ones unused:
+            # their ends lie within the padding, so the lookups stay in bounds).
+            ends = ends_all[h] + np.array([px, py])
+            c = ((ends - o_row) / res).astype(np.intp)
+            eu = np.hypot(ends[:, 0] - gx, ends[:, 1] - gy)
+            hpos = h_flat[(c[:, 1] + pad) * nxp + (c[:, 0] + pad)]
+            hc = np.maximum(np.maximum(eu, hpos) - tol, turn_hs[h]).tolist()
+            kxy = np.floor((ends - c_row) / cell).astype(np.intp).tolist()
+            hs = hs_all[h].tolist()
+            ok_j = np.flatnonzero(ok).tolist()
             prev_rev = None if nodes_prim[n] < 0 else reverse[nodes_prim[n]]
             g_n = nodes_g[n]
-            for i, j in enumerate(ok_j.tolist()):
+            for j in ok_j:
                 step = prim_cost[j]
                 if prev_rev is not None and prev_rev != reverse[j]:
                     step += switch
                 gn = g_n + step
-                hj = int(hs[i])
-                kk = (kx[i], ky[i], hj)
+                hj = hs[j]
+                kk = (kxy[j][0], kxy[j][1], hj)
                 if kk in closed or best.get(kk, math.inf) <= gn:
                     continue
                 best[kk] = gn
-                nodes_pose.append(ends[i])
+                nodes_pose.append(ends[j])
                 nodes_h.append(hj)
                 nodes_parent.append(n)
                 nodes_prim.append(j)
                 nodes_g.append(gn)
-                heapq.heappush(heap, (gn + hc[i], len(nodes_pose) - 1))
+                heapq.heappush(heap, (gn + hc[j], len(nodes_pose) - 1))
         if found < 0:
             raise NoPathError(
                 f"no_path: no collision-free lattice path from ({start[0]:.2f}, {start[1]:.2f}) "
