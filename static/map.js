@@ -101,7 +101,7 @@ export function createMapPanel() {
     const width = canvas.parentElement.clientWidth || 400;
     const pxPerM = Math.min(width / (x1 - x0), MAX_HEIGHT_PX / (y1 - y0));
     const w = Math.round((x1 - x0) * pxPerM), h = Math.round((y1 - y0) * pxPerM);
-    const dpr = window.devicePixelRatio || 1;
+    const dpr = devicePixelRatio || 1; // a global of the page (sharp lines on HiDPI screens)
     if (canvas.width !== Math.round(w * dpr) || canvas.height !== Math.round(h * dpr)) {
       canvas.width = Math.round(w * dpr); canvas.height = Math.round(h * dpr);
       canvas.style.width = `${w}px`; canvas.style.height = `${h}px`;
