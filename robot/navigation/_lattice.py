@@ -11,7 +11,9 @@ optimiser then pulls the path's end onto the exact goal pose.
 Heuristic: the larger of the Euclidean distance and a holonomic shortest path around the
 obstacles (an 8-connected Dijkstra from the goal over the free cells, divided by the octile /
 Euclidean worst-case ratio and less one cell diagonal so it never overestimates). Both are
-lower bounds on any path length, and every primitive costs at least its length.
+lower bounds on any path length, and every primitive costs at least its length. The bound
+ignores the heading the goal needs: a staging pose facing back along the route takes thousands
+of expansions to prove optimal (`heuristic_weight` > 1 trades optimality for far fewer).
 """
 
 from __future__ import annotations
@@ -57,6 +59,11 @@ class LatticeConfig:
     turn_cost_m: float = 0.05  # per primitive that steers (prefers straights)
     clearance_m: float = 0.03  # extra gap kept between footprint and obstacles
     max_expansions: int = 200_000
+    # > 1: weighted A*, a path costs at most this factor more than the lattice optimum.
+    # Measured on the warehouse: 1.5 gave the optimal cost or within 2 % at a third to a
+    # tenth of the expansions (6320 -> 2033 on dock_pallet's first route), but other paths,
+    # and the MPC disturbance test's reference then settled at 4 cm: 1.0 (optimal) for now.
+    heuristic_weight: float = 1.0
     sample_step_m: float = 0.1
 
 
@@ -320,7 +327,8 @@ class LatticePlanner:
 
         best = {key(nodes_pose[0], h0): 0.0}
         closed: set[tuple[int, int, int]] = set()
-        heap = [(float(h_cost(start[None, :2], np.array([h0]))[0]), 0)]
+        w_h = cfg.heuristic_weight
+        heap = [(w_h * float(h_cost(start[None, :2], np.array([h0]))[0]), 0)]
         expansions = 0
         found: int = -1
         while heap:
@@ -351,7 +359,7 @@ class LatticePlanner:
             c = ((ends - o_row) / res).astype(np.intp)
             eu = np.hypot(ends[:, 0] - gx, ends[:, 1] - gy)
             hpos = h_flat[(c[:, 1] + pad) * nxp + (c[:, 0] + pad)]
-            hc = np.maximum(np.maximum(eu, hpos) - tol, turn_hs[h]).tolist()
+            hc = (w_h * np.maximum(np.maximum(eu, hpos) - tol, turn_hs[h])).tolist()
             kxy = np.floor((ends - c_row) / cell).astype(np.intp).tolist()
             hs = hs_all[h].tolist()
             ok_j = np.flatnonzero(ok).tolist()
