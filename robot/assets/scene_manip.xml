@@ -50,4 +50,7 @@
   <include file="fixtures/stapler.xml"/>
   <include file="fixtures/flashlight.xml"/>
   <include file="fixtures/phone.xml"/>
+  <!-- door: the door in its frame beside the table (fixed) and its key on the table -->
+  <include file="fixtures/door.xml"/>
+  <include file="fixtures/key.xml"/>
 </mujoco>

@@ -6,8 +6,10 @@ from .._assets import ASSETS_DIR
 from .._spec import ReachPoint, SceneSpec
 from ..fixtures import (
     FLASHLIGHT_BUTTON_OBJ_M,
+    KEY_GRIP_KEY_M,
     PHONE_SLOT_OBJ_M,
     STAPLER_PAD_OBJ_M,
+    Door,
     FixtureSpec,
     Flashlight,
     Phone,
@@ -22,23 +24,30 @@ STAPLER_PAD_REACH_M = 0.75
 # phone's cradle slot is reached with the handset held under the hand, the wrist ~24 cm up.
 FLASHLIGHT_BUTTON_REACH_M = 0.75
 PHONE_SLOT_REACH_M = 0.74
+# The key is taken across its bow by a top grasp like any small object on the table.
+DOOR_KEY_REACH_M = 0.75
 
 MANIP = SceneSpec(
     name="manip",
     mjcf=ASSETS_DIR / "scene_manip.xml",
     robot=ARMS,
     surfaces=("table_top",),
-    objects=("stapler", "stapler_sheets", "flashlight", "phone", "phone_handset"),
+    objects=("stapler", "stapler_sheets", "flashlight", "phone", "phone_handset", "door_key"),
     fixtures=(
         FixtureSpec("stapler", make=Stapler, carried=("stapler_sheets",)),
         FixtureSpec("flashlight", make=Flashlight),
         FixtureSpec("phone", make=Phone),
+        # The door stands in a fixed frame beside the table (a keep-out for the layout), its
+        # key on the table; the scene's door starts unlocked (Door.set_locked for unlock_door).
+        FixtureSpec("door", make=Door),
     ),
-    description="ARM-S Table I manipulation: table, stapler and sheets, flashlight, phone",
+    description="ARM-S Table I manipulation: table, stapler and sheets, flashlight, phone, "
+    "door (lever, latch, lock) and key",
     reach_m=0.80,
     reach_points=(
         ReachPoint("stapler", STAPLER_PAD_OBJ_M, reach_m=STAPLER_PAD_REACH_M),
         ReachPoint("flashlight", FLASHLIGHT_BUTTON_OBJ_M, reach_m=FLASHLIGHT_BUTTON_REACH_M),
         ReachPoint("phone", PHONE_SLOT_OBJ_M, reach_m=PHONE_SLOT_REACH_M),
+        ReachPoint("door_key", KEY_GRIP_KEY_M[:2], reach_m=DOOR_KEY_REACH_M),
     ),
 )
