@@ -88,7 +88,7 @@ TURN_MARGIN_DEG = 10.0  # turned this far past the latch's release (the lever's 
 TURN_RATE_RAD_S = 0.6
 LEVER_FORCE_MAX_N = 35.0  # the turn holds while the wrist feels more than this
 TURN_LAG_MAX_RAD = np.deg2rad(20.0)  # the hand this far behind its command: the lever is stuck
-PULL_SPEED_M_S = 0.08
+PULL_SPEED_M_S = 0.10
 DOOR_FORCE_MAX_N = 45.0  # the pull pushes no harder; past it for STUCK_S, the door is stuck
 STUCK_S = 1.5
 SOFT_SCALE = 0.15  # the compliant wrist's share of the servo's stiffness (turn and pull)
@@ -271,8 +271,8 @@ class ArcPull(_ArmController):
     The door's angle is estimated from the hand: the tool's bearing about the hinge axis since
     the start. Each tick the hand moves along the tangent at where it is (and back toward the
     start radius, gently), its orientation turned with the estimated angle; the wrist is soft
-    radially and vertically. The pull eases off above `force_max_N`. Failures: ``door_stuck``
-    (no progress for `STUCK_S`), ``slipped`` (the fingers closed)."""
+    radially and vertically. The pull eases off as the wrist's load nears `force_max_N`.
+    Failures: ``door_stuck`` (no progress for `STUCK_S`), ``slipped`` (the fingers closed)."""
 
     def __init__(
         self,
@@ -337,7 +337,7 @@ class ArcPull(_ArmController):
                 f"({force:.0f} N on the wrist)",
             )
         tangent = np.cross(self.axis, r_hat)
-        ease = 1.0 if force < self.force_max_N else 0.2
+        ease = float(np.clip((self.force_max_N - force) / 10.0, 0.0, 1.0))
         v = ease * self.speed * tangent + 2.0 * (self.r0_m - r) * r_hat
         R_des = _axis_rotation(self.axis, self.angle_rad) @ self.T0[:3, :3]
         w = (ease * self.speed / max(r, 0.1)) * self.axis
@@ -466,7 +466,7 @@ def build(p: OpenDoorParams, ctx: TaskContext) -> Node:
     def make_reach_in() -> LinearMove:
         T = np.asarray(bb["door_grasp"])
         return LinearMove(
-            ResolvedRate(arm_chain(world)), T[:3, 3], speed_m_s=0.06, hand=OPEN, R_goal=T[:3, :3]
+            ResolvedRate(arm_chain(world)), T[:3, 3], speed_m_s=0.08, hand=OPEN, R_goal=T[:3, :3]
         )
 
     def make_close() -> WrapClose:

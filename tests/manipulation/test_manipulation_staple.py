@@ -13,7 +13,13 @@ from pydantic import ValidationError
 
 from robot import BENCH, MANIP, World
 from server import Settings, create_app
-from server.campaign_manip import MANIP_COLUMNS, parse_tasks, run_manip_campaign
+from server.campaign_manip import (
+    MANIP_COLUMNS,
+    MANIP_TASKS,
+    catalogued_tasks,
+    parse_tasks,
+    run_manip_campaign,
+)
 from server.cli import main
 from tasks import CATALOG, TaskError, execute_in_world
 
@@ -84,34 +90,32 @@ def test_a_one_trial_bench_manip_writes_its_four_outputs(tmp_path: Path, capsys)
             "--realism", "ideal", "--out", str(tmp_path)]  # fmt: skip
     assert main(args) == 0
     total = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
-    assert total["trials"] == 3 and total["errors"] == 0
+    tasks = catalogued_tasks()  # every catalogued Table I task, in the paper's order
+    assert total["trials"] == len(tasks) and total["errors"] == 0
     for name in ("results.csv", "summary.json", "table.md", "chart.png"):
         assert (tmp_path / name).stat().st_size > 0, name
     with open(tmp_path / "results.csv") as f:
         rows = list(csv.DictReader(f))
     assert all(list(row) == list(MANIP_COLUMNS) for row in rows)
-    assert sorted(r["task"] for r in rows) == ["flashlight_on", "hang_up_phone", "staple"]
+    assert sorted(r["task"] for r in rows) == sorted(tasks)
+    assert {"staple", "flashlight_on", "hang_up_phone", "open_door"} <= set(tasks)
     for row in rows:
         assert row["success"] == "1", (row["task"], row["failure_detail"])
     summary = json.loads((tmp_path / "summary.json").read_text())
-    assert {t: s["rate"] for t, s in summary["tasks"].items()} == {
-        "staple": 1.0,
-        "flashlight_on": 1.0,
-        "hang_up_phone": 1.0,
-    }
+    assert {t: s["rate"] for t, s in summary["tasks"].items()} == {t: 1.0 for t in tasks}
     table = (tmp_path / "table.md").read_text()
     assert "| Success Rate (paper) | 95% | 91% | 88% | 95% | 90% | 89% |" in table
-    assert "| Success Rate (bartop) | 100% | 100% | – | – | – | 100% |" in table
+    ours = " | ".join("100%" if t in tasks else "–" for t in MANIP_TASKS)
+    assert f"| Success Rate (bartop) | {ours} |" in table
     # Resuming the same campaign runs nothing again.
     assert main(args) == 0
-    assert "resuming: 3/3" in capsys.readouterr().err
+    assert f"resuming: {len(tasks)}/{len(tasks)}" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(
     ("args", "message"),
     [
         (["--tasks", "teapot"], "unknown task 'teapot'; ARM-S Table I manipulation tasks: staple"),
-        (["--tasks", "staple,open_door"], "task 'open_door' is not in the catalog yet"),
         (["--tasks", "drill_hole"], "task 'drill_hole' is not in the catalog yet"),
         (["--tasks", "staple", "--trials", "0"], "--trials and --workers must be >= 1"),
         (["--tasks", ","], "no task named"),
@@ -130,7 +134,9 @@ def test_campaign_functions_refuse_bad_input_before_writing(tmp_path: Path) -> N
     from server.campaign import CampaignError
 
     # every catalogued Table I manipulation task, in the paper's order
-    assert parse_tasks("all") == ["staple", "flashlight_on", "hang_up_phone"]
+    assert parse_tasks("all") == catalogued_tasks()
+    mine = ["staple", "flashlight_on", "open_door", "hang_up_phone"]
+    assert [t for t in parse_tasks("all") if t in mine] == mine
     with pytest.raises(CampaignError, match="catalogued: staple"):
         run_manip_campaign(["drill_hole"], 1, 0, 1, tmp_path / "o")
     with pytest.raises(CampaignError, match="unknown realism"):
