@@ -67,7 +67,7 @@ from robot.fixtures import (
     LATCH_RELEASE_DEG,
     Door,
 )
-from robot.grasping import CartesianImpedance, KinematicState
+from robot.grasping import CartesianImpedance, KinematicState, compliance_matrix
 from robot.manipulation import Command, HandCommand, LinearMove, natural_ik, tool_force_world
 from robot.perception import PerceptionError, observe
 from robot.planning import ResolvedRate, arm_chain
@@ -82,6 +82,7 @@ SCENE = "manip"
 REQUIRES = frozenset({"arm", "hand", "neck", "depth_camera"})
 
 SUCCESS_DEG = 30.0  # the judge: the door opened at least this far
+ENOUGH_MARGIN_DEG = 2.0  # a pull stalled this far past SUCCESS_DEG (hand-sensed) has done its job
 PALM_TO_BAR_M = 0.085  # the palm's face this far in front of the bar's axis when grasped
 PRE_GRASP_M = 0.10  # the pre-grasp: the palm this much farther out along the leaf's normal
 TURN_MARGIN_DEG = 10.0  # turned this far past the latch's release (the lever's stop is at 60)
@@ -91,7 +92,8 @@ TURN_LAG_MAX_RAD = np.deg2rad(20.0)  # the hand this far behind its command: the
 PULL_SPEED_M_S = 0.10
 DOOR_FORCE_MAX_N = 45.0  # the pull pushes no harder; past it for STUCK_S, the door is stuck
 STUCK_S = 1.5
-SOFT_SCALE = 0.15  # the compliant wrist's share of the servo's stiffness (turn and pull)
+SOFT_SCALE = 0.15  # the compliant wrist's share of the servo's stiffness (the turn)
+PULL_SOFT_SCALE = 0.03  # ... radially and vertically in the pull: the hinge guides the hand
 GRIP_PROX_RAD = 2.2  # the close's target: past where the fingers meet the bar
 EMPTY_PROX_RAD = 1.9  # a finger closed past this has nothing in it
 CLOSE_MIN_S = 0.5
@@ -104,6 +106,7 @@ SEE_PLANE_TOL_M = 0.04
 TURN_TIMEOUT_S = 8.0
 PULL_TIMEOUT_S = 15.0
 MOVE_TIMEOUT_S = 6.0
+REF_GAIN_1_S = 5.0  # how fast the servo's reference is pulled back where the wrist is soft
 BASELINE_TICKS = 6  # the force controllers' baseline: the wrist's load over their first ticks
 OPEN = HandCommand(np.zeros(3), 0.0)
 
@@ -150,18 +153,47 @@ class _ArmController:
         self._f_n = 0
 
     def _pose(self, state: RobotState) -> np.ndarray:
-        return np.asarray(self.rr.chain.ee_pose(np.asarray(state.q_arm_rad, dtype=float))[0])
+        return self._pose_at(np.asarray(state.q_arm_rad, dtype=float))
 
     def _soft(
-        self, state: RobotState, directions: list[np.ndarray], scale: float = SOFT_SCALE
+        self,
+        state: RobotState,
+        directions: list[np.ndarray],
+        scale: float = SOFT_SCALE,
+        turning: list[np.ndarray] | None = None,
     ) -> np.ndarray:
-        dirs = tuple((float(d[0]), float(d[1]), float(d[2])) for d in directions)
-        imp = CartesianImpedance(scale, dirs)
-        return imp.stiffness_scale(KinematicState(self.world.robot, state.q_rad))
+        """The servo's stiffness scale: soft (`scale`) for the tool's translation along
+        `directions` and, when given, its rotation about the `turning` axes (world)."""
+        if not turning:
+            dirs = tuple((float(d[0]), float(d[1]), float(d[2])) for d in directions)
+            imp = CartesianImpedance(scale, dirs)
+            return imp.stiffness_scale(KinematicState(self.world.robot, state.q_rad))
+        kin = KinematicState(self.world.robot, state.q_rad)
+        J = kin.jacobian(kin.frame_id("ee_site"))
+        rows = [np.asarray(d) @ J[:3] for d in directions] + [
+            np.asarray(a) @ J[3:] for a in turning
+        ]
+        return compliance_matrix(np.array(rows), scale)
 
     def _fail(self, reason: str, detail: str) -> Command:
         self.failed, self.detail = reason, detail
         return Command(None)
+
+    def _reference_drift(self, state: RobotState, directions: list[np.ndarray]) -> np.ndarray:
+        """A tool velocity [m/s] that brings the servo's reference back onto the measured
+        tool position along the soft `directions`. The velocity servo integrates its own
+        reference (RobotController.q_des); where the wrist is soft the hand does not follow
+        it, and a reference that wanders off there (30 cm over a door's opening, measured)
+        loads the soft spring until it fights the hinge after all. Pulled back, the soft
+        directions are an admittance with no spring: the hinge leads the hand."""
+        q_ref = getattr(getattr(self.world, "controller", None), "q_des", None)
+        if q_ref is None or np.shape(q_ref) != np.shape(state.q_arm_rad):
+            return np.zeros(3)
+        d = self._pose_at(np.asarray(q_ref, dtype=float))[:3, 3] - self._pose(state)[:3, 3]
+        return -REF_GAIN_1_S * sum((float(np.dot(d, u)) * u for u in directions), np.zeros(3))
+
+    def _pose_at(self, q_arm: np.ndarray) -> np.ndarray:
+        return np.asarray(self.rr.chain.ee_pose(q_arm)[0])
 
     def _force_change(self, state: RobotState) -> np.ndarray:
         """The change of the wrist's force (hand on wrist, world axes) since the controller
@@ -260,7 +292,8 @@ class LeverTurn(_ArmController):
             ]
         )
         e = pose_error(T, T_des)
-        twist = np.concatenate([v_ff + 3.0 * e[:3], omega + 4.0 * e[3:]])
+        v = v_ff + 3.0 * e[:3] + self._reference_drift(state, self._plane)
+        twist = np.concatenate([v, omega + 4.0 * e[3:]])
         qd = self.rr.joint_velocity(np.asarray(state.q_arm_rad), twist)
         return Command(qd, self.hand, self._soft(state, self._plane))
 
@@ -271,8 +304,9 @@ class ArcPull(_ArmController):
     The door's angle is estimated from the hand: the tool's bearing about the hinge axis since
     the start. Each tick the hand moves along the tangent at where it is (and back toward the
     start radius, gently), its orientation turned with the estimated angle; the wrist is soft
-    radially and vertically. The pull eases off as the wrist's load nears `force_max_N`.
-    Failures: ``door_stuck`` (no progress for `STUCK_S`), ``slipped`` (the fingers closed)."""
+    radially and vertically. The pull eases off as the wrist's load nears `force_max_N`; a
+    pull that stalls past `enough_rad` (short of the goal) is done. Failures: ``door_stuck``
+    (no progress for `STUCK_S` short of that), ``slipped`` (the fingers closed)."""
 
     def __init__(
         self,
@@ -283,8 +317,10 @@ class ArcPull(_ArmController):
         hand: HandCommand,
         speed_m_s: float = PULL_SPEED_M_S,
         force_max_N: float = DOOR_FORCE_MAX_N,
+        enough_rad: float | None = None,
     ) -> None:
         super().__init__(world)
+        self.enough_rad = goal_rad if enough_rad is None else enough_rad
         self.hinge = np.asarray(hinge_world_m, dtype=float)
         self.axis = np.asarray(open_axis_world, dtype=float)
         self.goal_rad, self.speed, self.force_max_N = goal_rad, speed_m_s, force_max_N
@@ -331,6 +367,9 @@ class ArcPull(_ArmController):
         if self.angle_rad > self._best_rad + np.deg2rad(0.5):
             self._best_rad, self._t_best = self.angle_rad, now
         elif now - self._t_best > STUCK_S:
+            if self.angle_rad >= self.enough_rad:  # short of the goal, past what is needed
+                self.done = True
+                return Command(np.zeros(7), self.hand)
             return self._fail(
                 "door_stuck",
                 f"the door stays at {np.rad2deg(self.angle_rad):.0f} deg "
@@ -338,12 +377,17 @@ class ArcPull(_ArmController):
             )
         tangent = np.cross(self.axis, r_hat)
         ease = float(np.clip((self.force_max_N - force) / 10.0, 0.0, 1.0))
-        v = ease * self.speed * tangent + 2.0 * (self.r0_m - r) * r_hat
+        up = np.array([0.0, 0.0, 1.0])
+        v = ease * self.speed * tangent + self._reference_drift(state, [r_hat, up])
         R_des = _axis_rotation(self.axis, self.angle_rad) @ self.T0[:3, :3]
         w = (ease * self.speed / max(r, 0.1)) * self.axis
         w = w + 4.0 * pose_error(T, make_transform(R_des, T[:3, 3]))[3:]
         qd = self.rr.joint_velocity(np.asarray(state.q_arm_rad), np.concatenate([v, w]))
-        return Command(qd, self.hand, self._soft(state, [r_hat, np.array([0.0, 0.0, 1.0])]))
+        # Stiff only along the arc and in the rotation that holds the lever down (about the
+        # tangent, the leaf's normal); across the arc and in yaw and roll the wrist gives, so
+        # the hand follows the hinge wherever its model is a little off.
+        soft = self._soft(state, [r_hat, up], PULL_SOFT_SCALE, turning=[up, r_hat])
+        return Command(qd, self.hand, soft)
 
 
 class WrapClose(_ArmController):
@@ -486,7 +530,10 @@ def build(p: OpenDoorParams, ctx: TaskContext) -> Node:
     def make_pull() -> ArcPull:
         T_d = door_frame()
         hinge = to_world(T_d, DOOR_HINGE_DOOR_M)
-        return ArcPull(world, hinge, -T_d[:3, 2], np.deg2rad(p.open_deg), grip_hand)
+        enough = np.deg2rad(min(p.open_deg, SUCCESS_DEG + ENOUGH_MARGIN_DEG))
+        return ArcPull(
+            world, hinge, -T_d[:3, 2], np.deg2rad(p.open_deg), grip_hand, enough_rad=enough
+        )
 
     def pulled(ctl: ArcPull) -> bool:
         ctx.result.update(

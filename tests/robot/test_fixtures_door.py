@@ -228,3 +228,28 @@ def test_geometry_constants_match_the_model() -> None:
     R_key = d.xmat[key].reshape(3, 3)
     tip = R_key.T @ (d.site_xpos[m.site("door_key_tip").id] - d.xpos[key])
     np.testing.assert_allclose(tip, KEY_TIP_KEY_M, atol=1e-9)
+
+
+def test_handle_and_lock_are_within_the_arms_reach() -> None:
+    """In the manip scene the WAM reaches the lever with the palm toward the leaf (finger axis
+    vertical, 8.5 and 18.5 cm out from the bar), and the lock with a key held beside it (palm
+    toward +x, the blade along the slot, the bow's centre 10 cm out of the palm), on its
+    natural shoulder-forward branch."""
+    from robot import World, make_transform
+    from robot.manipulation import natural_ik
+
+    w = World("manip", seed=0, realism="ideal", use_gl=False)
+    T_door = w.body_pose("door")
+    R_d, p_d = T_door[:3, :3], T_door[:3, 3]
+    grip = R_d @ np.array(DOOR_HANDLE_GRIP_DOOR_M) + p_d
+    z, x = -R_d[:, 1], R_d[:, 2]
+    R_lever = np.column_stack([x, np.cross(z, x), z])
+    for out_m in (0.085, 0.185):
+        q = natural_ik(w, make_transform(R_lever, grip - out_m * z))
+        assert q is not None and q[1] > 0.0, out_m
+    mouth = R_d @ np.array(LOCK_SLOT_DOOR_M) + p_d
+    bow = mouth + (KEY_TIP_KEY_M[0] - KEY_FULL_DEPTH_M) * R_d[:, 1]  # the key fully in
+    z, y = R_d[:, 0], -R_d[:, 1]
+    R_key = np.column_stack([np.cross(y, z), y, z])
+    q = natural_ik(w, make_transform(R_key, bow - 0.10 * z))
+    assert q is not None and q[1] > 0.0
