@@ -106,7 +106,6 @@ SEE_PLANE_TOL_M = 0.04
 TURN_TIMEOUT_S = 8.0
 PULL_TIMEOUT_S = 15.0
 MOVE_TIMEOUT_S = 6.0
-REF_GAIN_1_S = 5.0  # how fast the servo's reference is pulled back where the wrist is soft
 BASELINE_TICKS = 6  # the force controllers' baseline: the wrist's load over their first ticks
 OPEN = HandCommand(np.zeros(3), 0.0)
 
@@ -178,19 +177,6 @@ class _ArmController:
     def _fail(self, reason: str, detail: str) -> Command:
         self.failed, self.detail = reason, detail
         return Command(None)
-
-    def _reference_drift(self, state: RobotState, directions: list[np.ndarray]) -> np.ndarray:
-        """A tool velocity [m/s] that brings the servo's reference back onto the measured
-        tool position along the soft `directions`. The velocity servo integrates its own
-        reference (RobotController.q_des); where the wrist is soft the hand does not follow
-        it, and a reference that wanders off there (30 cm over a door's opening, measured)
-        loads the soft spring until it fights the hinge after all. Pulled back, the soft
-        directions are an admittance with no spring: the hinge leads the hand."""
-        q_ref = getattr(getattr(self.world, "controller", None), "q_des", None)
-        if q_ref is None or np.shape(q_ref) != np.shape(state.q_arm_rad):
-            return np.zeros(3)
-        d = self._pose_at(np.asarray(q_ref, dtype=float))[:3, 3] - self._pose(state)[:3, 3]
-        return -REF_GAIN_1_S * sum((float(np.dot(d, u)) * u for u in directions), np.zeros(3))
 
     def _pose_at(self, q_arm: np.ndarray) -> np.ndarray:
         return np.asarray(self.rr.chain.ee_pose(q_arm)[0])
@@ -292,8 +278,7 @@ class LeverTurn(_ArmController):
             ]
         )
         e = pose_error(T, T_des)
-        v = v_ff + 3.0 * e[:3] + self._reference_drift(state, self._plane)
-        twist = np.concatenate([v, omega + 4.0 * e[3:]])
+        twist = np.concatenate([v_ff + 3.0 * e[:3], omega + 4.0 * e[3:]])
         qd = self.rr.joint_velocity(np.asarray(state.q_arm_rad), twist)
         return Command(qd, self.hand, self._soft(state, self._plane))
 
@@ -378,7 +363,7 @@ class ArcPull(_ArmController):
         tangent = np.cross(self.axis, r_hat)
         ease = float(np.clip((self.force_max_N - force) / 10.0, 0.0, 1.0))
         up = np.array([0.0, 0.0, 1.0])
-        v = ease * self.speed * tangent + self._reference_drift(state, [r_hat, up])
+        v = ease * self.speed * tangent + 0.5 * (self.r0_m - r) * r_hat
         R_des = _axis_rotation(self.axis, self.angle_rad) @ self.T0[:3, :3]
         w = (ease * self.speed / max(r, 0.1)) * self.axis
         w = w + 4.0 * pose_error(T, make_transform(R_des, T[:3, 3]))[3:]
