@@ -12,25 +12,31 @@ of a fixed frame in the robot's base frame) would come in with it, and the grasp
 compliant turn and pull absorb the centimetre a handle may be off.
 
 The hand comes at the lever from the robot's side, palm toward the leaf, its finger axis
-vertical (finger 3 above the bar, fingers 1-2 below), 10 cm out; it moves in straight and wraps
-the fingers round the bar. The turn (`LeverTurn`) rotates the hand about the lever's pivot
-axis, which the wrist roll does, while the hand's translation in the lever's plane is soft
-(eq. 5 with a compliant wrist: `CartesianImpedance`, the servo's stiffness scaled down there),
-so a pivot a few mm off does not fight the lever; the rotation advances only while the F/T
-force stays under `LEVER_FORCE_MAX_N` (force-limited turning). The lever angle is the hand's own
-rotation since the grasp (the task's sensing: no ground truth); the latch counts as released
-at `LATCH_RELEASE_DEG` plus a margin. The pull (`ArcPull`) moves the hand on the arc about
-the hinge axis — the tangent from where the hand actually is, the orientation turned with the
-estimated door angle — with the wrist soft radially and vertically, so a hinge estimate a
-centimetre off or a door that sags is followed, not fought. It stops at `open_deg`; the hand
-opens and backs away along the leaf's normal, and the door closer shuts the door.
+vertical (finger 3 above the bar, fingers 1-2 below), the palm first 18.5 then 8.5 cm out from
+the bar (the open fingers are 13.6 cm long: their tips stop short of the leaf behind the bar's
+75 mm standoff); it moves in straight, and the fingers close round the bar with the wrist soft
+(`WrapClose`), so they draw the hand onto the bar and centre it instead of squeezing against a
+stiff arm. The turn (`LeverTurn`) rotates the hand about the lever's pivot axis, which the
+wrist roll does, while the hand's translation in the lever's plane is soft (eq. 5 with a
+compliant wrist: the servo's stiffness scaled down there, robot.grasping's
+`CartesianImpedance`), so a pivot a few mm off does not fight the lever; the rotation slows to
+a stop as the wrist's load against it nears `LEVER_FORCE_MAX_N` (force-limited turning). The
+lever angle is the hand's own rotation since the grasp (the task's sensing: no ground truth);
+the latch counts as released at `LATCH_RELEASE_DEG` plus a margin. The pull (`ArcPull`) moves
+the hand on the arc about the hinge axis (the tangent from where the hand actually is, the
+door angle estimated from the hand's bearing about the hinge) with the wrist stiff only along
+the arc and in the rotation that keeps the lever down: radially, vertically and in yaw and
+roll it gives (`compliance_matrix` over those Jacobian rows), so a hinge estimate a centimetre
+off is followed, not fought. (A stiff yaw did fight it: 25 N radially by 28 deg, and 2 of 10
+realistic trials stalled.) It stops at `open_deg` (or, stalled, anywhere past 32 deg); the
+hand opens and backs away along the palm's axis, and the door closer shuts the door.
 
 Tree::
 
     check_request
     & (Announce(look_at(handle) & check_door, "Looking at the door") * move_to_ready)
     & plan_grasp & Announce(open_hand & plan_to(pre-grasp) & execute, "Caution, moving arm")
-    & Announce(reach_in & close & check_grasp, "Grasping the handle")
+    & Announce(reach_in & close_on_lever, "Grasping the handle")
     & Announce(turn | diagnose, "Turning the handle")
     & Announce(pull | diagnose, "Opening the door")
     & Announce(let_go & back_off, "Letting go") & judge
