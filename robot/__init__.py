@@ -11,7 +11,7 @@ import os
 # MuJoCo picks its GL backend at import; EGL renders offscreen on CPU mesa with no display.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-from ._control import ArmMode, Gains, JointLimits, RobotController, limit_torques
+from ._control import ArmLimits, ArmMode, Gains, JointLimits, RobotController, limit_torques
 from ._errors import ConfigurationError, LimitError, RobotError, UnknownNameError
 from ._geometry import GeomSpec, scene_geoms
 from ._gripper import BarrettHand, BeltGripper, Gripper, GripperState, ParallelGripper
@@ -55,6 +55,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "APPLE",
+    "ArmLimits",
     "ARMS",
     "BENCH",
     "BENCH_OBJECTS",

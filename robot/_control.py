@@ -7,7 +7,7 @@ mode or caller can exceed them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from enum import Enum
 
 import numpy as np
@@ -52,6 +52,38 @@ class JointLimits:
         ]
         if bad:
             raise LimitError("joint target outside limits: " + "; ".join(bad))
+
+
+@dataclass(frozen=True)
+class ArmLimits:
+    """Limits a safety function imposes on the arm in the controller's lowest layer (a person
+    near the robot): joint speed limits scaled by `joint_speed_scale` (trajectories are slowed
+    in time, velocity commands scaled, and the torque clamp refuses speeds beyond the scaled
+    limits), the tool's speed capped at `tcp_speed_max_m_s`, and the effort beyond gravity and
+    velocity terms capped so the tool pushes with at most `tcp_force_max_N`. None: no limit."""
+
+    joint_speed_scale: float = 1.0
+    tcp_speed_max_m_s: float | None = None
+    tcp_force_max_N: float | None = None
+
+    @property
+    def active(self) -> bool:
+        return (
+            self.joint_speed_scale < 1.0
+            or self.tcp_speed_max_m_s is not None
+            or self.tcp_force_max_N is not None
+        )
+
+    def to_dict(self) -> dict[str, float | bool | None]:
+        return {
+            "limited": self.active,
+            "joint_speed_scale": self.joint_speed_scale,
+            "tcp_speed_max_m_s": self.tcp_speed_max_m_s,
+            "tcp_force_max_N": self.tcp_force_max_N,
+        }
+
+
+NO_ARM_LIMITS = ArmLimits()
 
 
 @dataclass
@@ -156,6 +188,10 @@ class RobotController:
             self._n_arm
         )  # the arm's current reference, for tracking-error telemetry
         self._brake_q: FloatArray | None = None
+        # Set by the World each period from its safety layer (a person near): applied in
+        # compute, below every mode, so no command can exceed them.
+        self.arm_limits: ArmLimits = NO_ARM_LIMITS
+        self._cmd_scale = 1.0  # VELOCITY: the command's scale under those limits
 
     # -- arm commands ---------------------------------------------------------------------
     def hold_arm(
@@ -294,7 +330,7 @@ class RobotController:
             self._ramp_t0 = t_s
             self._ramp_pending = False
         h = dt if dt > 0 else 1e-3  # the next period is about as long as this one
-        a_ref = (self._qd_cmd - qd_ref) / max(self._ramp_end_t - t_s, h)
+        a_ref = (self._cmd_scale * self._qd_cmd - qd_ref) / max(self._ramp_end_t - t_s, h)
         lo, hi = self.limits.q_lower[self._arm], self.limits.q_upper[self._arm]
         self.q_des = np.clip(q_des, lo, hi)
         self._qd_ref = qd_ref
@@ -329,11 +365,16 @@ class RobotController:
         kp, kd = g.arm_omega_rad_s**2, 2.0 * g.arm_zeta * g.arm_omega_rad_s
         tau_extra = np.zeros_like(q)
         a_ff: FloatArray | None = None
+        lim = self.arm_limits
+        k_time = self._speed_scale(t_s, dt, q) if lim.active else 1.0
         if self.mode is ArmMode.TRACK and self._traj is not None:
+            # Under a speed limit the trajectory's clock runs at k_time (see _speed_scale):
+            # the same path, its velocities times k, its accelerations times k².
             s = self._traj.sample(t_s - self._traj_t0)
             self.q_des = s.q
-            self._qd_ref = s.qd
-            a[self._arm] = s.qdd + kp * (s.q - q_arm) + kd * (s.qd - v_arm)
+            qd_s, qdd_s = s.qd * k_time, s.qdd * (k_time * k_time)
+            self._qd_ref = qd_s
+            a[self._arm] = qdd_s + kp * (s.q - q_arm) + kd * (qd_s - v_arm)
             if t_s - self._traj_t0 >= self._traj.duration_s:
                 self.q_hold = s.q.copy()
         elif self.mode is ArmMode.VELOCITY:
@@ -392,6 +433,59 @@ class RobotController:
             - g.hand_kd_Nms_rad * v[self._hand]
         )
         tau[self._hand] += np.clip(tau_hand, -self.hand_tau_max, self.hand_tau_max)
-        over = np.abs(v) > self.limits.v_max
-        bias = self.model.bias(q, v) if np.any(over) else None
-        return limit_torques(tau, v, bias, self.limits)
+        limits = self.limits
+        bias: FloatArray | None = None
+        if lim.active:
+            if lim.joint_speed_scale < 1.0:
+                v_max = limits.v_max.copy()
+                v_max[self._arm] *= lim.joint_speed_scale
+                limits = replace(limits, v_max=v_max)
+            if lim.tcp_force_max_N is not None:
+                bias = self.model.bias(q, v)
+                tau = self._cap_tool_force(tau, q, v, bias, lim.tcp_force_max_N)
+        over = np.abs(v) > limits.v_max
+        if bias is None and np.any(over):
+            bias = self.model.bias(q, v)
+        return limit_torques(tau, v, bias, limits)
+
+    # -- safety limits (ArmLimits) -----------------------------------------------------------
+    def _tool_speed(self, q: FloatArray, qd_arm: FloatArray) -> float:
+        J = self.model.frame_jacobian(q)[:3, self._arm]
+        return float(np.linalg.norm(J @ qd_arm))
+
+    def _speed_scale(self, t_s: float, dt: float, q: FloatArray) -> float:
+        """The time scale k in (0, 1] of the arm's reference under `arm_limits`: the joint
+        speed scale, lowered further where the reference's tool speed would pass the limit.
+        TRACK: the trajectory's start shifts by dt (1 - k), so its clock runs at k (and
+        `trajectory_done` waits for it). VELOCITY: the command is scaled by k."""
+        lim = self.arm_limits
+        k = lim.joint_speed_scale
+        qd_ref: FloatArray | None = None
+        if self.mode is ArmMode.TRACK and self._traj is not None:
+            qd_ref = self._traj.sample(t_s - self._traj_t0).qd
+        elif self.mode is ArmMode.VELOCITY:
+            qd_ref = self._qd_cmd
+        if qd_ref is not None and lim.tcp_speed_max_m_s is not None and np.any(qd_ref):
+            v_tool = self._tool_speed(q, qd_ref)
+            if v_tool * k > lim.tcp_speed_max_m_s:
+                k = lim.tcp_speed_max_m_s / v_tool
+        if self.mode is ArmMode.TRACK and self._traj is not None:
+            self._traj_t0 += dt * (1.0 - k)
+        self._cmd_scale = k if self.mode is ArmMode.VELOCITY else 1.0
+        return k
+
+    def _cap_tool_force(
+        self, tau: FloatArray, q: FloatArray, v: FloatArray, bias: FloatArray, f_max_N: float
+    ) -> FloatArray:
+        """Scale the arm's effort beyond gravity, velocity and damping terms so the force it
+        would exert at the tool (least squares through the Jacobian) is at most f_max_N."""
+        arm = self._arm
+        base = bias[arm] + self._damping[arm] * v[arm]
+        effort = tau[arm] - base
+        J = self.model.frame_jacobian(q)[:, arm]
+        wrench = np.linalg.lstsq(J.T, effort, rcond=None)[0]
+        f = float(np.linalg.norm(wrench[:3]))
+        if f > f_max_N:
+            tau = tau.copy()
+            tau[arm] = base + effort * (f_max_N / f)
+        return tau

@@ -47,6 +47,8 @@ class RobotState:
     # The gripper's own actuators (APPLE's grip motor and belt drives) by name: force as a
     # fraction of full scale, signed (the motor current sensor); empty for servo-driven hands.
     gripper_currents: dict[str, float] = field(default_factory=dict)
+    # The safety layer's status (robot.safety.SafetyStatus.to_dict()); None without one.
+    safety: dict[str, Any] | None = None
 
     @staticmethod
     def build(**kw: Any) -> RobotState:
@@ -93,4 +95,5 @@ class RobotState:
             "ee": {"pos": self.ee_pos_m.tolist(), "quat_wxyz": self.ee_quat_wxyz.tolist()},
             "estop": self.estop,
             "gripper_currents": dict(self.gripper_currents),
+            "safety": self.safety,
         }

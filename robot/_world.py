@@ -44,6 +44,9 @@ from .audio import AudioScene, WorldMicrophones
 from .fixtures import Fixture
 from .navigation._drive import ForkliftDrive, OdometrySensor, SlipModel
 from .navigation._lidar import LidarSensor
+from .navigation._map import static_boxes
+from .navigation._vehicle import FORKLIFT
+from .safety import Contour, SafetyConfig, SafetyConfigError, SafetyLayer, SafetyStatus
 from .scenes import scene_spec as _scene_spec
 
 # Frame rates of simulated time a streaming consumer sees (the SR4000-like ToF runs at 20 Hz).
@@ -77,7 +80,11 @@ class World:
         control_period_s: float = 0.002,
         objects: list[str] | tuple[str, ...] | None = None,
         use_gl: bool | None = None,
+        safety: SafetyConfig | None = None,
     ) -> None:
+        if safety is not None and not isinstance(safety, SafetyConfig):
+            raise SafetyConfigError(f"safety must be a SafetyConfig, got {type(safety).__name__}")
+        self._safety_config = safety
         self.lock = threading.RLock()
         spec = _scene_spec(scene)
         self.robot_spec: RobotSpec = spec.robot
@@ -186,6 +193,22 @@ class World:
             sensors.add(OdometrySensor(drive))
             if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, "lidar_site") >= 0:
                 sensors.add(LidarSensor(model))
+        safety: SafetyLayer | None = None
+        if (
+            drive is not None
+            and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "agv_body") >= 0
+        ):
+            # The forklift's safety scanners and fields (robot.safety), sized for its contour:
+            # chassis front to fork tips, the chassis' width.
+            P = FORKLIFT
+            safety = SafetyLayer(
+                model,
+                Contour(P.fork_x_m[0], P.body_x_m[1], P.body_half_width_m),
+                static_boxes(model, data, (0.05, 2.0)),
+                int(model.jnt_bodyid[jid[robot.arm_slice.start]]),
+                self._safety_config,
+                wheelbase_m=P.wheelbase_m,
+            )
 
         with self.lock:  # commit: nothing above touched self's simulation state
             if self.cameras is not None:
@@ -205,6 +228,7 @@ class World:
             self._substeps = round(steps)
             self.sensors = sensors
             self.base_drive: ForkliftDrive | None = drive
+            self.safety: SafetyLayer | None = safety
             self._all_actuated = bool(np.all(act >= 0))
             # Actuated dofs (our v order) and their actuators; a free base's dofs have none.
             dof_act: list[int] = []
@@ -436,10 +460,17 @@ class World:
         m, d, ctrl = self._m, self._d, self.controller
         with self.lock:
             for _ in range(n_control):
-                drive = self.base_drive
+                drive, safety = self.base_drive, self.safety
+                if safety is not None:
+                    # The safety layer first: its scan sees this period's start, its caps and
+                    # the arm's limits act on this period's commands.
+                    safety.update(m, d, d.time, self._control_period_s, drive)
+                    ctrl.arm_limits = safety.arm_limits
                 if drive is not None:
                     if self._estop:
                         drive.stop()
+                    elif safety is not None:
+                        safety.drive_step(drive, self._control_period_s)
                     else:
                         drive.step(self._control_period_s)
                     n = ctrl.base_target.size
@@ -519,6 +550,7 @@ class World:
             q_base=q[self._base_q],
             robot=r.name,
             joint_names=self._joint_names,
+            safety=None if self.safety is None else self.safety.status().to_dict(),
             gripper_currents={
                 n: float(f / max(fs, 1e-12))
                 for n, f, fs in zip(
@@ -720,6 +752,19 @@ class World:
     @property
     def estopped(self) -> bool:
         return self._estop
+
+    def safety_status(self) -> SafetyStatus | None:
+        """The safety layer's latest decision (fields, state, limits, reasons); None for a
+        robot without one (no forklift drive)."""
+        return None if self.safety is None else self.safety.status()
+
+    def set_person_tracks(self, xy_world_m: FloatArray | list[list[float]]) -> None:
+        """People another sensor tracks (world (x, y) [m]) for the safety layer's arm limit,
+        valid for `robot.safety.TRACK_TTL_S`; a LimitError on a robot without the layer."""
+        if self.safety is None:
+            raise LimitError(f"robot {self.robot_spec.name!r} has no safety layer")
+        with self.lock:
+            self.safety.set_person_tracks(xy_world_m, self.now())
 
     def estop(self) -> None:
         """Latch the e-stop: brake every joint to rest and refuse motion until release()."""

@@ -1,0 +1,340 @@
+"""The safety layer: scanner fields that cap and brake the drive, and the arm's limits near
+people, acting inside the World's control step (beside the e-stop latch).
+
+Per control period the World calls `update` (scan at the scanners' rate; apply decisions
+whose brake latency has passed; ramp the arm's speed scale) and then `drive_step` in place of
+the drive's own step: the commanded speed is clamped to the cap for this one step (the
+navigation's command itself is kept, so the fields can be sized for what it asks), and a
+vehicle faster than the cap is braked at `brake_decel_m_s2`. Nothing above the World can
+bypass it: a navigator commanding full speed at a person still stops.
+
+Decisions (see `SafetyConfig` for the numbers):
+- protective field occupied -> protective stop (speed cap 0), latched until that field (sized
+  for the speed the vehicle would drive once released) has been clear for `clear_time_s`;
+- warning field occupied -> speed cap `warning_speed_m_s`, lifted after `clear_time_s` clear;
+- a person (a return not explained by the static map, or a camera track) within
+  `person_radius_m` of the arm's base -> the arm's `ArmLimits`, lifted after `clear_time_s`.
+Anything in a field counts (EN 1525: the scanner knows no map); the fields shrink with speed,
+so the racks beside an aisle stay outside them in normal driving.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+
+from .._control import NO_ARM_LIMITS, ArmLimits
+from .._spatial import FloatArray
+from ..navigation._drive import ForkliftDrive
+from ..navigation._vehicle import DriveState
+from ._config import SafetyConfig, SafetyConfigError
+from ._fields import Contour, points_in_polygon, swept_field
+from ._scanner import Mount, SafetyScanners, corner_mounts
+from ._status import SafetyState, SafetyStatus
+
+TRACK_TTL_S = 0.5  # a camera track not refreshed within this is dropped
+_MAX_DRAWN = 80  # points per list in a status (the console draws them; a scan has ~540)
+_EMPTY = np.zeros((0, 2))
+
+
+def _rect_distance(pts: FloatArray, boxes: FloatArray) -> FloatArray:
+    """Distance of each point (N×2) to the nearest of the rotated rectangles (M×5: cx, cy,
+    half_x, half_y, yaw); inf without rectangles."""
+    if len(boxes) == 0 or len(pts) == 0:
+        return np.full(len(pts), np.inf)
+    dx = pts[:, None, 0] - boxes[None, :, 0]
+    dy = pts[:, None, 1] - boxes[None, :, 1]
+    c, s = np.cos(boxes[:, 4]), np.sin(boxes[:, 4])
+    lx, ly = np.abs(c * dx + s * dy), np.abs(-s * dx + c * dy)
+    ex = np.maximum(lx - boxes[:, 2], 0.0)
+    ey = np.maximum(ly - boxes[:, 3], 0.0)
+    return np.hypot(ex, ey).min(axis=1)
+
+
+def _thin(pts: FloatArray) -> FloatArray:
+    if len(pts) <= _MAX_DRAWN:
+        return pts
+    return pts[np.linspace(0, len(pts) - 1, _MAX_DRAWN).astype(int)]
+
+
+class SafetyLayer:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        contour: Contour,
+        static_boxes: Sequence[tuple[float, float, float, float, float]],
+        arm_base_body: int,
+        config: SafetyConfig | None = None,
+        base_body: str = "agv_body",
+        mounts: tuple[Mount, ...] | None = None,
+        wheelbase_m: float = 0.9,
+    ) -> None:
+        cfg = config if config is not None else SafetyConfig()
+        if not isinstance(cfg, SafetyConfig):
+            raise SafetyConfigError(f"expected a SafetyConfig, got {type(cfg).__name__}")
+        if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, base_body) < 0:
+            raise SafetyConfigError(f"no body {base_body!r} to mount the safety scanners on")
+        self.config, self.contour = cfg, contour
+        self.scanners = SafetyScanners(model, base_body, mounts or corner_mounts(contour), cfg)
+        self._boxes = np.array(static_boxes, dtype=float).reshape(-1, 5)
+        self._arm_body = int(arm_base_body)
+        self._wheelbase = float(wheelbase_m)
+        self._next_scan_t = -math.inf
+        # Scan results wait out the brake latency: (effective time, protective occupied,
+        # warning occupied, person near).
+        self._pending: list[tuple[float, bool, bool, bool]] = []
+        self._prot = self._warn = self._person = False
+        # When each condition was last seen (sim time); a latch lifts clear_time_s after it.
+        self._prot_seen = self._warn_seen = self._person_seen = -math.inf
+        self._tracks: FloatArray = _EMPTY
+        self._tracks_t = -math.inf
+        self._scale = 1.0  # the arm's joint speed scale, ramped toward its target
+        self._seq = 0
+        self._stops = 0
+        self._stopped_since: float | None = None
+        self._last_cmd = 0.0
+        self._status = SafetyStatus.build(
+            t_s=0.0,
+            state="clear",
+            speed_cap_m_s=None,
+            arm=NO_ARM_LIMITS,
+            base_pose=np.zeros(3),
+            protective_field=_EMPTY,
+            warning_field=_EMPTY,
+            intrusions_world=_EMPTY,
+            persons_world=_EMPTY,
+            nearest_person_m=None,
+            reasons=(),
+            seq=0,
+            protective_stops=0,
+            stopped_since_s=None,
+        )
+
+    # -- inputs -------------------------------------------------------------------------------
+    def set_person_tracks(self, xy_world_m: FloatArray | list[list[float]], t_s: float) -> None:
+        """People seen by another sensor (the vest camera's tracks): world (x, y) [m], valid
+        for TRACK_TTL_S of simulated time. Raises SafetyConfigError on a bad array."""
+        pts = np.asarray(xy_world_m, dtype=float)
+        if pts.size == 0:
+            pts = _EMPTY
+        if pts.ndim != 2 or pts.shape[1] != 2 or not np.all(np.isfinite(pts)):
+            raise SafetyConfigError(
+                f"person tracks must be an N×2 array of finite world (x, y) [m], got shape "
+                f"{pts.shape}"
+            )
+        if not math.isfinite(t_s):
+            raise SafetyConfigError(f"track time must be finite, got {t_s!r}")
+        self._tracks, self._tracks_t = pts.copy(), float(t_s)
+
+    # -- the per-step hook ----------------------------------------------------------------------
+    @property
+    def state(self) -> SafetyState:
+        if self._prot:
+            return "protective_stop"
+        return "warning" if self._warn else "clear"
+
+    @property
+    def speed_cap_m_s(self) -> float | None:
+        if self._prot:
+            return 0.0
+        return self.config.warning_speed_m_s if self._warn else None
+
+    @property
+    def arm_limits(self) -> ArmLimits:
+        if not self._person and self._scale >= 1.0:
+            return NO_ARM_LIMITS
+        c = self.config
+        return ArmLimits(self._scale, c.tcp_speed_max_m_s, c.tcp_force_max_N)
+
+    def status(self) -> SafetyStatus:
+        return self._status
+
+    def update(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        t_s: float,
+        dt_s: float,
+        drive: ForkliftDrive | None,
+    ) -> None:
+        cfg = self.config
+        if t_s >= self._next_scan_t:
+            self._next_scan_t = t_s + 1.0 / cfg.scan_rate_hz - 1e-9
+            self._scan(model, data, t_s, drive)
+        before = (self.state, self._person)
+        while self._pending and self._pending[0][0] <= t_s + 1e-12:
+            _, prot, warn, person = self._pending.pop(0)
+            self._apply(t_s, prot, warn, person)
+        # The latches lift once their condition has been absent for clear_time_s.
+        if self._prot and t_s - self._prot_seen >= cfg.clear_time_s:
+            self._prot = False
+        if self._warn and not self._prot and t_s - self._warn_seen >= cfg.clear_time_s:
+            self._warn = False
+        if self._person and t_s - self._person_seen >= cfg.clear_time_s:
+            self._person = False
+        goal = cfg.arm_speed_scale if self._person else 1.0
+        step = cfg.arm_scale_rate_1_s * dt_s
+        self._scale = min(max(goal, self._scale - step), self._scale + step)
+        if self._prot and self._stopped_since is None:
+            self._stopped_since = t_s
+        elif not self._prot:
+            self._stopped_since = None
+        if (self.state, self._person) != before:
+            self._seq += 1
+            self._status = self._with_latches(t_s)
+
+    def drive_step(self, drive: ForkliftDrive, dt_s: float) -> None:
+        """Step the drive with its command clamped to the cap; brake a vehicle over the cap at
+        brake_decel_m_s2 (the drive's own rate limit supplies accel_max of it)."""
+        raw = drive.speed_cmd
+        self._last_cmd = raw
+        cap = self.speed_cap_m_s
+        if cap is None:
+            drive.step(dt_s)
+            return
+        v = drive.state.speed_m_s
+        if abs(v) > cap:
+            extra = max(self.config.brake_decel_m_s2 - drive.params.accel_max_m_s2, 0.0)
+            v = math.copysign(max(cap, abs(v) - extra * dt_s), v)
+            drive.state = DriveState(v, drive.state.steer_rad)
+        drive.speed_cmd = min(max(raw, -cap), cap)
+        try:
+            drive.step(dt_s)
+        finally:
+            drive.speed_cmd = raw
+
+    # -- internals ------------------------------------------------------------------------------
+    def _apply(self, t_s: float, prot: bool, warn: bool, person: bool) -> None:
+        if prot:
+            if not self._prot:
+                self._stops += 1
+            self._prot = True
+            self._prot_seen = t_s
+        if warn or prot:
+            self._warn = True
+            self._warn_seen = t_s
+        if person:
+            self._person = True
+            self._person_seen = t_s
+
+    def _fields(self, drive: ForkliftDrive | None) -> tuple[FloatArray, FloatArray, float, float]:
+        """(protective, warning) polygons for the drive's speed and steering now, and the
+        speeds they were sized for."""
+        if drive is None:
+            return _EMPTY, _EMPTY, 0.0, 0.0
+        cfg = self.config
+        v_act, cmd = drive.state.speed_m_s, drive.speed_cmd
+        if abs(v_act) > 0.02:
+            direction = 1 if v_act > 0 else -1
+        elif abs(cmd) > 0.01:
+            direction = 1 if cmd > 0 else -1
+        else:
+            direction = 0
+        # Sized for the speed it would drive once released (the command, under the warning
+        # cap while that holds): a stop must not lift just because the vehicle stands still.
+        release_cap = cfg.warning_speed_m_s if self._warn else math.inf
+        v_prot = max(abs(v_act), min(abs(cmd), release_cap))
+        v_warn = max(abs(v_act), abs(cmd))
+        k = math.tan(drive.state.steer_rad) / self._wheelbase
+        prot = swept_field(
+            self.contour, cfg.protective_length_m(v_prot), cfg.lateral_margin_m, direction, k
+        )
+        warn = swept_field(
+            self.contour, cfg.warning_length_m(v_warn), cfg.warning_lateral_m, direction, k
+        )
+        return prot, warn, v_prot, v_warn
+
+    def _scan(
+        self, model: mujoco.MjModel, data: mujoco.MjData, t_s: float, drive: ForkliftDrive | None
+    ) -> None:
+        cfg = self.config
+        hits_w, base, _ = self.scanners.scan(model, data)
+        c, s = math.cos(base[2]), math.sin(base[2])
+        d = hits_w - base[:2]
+        hits_b = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+        outside = ~self.contour.contains(hits_b)
+        hits_b, hits_w = hits_b[outside], hits_w[outside]
+        prot_poly, warn_poly, v_prot, _ = self._fields(drive)
+        in_prot = points_in_polygon(hits_b, prot_poly)
+        in_warn = points_in_polygon(hits_b, warn_poly) | in_prot
+        # People: returns the static map does not explain, and the camera's live tracks.
+        unknown = _rect_distance(hits_w, self._boxes) > cfg.static_tolerance_m
+        persons = hits_w[unknown]
+        if len(self._tracks) and t_s - self._tracks_t <= TRACK_TTL_S:
+            persons = np.vstack([persons, self._tracks])
+        arm_xy = data.xpos[self._arm_body][:2]
+        nearest = float(np.min(np.hypot(*(persons - arm_xy).T))) if len(persons) else None
+        person = nearest is not None and nearest <= cfg.person_radius_m
+        self._pending.append(
+            (t_s + cfg.brake_latency_s, bool(in_prot.any()), bool(in_warn.any()), person)
+        )
+        reasons = []
+        if in_prot.any():
+            reasons.append(
+                f"protective field: {int(in_prot.sum())} returns, nearest "
+                f"{self._contour_gap(hits_b[in_prot]):.2f} m from the vehicle"
+            )
+        elif in_warn.any():
+            reasons.append(
+                f"warning field: {int(in_warn.sum())} returns, nearest "
+                f"{self._contour_gap(hits_b[in_warn]):.2f} m from the vehicle"
+            )
+        if person:
+            reasons.append(
+                f"person {nearest:.2f} m from the arm (radius {cfg.person_radius_m:.1f} m)"
+            )
+        self._last_scan = (
+            base,
+            prot_poly,
+            warn_poly,
+            _thin(hits_w[in_warn]),
+            _thin(persons),
+            nearest,
+            tuple(reasons),
+            v_prot,
+        )
+        self._status = self._with_latches(t_s)
+
+    def _contour_gap(self, pts_b: FloatArray) -> float:
+        cx = self.contour
+        ex = np.maximum(np.maximum(cx.x_rear_m - pts_b[:, 0], pts_b[:, 0] - cx.x_front_m), 0.0)
+        ey = np.maximum(np.abs(pts_b[:, 1]) - cx.half_width_m, 0.0)
+        return float(np.min(np.hypot(ex, ey)))
+
+    def _with_latches(self, t_s: float) -> SafetyStatus:
+        scan = getattr(self, "_last_scan", None)
+        if scan is None:
+            base, prot, warn, intr, persons, nearest, reasons, v = (
+                np.zeros(3),
+                _EMPTY,
+                _EMPTY,
+                _EMPTY,
+                _EMPTY,
+                None,
+                (),
+                0.0,
+            )
+        else:
+            base, prot, warn, intr, persons, nearest, reasons, v = scan
+        if not reasons and self.state != "clear":
+            reasons = (f"{self.state}: waiting {self.config.clear_time_s:.1f} s of clear fields",)
+        return SafetyStatus.build(
+            t_s=float(t_s),
+            state=self.state,
+            speed_cap_m_s=self.speed_cap_m_s,
+            arm=self.arm_limits,
+            base_pose=base,
+            protective_field=prot,
+            warning_field=warn,
+            intrusions_world=intr,
+            persons_world=persons,
+            nearest_person_m=nearest,
+            reasons=reasons,
+            seq=self._seq,
+            protective_stops=self._stops,
+            stopped_since_s=self._stopped_since,
+            field_speed_m_s=float(v),
+        )
