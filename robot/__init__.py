@@ -55,7 +55,6 @@ __version__ = "0.1.0"
 
 __all__ = [
     "APPLE",
-    "ArmLimits",
     "ARMS",
     "BENCH",
     "BENCH_OBJECTS",
@@ -68,6 +67,7 @@ __all__ = [
     "ROBOTS",
     "SCENES",
     "SEED_LIMIT",
+    "ArmLimits",
     "ArmMode",
     "BarrettHand",
     "BaseSpec",
