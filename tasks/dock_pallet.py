@@ -14,7 +14,9 @@ Success: the base ends within `tolerance_m` / `tolerance_deg` of the ideal inser
 (forks fully in the pockets, centred, of the pallet's pose before docking) and the pallet rose
 by at least `min_lift_m`. Failure reasons: ``unreachable``/``no_path`` (no route), ``lost``,
 ``off_target`` (stopped wide of the pre-dock pose, or the end pose is outside the
-tolerances), ``not_found`` (no confident detection), ``not_lifted``, ``estop``.
+tolerances), ``not_found`` (no confident detection), ``not_lifted``, ``estop``,
+``safety_stop`` (held in a protective stop past its timeout; a shorter stop pauses the leaf
+and the route resumes re-timed, as in `navigate_to`).
 """
 
 from __future__ import annotations
@@ -36,11 +38,12 @@ from robot.navigation import (
     insertion_pose,
     lift,
 )
+from robot.safety import SafetyPause
 
 from ._catalog import Task
 from ._context import TaskContext
 from ._params import Params
-from .navigate_to import localise_skill
+from .navigate_to import localise_skill, safety_hold
 
 PalletName = Literal["pallet_a", "pallet_b"]  # the warehouse's pallets (SceneSpec.floor_objects)
 
@@ -53,14 +56,24 @@ class DockPalletParams(Params):
     tolerance_deg: float = Field(1.0, gt=0.0, le=10.0, allow_inf_nan=False)
 
 
-def _outcome_leaf(ctx: TaskContext, name: str, phase: str, make: object) -> Behavior:
+def _outcome_leaf(
+    ctx: TaskContext, name: str, phase: str, make: object, nav: Navigator
+) -> Behavior:
     def run() -> Generator[None, None, bool]:
         with ctx.phase(phase):
             gen = make()  # type: ignore[operator]
+            pause = SafetyPause(ctx.world, nav)
             try:
                 while True:
                     if ctx.world.estopped:
                         return ctx.fail("estop", f"{name}: the e-stop is latched")
+                    held = safety_hold(ctx, pause, name)
+                    if held is not None:
+                        if not held:
+                            return False
+                        nav.localise()
+                        yield
+                        continue
                     next(gen)
                     yield
             except StopIteration as stop:
@@ -122,14 +135,14 @@ def build(p: DockPalletParams, ctx: TaskContext) -> Node:
         Behavior(record_truth, name="record_ground_truth")
         & Announce(localise_skill(ctx, nav), "Localising")
         & Announce(
-            _outcome_leaf(ctx, "approach", "motion", lambda: approach(nav, prior, others)),
+            _outcome_leaf(ctx, "approach", "motion", lambda: approach(nav, prior, others), nav),
             "Approaching the pallet",
         )
         & Announce(
-            _outcome_leaf(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior)),
+            _outcome_leaf(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior), nav),
             "Inserting the forks",
         )
-        & Announce(_outcome_leaf(ctx, "lift", "grasp", lift_gen), "Lifting")
+        & Announce(_outcome_leaf(ctx, "lift", "grasp", lift_gen, nav), "Lifting")
         & Behavior(judge, name="judge")
     )
 

@@ -7,7 +7,12 @@
 
 Failure reasons: ``invalid_target`` (a goal off the map, inside a rack or too close to one),
 ``no_path`` (the lattice search found none), ``lost`` (the base left its reference by 0.5 m),
-``off_target`` (stopped outside the tolerances), ``estop``.
+``off_target`` (stopped outside the tolerances), ``estop``, ``safety_stop`` (the safety
+layer held the vehicle in a protective stop longer than `robot.safety.STOP_TIMEOUT_S`).
+
+The drive holds while the safety layer's protective stop lasts and then resumes on the rest of
+its route, re-timed (`robot.safety.SafetyPause`); the safety layer itself brakes the vehicle
+whatever this task commands.
 """
 
 from __future__ import annotations
@@ -21,6 +26,7 @@ from pydantic import Field, model_validator
 
 from behaviors import Announce, Behavior, Node
 from robot.navigation import NavigationError, Navigator, NoPathError
+from robot.safety import SafetyPause
 
 from ._catalog import Task
 from ._context import TaskContext
@@ -65,12 +71,19 @@ def drive_skill(ctx: TaskContext, nav: Navigator, name: str = "drive") -> Behavi
 
     def run() -> Generator[None, None, bool]:
         nav.follow(ctx.blackboard["reference"])
+        pause = SafetyPause(ctx.world, nav)
         try:
             with ctx.phase("motion"):
                 while True:
                     if ctx.world.estopped:
                         return ctx.fail("estop", f"{name}: the e-stop is latched")
                     nav.localise()
+                    held = safety_hold(ctx, pause, name)
+                    if held is not None:
+                        if not held:
+                            return False
+                        yield
+                        continue
                     status = nav.track()
                     if status == "lost":
                         return ctx.fail("lost", f"{name}: the base left its reference by 0.5 m")
@@ -82,6 +95,24 @@ def drive_skill(ctx: TaskContext, nav: Navigator, name: str = "drive") -> Behavi
                 nav.halt()
 
     return Behavior(run, name=name)
+
+
+def safety_hold(ctx: TaskContext, pause: SafetyPause, name: str) -> bool | None:
+    """None: drive on. True: hold this tick (a protective stop). False: the stop outlasted its
+    timeout, the task failed with `safety_stop`."""
+    held = pause.check()
+    if held == "go":
+        ctx.result["safety_holds"] = pause.holds
+        return None
+    if held == "timeout":
+        status = ctx.world.safety_status()
+        why = "; ".join(status.reasons) if status is not None else ""
+        ctx.fail(
+            "safety_stop",
+            f"{name}: held in a protective stop for {pause.stopped_for_s:.0f} s ({why})",
+        )
+        return False
+    return True
 
 
 def build(p: NavigateToParams, ctx: TaskContext) -> Node:

@@ -14,8 +14,13 @@ Decisions (see `SafetyConfig` for the numbers):
 - warning field occupied -> speed cap `warning_speed_m_s`, lifted after `clear_time_s` clear;
 - a person (a return not explained by the static map, or a camera track) within
   `person_radius_m` of the arm's base -> the arm's `ArmLimits`, lifted after `clear_time_s`.
-Anything in a field counts (EN 1525: the scanner knows no map); the fields shrink with speed,
-so the racks beside an aisle stay outside them in normal driving.
+What counts: any return not explained by the static map (people, dropped goods, a vehicle:
+anything the map does not know) in the protective or warning field. Returns on mapped racks
+and walls (within `static_tolerance_m`) count only inside the bare stopping path (the swept
+path for the stopping distance, no margins): the planner routes a few centimetres past racks,
+which full fields would take for intrusions, yet a vehicle driven at a rack is still stopped
+(the static map is a fixed configuration of the safety function, like a scanner's field-set
+table, never the navigation's live state). The fields shrink with speed.
 """
 
 from __future__ import annotations
@@ -220,11 +225,13 @@ class SafetyLayer:
             self._person = True
             self._person_seen = t_s
 
-    def _fields(self, drive: ForkliftDrive | None) -> tuple[FloatArray, FloatArray, float, float]:
-        """(protective, warning) polygons for the drive's speed and steering now, and the
-        speeds they were sized for."""
+    def _fields(
+        self, drive: ForkliftDrive | None
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float]:
+        """(protective, warning, bare stopping path) polygons for the drive's speed and
+        steering now, and the speed the protective field was sized for."""
         if drive is None:
-            return _EMPTY, _EMPTY, 0.0, 0.0
+            return _EMPTY, _EMPTY, _EMPTY, 0.0
         cfg = self.config
         v_act, cmd = drive.state.speed_m_s, drive.speed_cmd
         if abs(v_act) > 0.02:
@@ -245,7 +252,8 @@ class SafetyLayer:
         warn = swept_field(
             self.contour, cfg.warning_length_m(v_warn), cfg.warning_lateral_m, direction, k
         )
-        return prot, warn, v_prot, v_warn
+        bare = swept_field(self.contour, cfg.stopping_distance_m(v_prot), 0.0, direction, k)
+        return prot, warn, bare, v_prot
 
     def _scan(
         self, model: mujoco.MjModel, data: mujoco.MjData, t_s: float, drive: ForkliftDrive | None
@@ -257,11 +265,15 @@ class SafetyLayer:
         hits_b = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
         outside = ~self.contour.contains(hits_b)
         hits_b, hits_w = hits_b[outside], hits_w[outside]
-        prot_poly, warn_poly, v_prot, _ = self._fields(drive)
-        in_prot = points_in_polygon(hits_b, prot_poly)
-        in_warn = points_in_polygon(hits_b, warn_poly) | in_prot
-        # People: returns the static map does not explain, and the camera's live tracks.
+        prot_poly, warn_poly, bare_poly, v_prot = self._fields(drive)
+        # Unknown returns (people, unmapped things) against the full fields; mapped ones
+        # (racks, walls) only against the bare stopping path.
         unknown = _rect_distance(hits_w, self._boxes) > cfg.static_tolerance_m
+        in_prot = np.where(
+            unknown, points_in_polygon(hits_b, prot_poly), points_in_polygon(hits_b, bare_poly)
+        )
+        in_warn = (unknown & points_in_polygon(hits_b, warn_poly)) | in_prot
+        # People: returns the static map does not explain, and the camera's live tracks.
         persons = hits_w[unknown]
         if len(self._tracks) and t_s - self._tracks_t <= TRACK_TTL_S:
             persons = np.vstack([persons, self._tracks])
