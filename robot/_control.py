@@ -366,7 +366,9 @@ class RobotController:
         tau_extra = np.zeros_like(q)
         a_ff: FloatArray | None = None
         lim = self.arm_limits
-        k_time = self._speed_scale(t_s, dt, q) if lim.active else 1.0
+        # The tool Jacobian, once per period while limited (speed and force limits share it).
+        J_tool = self.model.frame_jacobian(q)[:, self._arm] if lim.active else None
+        k_time = self._speed_scale(t_s, dt, J_tool) if J_tool is not None else 1.0
         if self.mode is ArmMode.TRACK and self._traj is not None:
             # Under a speed limit the trajectory's clock runs at k_time (see _speed_scale):
             # the same path, its velocities times k, its accelerations times k².
@@ -440,20 +442,16 @@ class RobotController:
                 v_max = limits.v_max.copy()
                 v_max[self._arm] *= lim.joint_speed_scale
                 limits = replace(limits, v_max=v_max)
-            if lim.tcp_force_max_N is not None:
+            if lim.tcp_force_max_N is not None and J_tool is not None:
                 bias = self.model.bias(q, v)
-                tau = self._cap_tool_force(tau, q, v, bias, lim.tcp_force_max_N)
+                tau = self._cap_tool_force(tau, J_tool, v, bias, lim.tcp_force_max_N)
         over = np.abs(v) > limits.v_max
         if bias is None and np.any(over):
             bias = self.model.bias(q, v)
         return limit_torques(tau, v, bias, limits)
 
     # -- safety limits (ArmLimits) -----------------------------------------------------------
-    def _tool_speed(self, q: FloatArray, qd_arm: FloatArray) -> float:
-        J = self.model.frame_jacobian(q)[:3, self._arm]
-        return float(np.linalg.norm(J @ qd_arm))
-
-    def _speed_scale(self, t_s: float, dt: float, q: FloatArray) -> float:
+    def _speed_scale(self, t_s: float, dt: float, J_tool: FloatArray) -> float:
         """The time scale k in (0, 1] of the arm's reference under `arm_limits`: the joint
         speed scale, lowered further where the reference's tool speed would pass the limit.
         TRACK: the trajectory's start shifts by dt (1 - k), so its clock runs at k (and
@@ -466,7 +464,7 @@ class RobotController:
         elif self.mode is ArmMode.VELOCITY:
             qd_ref = self._qd_cmd
         if qd_ref is not None and lim.tcp_speed_max_m_s is not None and np.any(qd_ref):
-            v_tool = self._tool_speed(q, qd_ref)
+            v_tool = float(np.linalg.norm(J_tool[:3] @ qd_ref))
             if v_tool * k > lim.tcp_speed_max_m_s:
                 k = lim.tcp_speed_max_m_s / v_tool
         if self.mode is ArmMode.TRACK and self._traj is not None:
@@ -475,15 +473,15 @@ class RobotController:
         return k
 
     def _cap_tool_force(
-        self, tau: FloatArray, q: FloatArray, v: FloatArray, bias: FloatArray, f_max_N: float
+        self, tau: FloatArray, J: FloatArray, v: FloatArray, bias: FloatArray, f_max_N: float
     ) -> FloatArray:
         """Scale the arm's effort beyond gravity, velocity and damping terms so the force it
-        would exert at the tool (least squares through the Jacobian) is at most f_max_N."""
+        would exert at the tool (the least-squares wrench through the tool Jacobian J, damped
+        near singularities) is at most f_max_N."""
         arm = self._arm
         base = bias[arm] + self._damping[arm] * v[arm]
         effort = tau[arm] - base
-        J = self.model.frame_jacobian(q)[:, arm]
-        wrench = np.linalg.lstsq(J.T, effort, rcond=None)[0]
+        wrench = np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), J @ effort)
         f = float(np.linalg.norm(wrench[:3]))
         if f > f_max_N:
             tau = tau.copy()

@@ -26,7 +26,7 @@ from pydantic import Field, model_validator
 
 from behaviors import Announce, Behavior, Node
 from robot.navigation import NavigationError, Navigator, NoPathError
-from robot.safety import SafetyPause
+from robot.safety import STOP_TIMEOUT_S, SafetyPause
 
 from ._catalog import Task
 from ._context import TaskContext
@@ -42,6 +42,13 @@ class NavigateToParams(Params):
     )
     tolerance_m: float = Field(0.05, gt=0.0, le=0.5, allow_inf_nan=False)
     tolerance_deg: float = Field(3.0, gt=0.0, le=20.0, allow_inf_nan=False)
+    safety_timeout_s: float = Field(
+        STOP_TIMEOUT_S,
+        gt=0.0,
+        le=600.0,
+        allow_inf_nan=False,
+        description="fail with safety_stop after a protective stop this long [s]",
+    )
 
     @model_validator(mode="after")
     def _one_goal(self) -> NavigateToParams:
@@ -66,12 +73,14 @@ def localise_skill(ctx: TaskContext, nav: Navigator, seconds: float = 0.5) -> Be
     return Behavior(run, name="localise")
 
 
-def drive_skill(ctx: TaskContext, nav: Navigator, name: str = "drive") -> Behavior:
-    """Track the blackboard's `reference` until done."""
+def drive_skill(
+    ctx: TaskContext, nav: Navigator, name: str = "drive", safety_timeout_s: float = STOP_TIMEOUT_S
+) -> Behavior:
+    """Track the blackboard's `reference` until done (holding through protective stops)."""
 
     def run() -> Generator[None, None, bool]:
         nav.follow(ctx.blackboard["reference"])
-        pause = SafetyPause(ctx.world, nav)
+        pause = SafetyPause(ctx.world, nav, safety_timeout_s)
         try:
             with ctx.phase("motion"):
                 while True:
@@ -154,7 +163,9 @@ def build(p: NavigateToParams, ctx: TaskContext) -> Node:
     return (
         Announce(localise_skill(ctx, nav), "Localising")
         & Announce(Behavior(plan, name="plan_route"), "Planning the route")
-        & Announce(drive_skill(ctx, nav), "Caution, vehicle moving")
+        & Announce(
+            drive_skill(ctx, nav, safety_timeout_s=p.safety_timeout_s), "Caution, vehicle moving"
+        )
         & Behavior(judge, name="judge")
     )
 
