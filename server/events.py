@@ -27,7 +27,7 @@ HISTORY_PER_JOB = 500
 HISTORY_JOBS = 50
 # Rare and meant for people: a slow client's flood of deltas must never push these out
 # (executor: pauses and resumes, the watchdog's protective stop among them).
-CRITICAL = frozenset({"job", "estop", "announce", "log", "error", "executor", "done"})
+CRITICAL = frozenset({"job", "estop", "announce", "log", "error", "executor", "done", "safety"})
 MAX_CRITICAL = 1024  # undelivered never-dropped events before a client counts as gone
 
 
@@ -111,6 +111,7 @@ class EventHub:
         # Called with every published event, on the publishing thread; must never block
         # (the recorder's tap queues it).
         self._taps: list[Callable[[str, float, Any], None]] = []
+        self._safety_seq: int | None = None  # the last `safety` event's SafetyStatus.seq
 
     def add_tap(self, tap: Callable[[str, float, Any], None]) -> None:
         self._taps.append(tap)
@@ -150,6 +151,8 @@ class EventHub:
         log.append(event)
 
     def publish(self, kind: str, t: float, data: Any) -> None:
+        if kind == "state":
+            self._publish_safety_change(t, data)
         with self._lock:
             if kind in HISTORY_TYPES:
                 self._record({"type": kind, "t": t, "data": data})
@@ -170,3 +173,21 @@ class EventHub:
             # RuntimeError: the client's event loop is gone; its handler will unsubscribe.
             with contextlib.suppress(RuntimeError):
                 box.put(kind, text)
+
+    def _publish_safety_change(self, t: float, state: Any) -> None:
+        """The `safety` stream: derived from the published state, one event whenever the
+        safety layer's status changed (its `seq`: state, or the arm's limit), so every client
+        and the recording see each protective stop, warning and arm limit, and its lifting."""
+        safety = safety_of(state)
+        if safety is None or safety.get("seq") == self._safety_seq:
+            return
+        self._safety_seq = safety.get("seq")
+        self.publish("safety", t, safety)
+
+
+def safety_of(state: Any) -> dict[str, Any] | None:
+    """The `safety` entry of a published state (None for a robot without a safety layer)."""
+    if not isinstance(state, dict):
+        return None
+    safety = state.get("safety")
+    return safety if isinstance(safety, dict) else None

@@ -226,6 +226,7 @@ class Event(BaseModel):
         "executor",
         "done",
         "audio",
+        "safety",
     ]
     t: float
     data: Any

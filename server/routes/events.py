@@ -39,6 +39,7 @@ async def events(ws: WebSocket) -> None:
     await ws.send_text(
         json.dumps({"type": "estop", "t": rt.world.now(), "data": {"estop": rt.world.estopped}})
     )
+    await _send_safety(ws, rt)
     reader = asyncio.create_task(_drain_incoming(ws))
     try:
         while not reader.done():
@@ -60,6 +61,16 @@ async def events(ws: WebSocket) -> None:
     finally:
         rt.hub.unsubscribe(box)
         reader.cancel()
+
+
+async def _send_safety(ws: WebSocket, rt: Runtime) -> None:
+    """A new client gets the safety layer's current status at once (fields, state, limits),
+    as it gets the e-stop: the `safety` stream itself only carries changes."""
+    status = rt.world.safety_status()
+    if status is not None:
+        await ws.send_text(
+            json.dumps({"type": "safety", "t": status.t_s, "data": status.to_dict()})
+        )
 
 
 async def _drain_incoming(ws: WebSocket) -> None:
