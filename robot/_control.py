@@ -376,6 +376,7 @@ class RobotController:
             self.q_des = s.q
             qd_s, qdd_s = s.qd * k_time, s.qdd * (k_time * k_time)
             self._qd_ref = qd_s
+            a_ff = qdd_s  # the reference's own acceleration: not feedback
             a[self._arm] = qdd_s + kp * (s.q - q_arm) + kd * (qd_s - v_arm)
             if t_s - self._traj_t0 >= self._traj.duration_s:
                 self.q_hold = s.q.copy()
@@ -416,11 +417,12 @@ class RobotController:
                 a[self._base] = kpn * (self.base_target - q[self._base]) + kdn * (
                     self.base_velocity - v[self._base]
                 )
-        if a_ff is None and not (self.mode is ArmMode.TRACK and self._traj is not None):
+        tracking = self.mode is ArmMode.TRACK and self._traj is not None
+        if a_ff is None and not tracking:
             self._qd_ref = np.zeros(self._n_arm)  # at rest: a later VELOCITY command ramps from 0
         # Computed torque (eq. 6): one RNEA gives M a + C v + g for the whole robot.
         tau = self.model.rnea(q, v, a) + self._damping * v + tau_extra
-        if a_ff is not None:
+        if a_ff is not None and not tracking:
             lim = g.velocity_tau_frac * self.limits.tau_max[self._arm]
             scale = 1.0
             if np.any(np.abs(tau[self._arm]) > lim) and np.any(a_ff):
@@ -443,8 +445,12 @@ class RobotController:
                 v_max[self._arm] *= lim.joint_speed_scale
                 limits = replace(limits, v_max=v_max)
             if lim.tcp_force_max_N is not None and J_tool is not None:
-                bias = self.model.bias(q, v)
-                tau = self._cap_tool_force(tau, J_tool, v, bias, lim.tcp_force_max_N)
+                # What the servo adds beyond the reference's own motion (its feedforward):
+                # the effort a blocked arm pushes with.
+                a_ref = a.copy()
+                a_ref[self._arm] = 0.0 if a_ff is None else a_ff
+                tau_ref = self.model.rnea(q, v, a_ref) + self._damping * v
+                tau = self._cap_tool_force(tau, tau_ref, J_tool, lim.tcp_force_max_N)
         over = np.abs(v) > limits.v_max
         if bias is None and np.any(over):
             bias = self.model.bias(q, v)
@@ -473,13 +479,15 @@ class RobotController:
         return k
 
     def _cap_tool_force(
-        self, tau: FloatArray, J: FloatArray, v: FloatArray, bias: FloatArray, f_max_N: float
+        self, tau: FloatArray, tau_ref: FloatArray, J: FloatArray, f_max_N: float
     ) -> FloatArray:
-        """Scale the arm's effort beyond gravity, velocity and damping terms so the force it
-        would exert at the tool (the least-squares wrench through the tool Jacobian J, damped
-        near singularities) is at most f_max_N."""
+        """Scale the arm's feedback effort (tau beyond tau_ref: the reference's inverse
+        dynamics with gravity, velocity and damping terms) so the force it would exert at the
+        tool (the least-squares wrench through the tool Jacobian J, damped near
+        singularities) is at most f_max_N: free motion needs little of it, a blocked arm
+        pushes with no more than the limit."""
         arm = self._arm
-        base = bias[arm] + self._damping[arm] * v[arm]
+        base = tau_ref[arm]
         effort = tau[arm] - base
         wrench = np.linalg.solve(J @ J.T + 1e-6 * np.eye(6), J @ effort)
         f = float(np.linalg.norm(wrench[:3]))
