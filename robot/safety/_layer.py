@@ -83,6 +83,7 @@ class SafetyLayer:
         if mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, base_body) < 0:
             raise SafetyConfigError(f"no body {base_body!r} to mount the safety scanners on")
         self.config, self.contour = cfg, contour
+        self.contour_now = contour  # grown by the arm's reach at each scan
         self.scanners = SafetyScanners(model, base_body, mounts or corner_mounts(contour), cfg)
         self._boxes = np.array(static_boxes, dtype=float).reshape(-1, 5)
         self._arm_body = int(arm_base_body)
@@ -226,12 +227,13 @@ class SafetyLayer:
             self._person_seen = t_s
 
     def _fields(
-        self, drive: ForkliftDrive | None
-    ) -> tuple[FloatArray, FloatArray, FloatArray, float]:
-        """(protective, warning, bare stopping path) polygons for the drive's speed and
-        steering now, and the speed the protective field was sized for."""
+        self, drive: ForkliftDrive | None, contour: Contour
+    ) -> tuple[FloatArray, FloatArray, FloatArray, float, bool]:
+        """(protective, warning) polygons from `contour` and the chassis' bare stopping path
+        for the drive's speed and steering now, the speed the protective field was sized for,
+        and whether the vehicle moves (or is commanded to)."""
         if drive is None:
-            return _EMPTY, _EMPTY, _EMPTY, 0.0
+            return _EMPTY, _EMPTY, _EMPTY, 0.0, False
         cfg = self.config
         v_act, cmd = drive.state.speed_m_s, drive.speed_cmd
         if abs(v_act) > 0.02:
@@ -247,13 +249,13 @@ class SafetyLayer:
         v_warn = max(abs(v_act), abs(cmd))
         k = math.tan(drive.state.steer_rad) / self._wheelbase
         prot = swept_field(
-            self.contour, cfg.protective_length_m(v_prot), cfg.lateral_margin_m, direction, k
+            contour, cfg.protective_length_m(v_prot), cfg.lateral_margin_m, direction, k
         )
         warn = swept_field(
-            self.contour, cfg.warning_length_m(v_warn), cfg.warning_lateral_m, direction, k
+            contour, cfg.warning_length_m(v_warn), cfg.warning_lateral_m, direction, k
         )
         bare = swept_field(self.contour, cfg.stopping_distance_m(v_prot), 0.0, direction, k)
-        return prot, warn, bare, v_prot
+        return prot, warn, bare, v_prot, direction != 0
 
     def _scan(
         self, model: mujoco.MjModel, data: mujoco.MjData, t_s: float, drive: ForkliftDrive | None
@@ -263,14 +265,26 @@ class SafetyLayer:
         c, s = math.cos(base[2]), math.sin(base[2])
         d = hits_w - base[:2]
         hits_b = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
-        outside = ~self.contour.contains(hits_b)
+        # The contour now: the chassis and forks, grown to hold an arm reaching out (its tool
+        # must keep the fields' distances too, not only the chassis).
+        x0, x1, y1 = self.scanners.robot_extent(data, model, base)
+        cx = self.contour
+        contour = Contour(min(cx.x_rear_m, x0), max(cx.x_front_m, x1), max(cx.half_width_m, y1))
+        self.contour_now = contour
+        # Returns inside the chassis and forks are the vehicle and its load (the robot's own
+        # geoms never return: the scanners drop them).
+        outside = ~cx.contains(hits_b)
         hits_b, hits_w = hits_b[outside], hits_w[outside]
-        prot_poly, warn_poly, bare_poly, v_prot = self._fields(drive)
-        # Unknown returns (people, unmapped things) against the full fields; mapped ones
-        # (racks, walls) only against the bare stopping path.
+        prot_poly, warn_poly, bare_poly, v_prot, moving = self._fields(drive, contour)
+        # Unknown returns (people, unmapped things) against the full fields, from the grown
+        # contour, and under the arm's overhang while moving; mapped ones (racks, walls, the
+        # platform the arm reaches over) only against the chassis' bare stopping path.
         unknown = _rect_distance(hits_w, self._boxes) > cfg.static_tolerance_m
+        under_arm = contour.contains(hits_b) if moving else np.zeros(len(hits_b), bool)
         in_prot = np.where(
-            unknown, points_in_polygon(hits_b, prot_poly), points_in_polygon(hits_b, bare_poly)
+            unknown,
+            points_in_polygon(hits_b, prot_poly) | under_arm,
+            points_in_polygon(hits_b, bare_poly),
         )
         in_warn = (unknown & points_in_polygon(hits_b, warn_poly)) | in_prot
         # People: returns the static map does not explain, and the camera's live tracks.
@@ -311,7 +325,7 @@ class SafetyLayer:
         self._status = self._with_latches(t_s)
 
     def _contour_gap(self, pts_b: FloatArray) -> float:
-        cx = self.contour
+        cx = self.contour_now
         ex = np.maximum(np.maximum(cx.x_rear_m - pts_b[:, 0], pts_b[:, 0] - cx.x_front_m), 0.0)
         ey = np.maximum(np.abs(pts_b[:, 1]) - cx.half_width_m, 0.0)
         return float(np.min(np.hypot(ex, ey)))

@@ -48,6 +48,8 @@ class SafetyScanners:
         root = model.body_rootid[self._body]
         # Every geom of the robot's own kinematic tree (its forks, its arm) is self.
         self._self_geom = model.body_rootid[model.geom_bodyid] == root
+        # The robot's own geoms (arm, gripper, forks): the contour grows to hold them.
+        self._robot_geoms = np.nonzero(self._self_geom)[0]
         self.mounts = mounts
         half = math.radians(cfg.scanner_fov_deg) / 2.0
         fan = np.linspace(-half, half, cfg.scanner_rays)
@@ -102,3 +104,23 @@ class SafetyScanners:
                 np.column_stack([ox + dist[ok] * np.cos(a[ok]), oy + dist[ok] * np.sin(a[ok])])
             )
         return np.vstack(hits), base, np.array(origins)
+
+    def robot_extent(
+        self, data: mujoco.MjData, model: mujoco.MjModel, base: FloatArray
+    ) -> tuple[float, float, float]:
+        """(x_min, x_max, |y|_max) [m] in the base frame of the robot's geoms (their bounding
+        boxes): an arm reaching out past the chassis widens the vehicle's contour."""
+        g = self._robot_geoms
+        c, s = math.cos(base[2]), math.sin(base[2])
+        R_base_world = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+        R = R_base_world @ data.geom_xmat[g].reshape(-1, 3, 3)  # each geom in the base frame
+        aabb = model.geom_aabb[g]
+        centre = (data.geom_xpos[g] - np.array([base[0], base[1], 0.0])) @ R_base_world.T
+        centre = centre + np.einsum("nij,nj->ni", R, aabb[:, :3])
+        half = np.einsum("nij,nj->ni", np.abs(R), aabb[:, 3:])
+        x, y = centre[:, 0], centre[:, 1]
+        return (
+            float((x - half[:, 0]).min()),
+            float((x + half[:, 0]).max()),
+            float((np.abs(y) + half[:, 1]).max()),
+        )

@@ -13,12 +13,15 @@ from robot import World
 from robot.safety import SafetyConfig
 
 PERSON_X_M = 1.6 - 0.22  # the near face of person_b along y = -2.8
-FRONT_M = 0.82  # the chassis front ahead of the base's reference point
-START = [-2.2, -2.8, 0.0]  # 2.76 m of free floor between the chassis and the person
+START = [-2.2, -2.8, 0.0]  # 2.4 m of free floor between the vehicle and the person
 
 
 def gap_m(world: World) -> float:
-    return PERSON_X_M - (world.true_base_pose()[0] + FRONT_M)
+    """Free floor between the person and the vehicle's front: the chassis, or the arm where
+    it reaches out farther (at home its tool is 1.21 m ahead of the base, the chassis 0.82)."""
+    front = world.safety.contour_now.x_front_m
+    assert front > 1.1  # the arm's reach counts
+    return PERSON_X_M - (world.true_base_pose()[0] + front)
 
 
 def drive_at_person(world: World, seconds: float) -> list[tuple[float, str, float, float]]:
