@@ -170,7 +170,7 @@ class SafetyLayer:
         if t_s >= self._next_scan_t:
             self._next_scan_t = t_s + 1.0 / cfg.scan_rate_hz - 1e-9
             self._scan(model, data, t_s, drive)
-        before = (self.state, self._person)
+        before = (self.state, self._person, self._scale >= 1.0)
         while self._pending and self._pending[0][0] <= t_s + 1e-12:
             _, prot, warn, person = self._pending.pop(0)
             self._apply(t_s, prot, warn, person)
@@ -188,7 +188,7 @@ class SafetyLayer:
             self._stopped_since = t_s
         elif not self._prot:
             self._stopped_since = None
-        if (self.state, self._person) != before:
+        if (self.state, self._person, self._scale >= 1.0) != before:
             self._seq += 1
             self._status = self._with_latches(t_s)
 
