@@ -48,7 +48,7 @@ def test_safety_status_and_events_reach_clients(client: TestClient) -> None:
         assert first["arm"]["limited"] is False
         # A camera track 1 m from the arm: the arm's limit comes on, an event says so.
         with world.lock:
-            x, y, yaw = world.true_base_pose()
+            x, y, _ = world.true_base_pose()
             world.set_person_tracks([[x + 1.5, y + 0.5]])
         limited = None
         while limited is None and time.monotonic() < deadline:
