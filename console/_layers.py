@@ -1,5 +1,5 @@
 """Overlay layers with visibility toggles: point cloud, localised objects, planned trajectory,
-grasp envelopes, coordinate frames and camera frustums."""
+grasp envelopes, coordinate frames, camera frustums and the forklift's safety fields."""
 
 from __future__ import annotations
 
@@ -9,7 +9,18 @@ from typing import Any
 import numpy as np
 import viser
 
-LAYERS = ("point_cloud", "clusters", "objects", "trajectory", "envelopes", "frames", "cameras")
+from ._safety import COLOURS, safety_overlay
+
+LAYERS = (
+    "point_cloud",
+    "clusters",
+    "objects",
+    "trajectory",
+    "envelopes",
+    "frames",
+    "cameras",
+    "safety",
+)
 MAX_CLOUD_POINTS = 8000  # a 50k cloud every frame starves viser's sender (FACTS.md)
 # Line widths in screen pixels. viser's `thickness` defaults to *world* units: the 3.0 once
 # passed here drew 3 m wide ribbons, the "pink surface" that covered the view (issue 21).
@@ -157,6 +168,31 @@ class Layers:
                 point_shape="circle",
             )
         )
+
+    def set_safety(self, status: dict[str, Any]) -> None:
+        """The safety layer's fields (warning yellow, protective red; full red in a stop),
+        the returns it takes for people (magenta) and the intrusions (white)."""
+        geo = safety_overlay(status)
+        key = b"".join(k.encode() + v.tobytes() for k, v in geo.items())
+        if self._unchanged("safety", key):
+            return
+        scene = self.server.scene
+        for name, g in geo.items():
+            if not len(g):
+                continue
+            if g.ndim == 3:
+                handle = scene.add_line_segments(
+                    f"/layers/safety/{name}",
+                    g,
+                    COLOURS[name],
+                    thickness=WIRE_WIDTH_PX,
+                    thickness_units="screen",
+                )
+            else:
+                handle = scene.add_point_cloud(
+                    f"/layers/safety/{name}", g, COLOURS[name], point_size=0.04
+                )
+            self._handles["safety"].append(handle)
 
     def set_envelope(
         self, segments_world_m: np.ndarray, colour: tuple[int, int, int] = (120, 255, 120)

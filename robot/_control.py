@@ -365,9 +365,9 @@ class RobotController:
         kp, kd = g.arm_omega_rad_s**2, 2.0 * g.arm_zeta * g.arm_omega_rad_s
         tau_extra = np.zeros_like(q)
         a_ff: FloatArray | None = None
-        lim = self.arm_limits
+        arm_lim = self.arm_limits
         # The tool Jacobian, once per period while limited (speed and force limits share it).
-        J_tool = self.model.frame_jacobian(q)[:, self._arm] if lim.active else None
+        J_tool = self.model.frame_jacobian(q)[:, self._arm] if arm_lim.active else None
         k_time = self._speed_scale(t_s, dt, J_tool) if J_tool is not None else 1.0
         if self.mode is ArmMode.TRACK and self._traj is not None:
             # Under a speed limit the trajectory's clock runs at k_time (see _speed_scale):
@@ -439,18 +439,18 @@ class RobotController:
         tau[self._hand] += np.clip(tau_hand, -self.hand_tau_max, self.hand_tau_max)
         limits = self.limits
         bias: FloatArray | None = None
-        if lim.active:
-            if lim.joint_speed_scale < 1.0:
+        if arm_lim.active:
+            if arm_lim.joint_speed_scale < 1.0:
                 v_max = limits.v_max.copy()
-                v_max[self._arm] *= lim.joint_speed_scale
+                v_max[self._arm] *= arm_lim.joint_speed_scale
                 limits = replace(limits, v_max=v_max)
-            if lim.tcp_force_max_N is not None and J_tool is not None:
+            if arm_lim.tcp_force_max_N is not None and J_tool is not None:
                 # What the servo adds beyond the reference's own motion (its feedforward):
                 # the effort a blocked arm pushes with.
                 a_ref = a.copy()
                 a_ref[self._arm] = 0.0 if a_ff is None else a_ff
                 tau_ref = self.model.rnea(q, v, a_ref) + self._damping * v
-                tau = self._cap_tool_force(tau, tau_ref, J_tool, lim.tcp_force_max_N)
+                tau = self._cap_tool_force(tau, tau_ref, J_tool, arm_lim.tcp_force_max_N)
         over = np.abs(v) > limits.v_max
         if bias is None and np.any(over):
             bias = self.model.bias(q, v)

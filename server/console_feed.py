@@ -13,6 +13,7 @@ from robot import World
 CLOUD_EVERY = 6  # of the 30 Hz steps: a 5 Hz point cloud
 OVERLAY_EVERY = 15  # 2 Hz overlays from the job's blackboard
 CAMERA_EVERY = 30  # 1 Hz camera frustums
+SAFETY_EVERY = 3  # 10 Hz safety fields: they follow the vehicle's speed
 
 
 class ConsoleFeeder:
@@ -48,8 +49,16 @@ class ConsoleFeeder:
                 layers.set_camera(
                     name, world.T_world_camera(name, believed=True), fov, spec.width / spec.height
                 )
+        if self._steps % SAFETY_EVERY == 0 and layers.visible("safety"):
+            self._safety_overlay()
         if self._steps % OVERLAY_EVERY == 0:
             self._overlays()
+
+    def _safety_overlay(self) -> None:
+        """The forklift's safety fields and the people it sees (robots without: nothing)."""
+        status = self.world.safety_status()
+        if status is not None:
+            self.console.layers.set_safety(status.to_dict())
 
     def _tool_path(self, path_arm: np.ndarray) -> np.ndarray:
         """Tool positions along a joint-space plan (the rest of the robot as it is now)."""

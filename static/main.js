@@ -10,12 +10,14 @@ import { createCameraPanel } from "./cameras.js";
 import { createSensorPanel } from "./plots.js";
 import { createReplay } from "./replay.js";
 import { createFixtureReadout } from "./fixtures.js";
+import { createSafetyReadout } from "./safety.js";
 
 const feed = createFeed();
 const header = createHeader(feed);
 const sensors = createSensorPanel();
 const cameras = createCameraPanel();
 const fixtures = createFixtureReadout();
+const safety = createSafetyReadout();
 let currentId = null; // the job the header, tree and feed show
 let tree = null;
 let historyFor = null;
@@ -74,6 +76,8 @@ const REPLAY_LIVE = new Set(["job", "estop"]);
 function onEvent(ev) {
   const d = ev.data || {};
   if (ev.type === "state") fixtures.onState(replay.active() ? null : d); // live only
+  if (ev.type === "state") safety.onState(replay.active() ? null : d);
+  if (ev.type === "safety" && !replay.active()) safety.onSafety(d);
   if (replay.active() && !REPLAY_LIVE.has(ev.type)) return;
   switch (ev.type) {
     case "state": header.setSimTime(ev.t); header.setEstop(Boolean(d.estop)); sensors.onState(ev.t, d); break;

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from robot import World
+from robot.safety import SafetyConfig
 
 NEAR = [-0.5, -2.8, 0.0]  # the arm's base ~1.3 m from person_b, its tool 0.7 m
 FAR = [-2.2, -2.8, 0.0]  # ~3 m from anyone
@@ -85,3 +86,56 @@ def test_camera_tracks_limit_the_arm_until_they_expire(world: World) -> None:
     assert world.safety_status().nearest_person_m == pytest.approx(np.hypot(1.0, 0.5), abs=0.02)
     world.run_for(2.0)  # the track was not refreshed: expired, then clear for clear_time_s
     assert not world.safety_status().arm.active
+
+
+def test_velocity_commands_are_scaled_too(world: World) -> None:
+    """Resolved-rate control (VELOCITY mode) under the limit: the command is scaled."""
+    cfg = world.safety.config
+    v_max = world.limits.v_max[world.robot_spec.arm_slice]
+    world.teleport_base(FAR)
+    world.hold()
+    world.run_for(cfg.clear_time_s + 0.6)
+    qd = np.zeros(7)
+    qd[0] = 0.8 * v_max[0]
+    arm_xy = FAR[0] + 0.55, FAR[1]
+    peak = 0.0
+    for k in range(70):  # the track refreshed each tick as a camera would
+        world.set_person_tracks([[arm_xy[0] + 1.0, arm_xy[1]]])
+        if k >= 30:  # once the limit holds (a scan, the latency, the ramp: 0.6 s)
+            world.set_arm_velocity(qd)
+        world.run_for(0.02)
+        peak = max(peak, abs(float(world.state().dq_arm_rad_s[0])))
+    world.hold()
+    assert world.safety_status().arm.active
+    assert 0.5 * cfg.arm_speed_scale * v_max[0] < peak <= cfg.arm_speed_scale * v_max[0] * 1.05
+
+
+def _push_into_person(cfg: SafetyConfig) -> tuple[float, float]:
+    """The arm, 0.13 m from person_b's chest, commanded to lean 0.7 rad into them: the peak
+    and the final (quasi-static) contact force between arm and person [N]."""
+    w = World("warehouse", seed=0, realism="ideal", use_gl=False, safety=cfg)
+    w.teleport_base([0.15, -2.8, 0.0])
+    w.run_for(0.6)
+    assert w.safety_status().arm.active
+    goal = w.home_configuration()
+    goal[1] += 0.7
+    goal[3] += 0.5
+    w.move_joints(goal)
+    arm = [n for n in w.body_names() if n.startswith(("iiwa", "belt"))]
+    peak = last = 0.0
+    for _ in range(140):
+        w.step(10)
+        last = sum(w.contact_force_between(b, "person_b") for b in arm)
+        peak = max(peak, last)
+    return peak, last
+
+
+def test_the_arm_pushes_a_person_with_at_most_the_force_limit() -> None:
+    peak, steady = _push_into_person(SafetyConfig())
+    assert steady > 5.0  # it is in contact, pushing
+    assert steady <= 140.0 * 1.05  # ISO/TS 15066 quasi-static (hand/fingers)
+    assert peak <= 2 * 140.0  # the transient limit: twice the quasi-static
+    # Without the force cap (and at full speed) the same command pushes far harder.
+    free = SafetyConfig(tcp_force_max_N=1000.0, arm_speed_scale=1.0, tcp_speed_max_m_s=5.0)
+    _, steady_free = _push_into_person(free)
+    assert steady_free > 3 * 140.0
