@@ -180,6 +180,7 @@ class Layers:
         for name, g in geo.items():
             if not len(g):
                 continue
+            handle: Any
             if g.ndim == 3:
                 handle = scene.add_line_segments(
                     f"/layers/safety/{name}",

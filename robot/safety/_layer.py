@@ -345,8 +345,9 @@ class SafetyLayer:
             )
         else:
             base, prot, warn, intr, persons, nearest, reasons, v = scan
-        if not reasons and self.state != "clear":
-            reasons = (f"{self.state}: waiting {self.config.clear_time_s:.1f} s of clear fields",)
+        why: tuple[str, ...] = tuple(reasons)
+        if not why and self.state != "clear":
+            why = (f"{self.state}: waiting {self.config.clear_time_s:.1f} s of clear fields",)
         return SafetyStatus.build(
             t_s=float(t_s),
             state=self.state,
@@ -358,7 +359,7 @@ class SafetyLayer:
             intrusions_world=intr,
             persons_world=persons,
             nearest_person_m=nearest,
-            reasons=reasons,
+            reasons=why,
             seq=self._seq,
             protective_stops=self._stops,
             stopped_since_s=self._stopped_since,

@@ -96,6 +96,8 @@ class SafetyPause:
 
     def _retime(self, now: float, t_ref: float, cap: float | None) -> None:
         nav = self.nav
+        if self._ref is None:
+            return
         odo = self.world.read_sensor("odometry")
         new = resume_reference(self._ref, t_ref, nav.pose, odo.speed_m_s, cap)
         nav.follow(new, nav.mpc.config if nav.mpc is not None else None)
