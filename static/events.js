@@ -3,7 +3,7 @@ import { $, notice } from "./dom.js";
 import { API, LOGIN_HINT } from "./api.js";
 
 // Event types this client handles (checked against the server's Event model by a test).
-export const EVENT_TYPES = ["state", "tree", "tree_delta", "job", "announce", "log", "estop", "error", "executor", "done", "audio"];
+export const EVENT_TYPES = ["state", "tree", "tree_delta", "job", "announce", "log", "estop", "error", "executor", "done", "audio", "safety"];
 
 // handlers: {open(), event(ev)}; returns {isOpen()}.
 export function connect(handlers) {

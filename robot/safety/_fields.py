@@ -82,7 +82,8 @@ def points_in_polygon(pts: FloatArray, poly: FloatArray) -> np.ndarray:
         return np.zeros(len(pts), dtype=bool)
     x, y = pts[:, 0:1], pts[:, 1:2]
     x1, y1 = poly[:, 0], poly[:, 1]
-    x2, y2 = np.roll(x1, -1), np.roll(y1, -1)
+    x2 = np.concatenate([x1[1:], x1[:1]])
+    y2 = np.concatenate([y1[1:], y1[:1]])
     straddle = (y1 > y) != (y2 > y)
     with np.errstate(divide="ignore", invalid="ignore"):
         x_cross = x1 + (y - y1) * (x2 - x1) / (y2 - y1)

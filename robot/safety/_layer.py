@@ -41,6 +41,7 @@ from ._scanner import Mount, SafetyScanners, corner_mounts
 from ._status import SafetyState, SafetyStatus
 
 TRACK_TTL_S = 0.5  # a camera track not refreshed within this is dropped
+PERSON_VIEW_M = 3.0  # people are reported this far beyond person_radius_m (the overlay)
 _MAX_DRAWN = 80  # points per list in a status (the console draws them; a scan has ~540)
 _EMPTY = np.zeros((0, 2))
 
@@ -276,6 +277,16 @@ class SafetyLayer:
         outside = ~cx.contains(hits_b)
         hits_b, hits_w = hits_b[outside], hits_w[outside]
         prot_poly, warn_poly, bare_poly, v_prot, moving = self._fields(drive, contour)
+        # Only returns that can matter go on: inside the warning field's bounding box (it
+        # holds the others), under the arm, or near enough the arm to report as people.
+        arm_xy = data.xpos[self._arm_body][:2]
+        keep = np.hypot(*(hits_w - arm_xy).T) <= cfg.person_radius_m + PERSON_VIEW_M
+        if len(warn_poly):
+            lo, hi = warn_poly.min(axis=0), warn_poly.max(axis=0)
+            keep |= np.all((hits_b >= lo) & (hits_b <= hi), axis=1)
+        if moving:
+            keep |= contour.contains(hits_b)
+        hits_b, hits_w = hits_b[keep], hits_w[keep]
         # Unknown returns (people, unmapped things) against the full fields, from the grown
         # contour, and under the arm's overhang while moving; mapped ones (racks, walls, the
         # platform the arm reaches over) only against the chassis' bare stopping path.
@@ -291,7 +302,6 @@ class SafetyLayer:
         persons = hits_w[unknown]
         if len(self._tracks) and t_s - self._tracks_t <= TRACK_TTL_S:
             persons = np.vstack([persons, self._tracks])
-        arm_xy = data.xpos[self._arm_body][:2]
         nearest = float(np.min(np.hypot(*(persons - arm_xy).T))) if len(persons) else None
         person = nearest is not None and nearest <= cfg.person_radius_m
         self._pending.append(
