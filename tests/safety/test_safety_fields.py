@@ -79,3 +79,21 @@ def test_a_world_refuses_a_bad_safety_argument_and_tracks() -> None:
     with pytest.raises(SafetyConfigError, match="N×2"):
         w.set_person_tracks([1.0, 2.0, 3.0])
     assert w.safety_status().state == "clear"  # unchanged
+
+
+def test_resume_reference_continues_the_route_from_rest_under_the_cap() -> None:
+    from robot.navigation import straight_reference
+    from robot.safety import resume_reference
+
+    ref = straight_reference(np.array([0.0, 0.0, 0.0]), np.array([4.0, 0.0, 0.0]), 1.0)
+    # Stopped 1.5 m along, about when the reference got there.
+    t_there = float(np.interp(1.5, ref.poses[:, 0], ref.t_s))
+    new = resume_reference(ref, t_there, np.array([1.5, 0.02, 0.0]), 0.0, speed_cap_m_s=0.3)
+    assert new.poses[0, 0] == pytest.approx(1.5, abs=0.03)  # from where it stands
+    np.testing.assert_allclose(new.poses[-1], ref.poses[-1])  # to the same end
+    assert new.speed_m_s[0] == 0.0 and np.max(np.abs(new.speed_m_s)) <= 0.3 + 1e-9
+    assert np.all(np.diff(new.t_s) >= 0.0) and new.t_s[0] == 0.0
+    # Accelerating from rest at no more than the reference's own rate.
+    v, s = np.abs(new.speed_m_s), new.poses[:, 0] - new.poses[0, 0]
+    assert np.all(v**2 <= 2 * 0.64 * s + 1e-6)
+    assert new.duration_s >= (4.0 - 1.5) / 0.3  # slower than the cap allows is impossible
