@@ -80,10 +80,15 @@ class World:
         control_period_s: float = 0.002,
         objects: list[str] | tuple[str, ...] | None = None,
         use_gl: bool | None = None,
-        safety: SafetyConfig | None = None,
+        safety: SafetyConfig | bool | None = None,
     ) -> None:
-        if safety is not None and not isinstance(safety, SafetyConfig):
-            raise SafetyConfigError(f"safety must be a SafetyConfig, got {type(safety).__name__}")
+        # safety: the forklift's safety layer's configuration (None: the defaults); False
+        # builds none, for tests of the bare physics (a vehicle driven into a person) only.
+        if safety is not None and safety is not False and not isinstance(safety, SafetyConfig):
+            raise SafetyConfigError(
+                f"safety must be a SafetyConfig, None (the defaults) or False (none), got "
+                f"{type(safety).__name__}"
+            )
         self._safety_config = safety
         self.lock = threading.RLock()
         spec = _scene_spec(scene)
@@ -195,7 +200,8 @@ class World:
                 sensors.add(LidarSensor(model))
         safety: SafetyLayer | None = None
         if (
-            drive is not None
+            self._safety_config is not False
+            and drive is not None
             and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "agv_body") >= 0
         ):
             # The forklift's safety scanners and fields (robot.safety), sized for its contour:
@@ -206,7 +212,7 @@ class World:
                 Contour(P.fork_x_m[0], P.body_x_m[1], P.body_half_width_m),
                 static_boxes(model, data, (0.05, 2.0)),
                 int(model.jnt_bodyid[jid[robot.arm_slice.start]]),
-                self._safety_config,
+                self._safety_config if isinstance(self._safety_config, SafetyConfig) else None,
                 wheelbase_m=P.wheelbase_m,
             )
 

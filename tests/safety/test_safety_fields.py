@@ -67,7 +67,7 @@ def test_bad_config_is_refused_naming_the_field(kw: dict, match: str) -> None:
 
 
 def test_a_world_refuses_a_bad_safety_argument_and_tracks() -> None:
-    with pytest.raises(SafetyConfigError, match="safety must be a SafetyConfig, got dict"):
+    with pytest.raises(SafetyConfigError, match=r"safety must be a SafetyConfig, None .* got dict"):
         World("warehouse", realism="ideal", use_gl=False, safety={"margin_m": 0.1})  # type: ignore[arg-type]
     bench = World("bench", realism="ideal", use_gl=False)
     assert bench.safety_status() is None  # no drive: no safety layer
@@ -97,3 +97,11 @@ def test_resume_reference_continues_the_route_from_rest_under_the_cap() -> None:
     v, s = np.abs(new.speed_m_s), new.poses[:, 0] - new.poses[0, 0]
     assert np.all(v**2 <= 2 * 0.64 * s + 1e-6)
     assert new.duration_s >= (4.0 - 1.5) / 0.3  # slower than the cap allows is impossible
+
+
+def test_safety_false_builds_no_layer_for_bare_physics_tests() -> None:
+    w = World("warehouse", realism="ideal", use_gl=False, safety=False)
+    assert w.safety is None and w.safety_status() is None
+    assert w.state().safety is None
+    with pytest.raises(SafetyConfigError, match="got bool"):
+        World("warehouse", realism="ideal", use_gl=False, safety=True)
