@@ -85,6 +85,7 @@ class SafetyLayer:
             raise SafetyConfigError(f"no body {base_body!r} to mount the safety scanners on")
         self.config, self.contour = cfg, contour
         self.contour_now = contour  # grown by the arm's reach at each scan
+        self._field_cache: dict[tuple[float, ...], FloatArray] = {}
         self.scanners = SafetyScanners(model, base_body, mounts or corner_mounts(contour), cfg)
         self._boxes = np.array(static_boxes, dtype=float).reshape(-1, 5)
         self._arm_body = int(arm_base_body)
@@ -249,14 +250,36 @@ class SafetyLayer:
         v_prot = max(abs(v_act), min(abs(cmd), release_cap))
         v_warn = max(abs(v_act), abs(cmd))
         k = math.tan(drive.state.steer_rad) / self._wheelbase
-        prot = swept_field(
+        prot = self._field(
             contour, cfg.protective_length_m(v_prot), cfg.lateral_margin_m, direction, k
         )
-        warn = swept_field(
+        warn = self._field(
             contour, cfg.warning_length_m(v_warn), cfg.warning_lateral_m, direction, k
         )
-        bare = swept_field(self.contour, cfg.stopping_distance_m(v_prot), 0.0, direction, k)
+        bare = self._field(self.contour, cfg.stopping_distance_m(v_prot), 0.0, direction, k)
         return prot, warn, bare, v_prot, direction != 0
+
+    def _field(
+        self, contour: Contour, length_m: float, lateral_m: float, direction: int, k: float
+    ) -> FloatArray:
+        """`swept_field`, remembered to the millimetre: cruising or standing, a vehicle asks
+        for the same fields scan after scan."""
+        key = (
+            round(contour.x_rear_m, 3),
+            round(contour.x_front_m, 3),
+            round(contour.half_width_m, 3),
+            round(length_m, 3),
+            round(lateral_m, 3),
+            float(direction),
+            round(k, 3),
+        )
+        poly = self._field_cache.get(key)
+        if poly is None:
+            if len(self._field_cache) > 512:
+                self._field_cache.clear()
+            poly = swept_field(Contour(key[0], key[1], key[2]), key[3], key[4], direction, key[6])
+            self._field_cache[key] = poly
+        return poly
 
     def _scan(
         self, model: mujoco.MjModel, data: mujoco.MjData, t_s: float, drive: ForkliftDrive | None
