@@ -444,7 +444,8 @@ class RobotController:
                 v_max = limits.v_max.copy()
                 v_max[self._arm] *= arm_lim.joint_speed_scale
                 limits = replace(limits, v_max=v_max)
-            if arm_lim.tcp_force_max_N is not None and J_tool is not None:
+            braking = self.mode is ArmMode.BRAKE  # an e-stop's brake is never weakened
+            if arm_lim.tcp_force_max_N is not None and J_tool is not None and not braking:
                 # What the servo adds beyond the reference's own motion (its feedforward):
                 # the effort a blocked arm pushes with.
                 a_ref = a.copy()

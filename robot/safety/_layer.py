@@ -41,7 +41,7 @@ from ._scanner import Mount, SafetyScanners, corner_mounts
 from ._status import SafetyState, SafetyStatus
 
 TRACK_TTL_S = 0.5  # a camera track not refreshed within this is dropped
-PERSON_VIEW_M = 3.0  # people are reported this far beyond person_radius_m (the overlay)
+PERSON_VIEW_M = 1.0  # people are reported this far beyond person_radius_m (the overlay)
 _MAX_DRAWN = 40  # points per list in a status (the console draws them; a scan has 272)
 _EMPTY = np.zeros((0, 2))
 
