@@ -103,7 +103,6 @@ class SafetyLayer:
         self._seq = 0
         self._stops = 0
         self._stopped_since: float | None = None
-        self._last_cmd = 0.0
         self._status = SafetyStatus.build(
             t_s=0.0,
             state="clear",
@@ -198,7 +197,6 @@ class SafetyLayer:
         """Step the drive with its command clamped to the cap; brake a vehicle over the cap at
         brake_decel_m_s2 (the drive's own rate limit supplies accel_max of it)."""
         raw = drive.speed_cmd
-        self._last_cmd = raw
         cap = self.speed_cap_m_s
         if cap is None:
             drive.step(dt_s)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
@@ -46,7 +46,6 @@ class SafetyStatus:
     protective_stops: int
     stopped_since_s: float | None
     field_speed_m_s: float = 0.0
-    extra: dict[str, Any] = field(default_factory=dict)
 
     @staticmethod
     def build(**kw: Any) -> SafetyStatus:
