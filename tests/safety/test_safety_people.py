@@ -76,3 +76,16 @@ def test_navigate_to_holds_for_a_person_and_resumes_when_they_leave() -> None:
     assert out.result["safety_holds"] >= 1  # it waited in a protective stop
     assert w.safety_status().protective_stops >= 1
     assert w.safety_status().state in ("clear", "warning")
+
+
+def test_navigate_to_fails_with_safety_stop_when_a_person_stays_in_the_way() -> None:
+    # person_b stands on the lane (the map does not know people: the route runs through them).
+    w = World("warehouse", seed=0, realism="ideal", use_gl=False)
+    w.teleport_base([-2.2, -2.8, 0.0])
+    out = execute_in_world(
+        w, "navigate_to", {"pose": [2.6, -2.8, 0.0], "safety_timeout_s": 3.0}, max_sim_s=40.0
+    )
+    assert not out.success and out.failure_reason == "safety_stop"
+    assert "protective stop for 3 s" in out.result["failure_detail"]
+    front = w.true_base_pose()[0] + w.safety.contour_now.x_front_m
+    assert 0.0 < (1.6 - 0.22) - front < 0.3  # it stood just short of them
