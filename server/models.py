@@ -227,6 +227,7 @@ class Event(BaseModel):
         "done",
         "audio",
         "base",
+        "safety",
     ]
     t: float
     data: Any

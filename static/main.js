@@ -11,6 +11,7 @@ import { createSensorPanel } from "./plots.js";
 import { createReplay } from "./replay.js";
 import { createFixtureReadout } from "./fixtures.js";
 import { createMapPanel } from "./map.js";
+import { createSafetyReadout, drawSafety } from "./safety.js";
 
 const feed = createFeed();
 const header = createHeader(feed);
@@ -19,6 +20,10 @@ const cameras = createCameraPanel();
 const fixtures = createFixtureReadout();
 // Exported for overlays that draw on the map (`mapPanel.addLayer`, see map.js).
 export const mapPanel = createMapPanel();
+const safety = createSafetyReadout();
+// The safety fields and people over the map: the latest status from the state stream.
+let lastSafety = null;
+mapPanel.addLayer((ctx, view) => drawSafety(ctx, lastSafety, view.toPx));
 let currentId = null; // the job the header, tree and feed show
 let tree = null;
 let historyFor = null;
@@ -77,6 +82,8 @@ const REPLAY_LIVE = new Set(["job", "estop"]);
 function onEvent(ev) {
   const d = ev.data || {};
   if (ev.type === "state") fixtures.onState(replay.active() ? null : d); // live only
+  if (ev.type === "state") { safety.onState(replay.active() ? null : d); lastSafety = replay.active() ? null : d.safety || null; }
+  if (ev.type === "safety" && !replay.active()) safety.onSafety(d);
   if (replay.active() && !REPLAY_LIVE.has(ev.type)) return;
   switch (ev.type) {
     case "state": header.setSimTime(ev.t); header.setEstop(Boolean(d.estop)); sensors.onState(ev.t, d); break;

@@ -125,7 +125,7 @@ def test_the_lidar_sees_a_walker() -> None:
 
 
 def test_the_agv_cannot_push_a_walker() -> None:
-    w = World(warehouse_with_walkers(1), seed=0, use_gl=False)
+    w = World(warehouse_with_walkers(1), seed=0, use_gl=False, safety=False)
     wk = _walkers(w)
     wk.place("walker_0", (-2.0, 0.3))  # a leg in line with the left fork, 0.6 m behind its tip
     for _ in range(20):  # reverse into them for 2 s
