@@ -13,6 +13,7 @@ from numpy.typing import NDArray
 
 from ..._spatial import FloatArray, invert_transform
 from ..._world import World
+from ._depth import DepthView
 from ._errors import HandTrackingError
 from ._image import F_MJ_OPT, Pinhole
 
@@ -25,7 +26,9 @@ class StereoFrame:
 
     Camera poses are MuJoCo camera frames (−z forward, +y up) through the believed
     (mis-calibrated) extrinsics; `q_rad` is the believed robot configuration (the order of
-    world.robot.joint_names) whose forward kinematics predicts the hand pose."""
+    world.robot.joint_names) whose forward kinematics predicts the hand pose. `depth` is the
+    head's depth image taken with the pair (None: the robot has none, or it was not asked
+    for), which the tracker fuses for the depth the stereo edges see poorly."""
 
     images: dict[str, NDArray[np.uint8]]
     cameras: tuple[str, str]
@@ -34,6 +37,7 @@ class StereoFrame:
     q_rad: FloatArray
     T_world_hand_fk: FloatArray
     t_s: float
+    depth: DepthView | None = None
 
     @property
     def T_left_right_opt(self) -> FloatArray:
@@ -67,11 +71,14 @@ def capture_frame(
     images: dict[str, NDArray[np.uint8]] | None = None,
     cameras: tuple[str, str] = (STEREO_LEFT, STEREO_RIGHT),
     frame: str | None = None,
+    depth: bool = True,
 ) -> StereoFrame:
     """Render (or take) both stereo images and read the believed rig and FK prediction.
 
     `q_rad` overrides the believed configuration (a test injects joint errors this way);
-    `images` overrides the rendered images (a test draws distractors into them).
+    `images` overrides the rendered images (a test draws distractors into them). With
+    `depth` the robot's depth camera (its first camera of kind "depth", if it has one) is
+    read too, with the realism preset's noise, through its believed extrinsics.
     """
     if world.cameras is None:
         raise HandTrackingError("bad_input", "the world has no camera rig")
@@ -100,6 +107,16 @@ def capture_frame(
                 f"image for {c!r} must be {k.height}×{k.width}×3 uint8, got {im.shape} {im.dtype}",
             )
         T[c] = world.T_world_camera(c, believed=True)
+    view = None
+    tof = [s.name for s in world.cameras.specs if s.kind == "depth"] if depth else []
+    if tof:
+        k = world.cameras.intrinsics(tof[0])
+        view = DepthView(
+            tof[0],
+            world.depth_image(tof[0], noisy=True),
+            Pinhole(float(k.f_px), float(k.cx), float(k.cy), int(k.width), int(k.height)),
+            world.T_world_camera(tof[0], believed=True),
+        )
     return StereoFrame(
         {c: np.asarray(images[c]) for c in cameras},
         (cameras[0], cameras[1]),
@@ -108,4 +125,5 @@ def capture_frame(
         q,
         world.robot.frame_pose(q, tool_site(world) if frame is None else frame),
         world.sim_time_s,
+        view,
     )

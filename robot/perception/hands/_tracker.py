@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 from ..._spatial import FloatArray, invert_transform, make_transform
 from ..._world import World
 from ._classifier import FEATURES, ConvergenceClassifier, load_classifier
+from ._depth import DepthPoints, hand_pixels, hand_sdf, pixel_rays
 from ._edges import EdgeModel, edge_model
 from ._errors import HandTrackingError
 from ._frame import StereoFrame, tool_site
@@ -91,6 +92,16 @@ class TrackerConfig:
     # seed's pose (the first pass decides them at the FK prediction, 1 cm off: points that
     # are hidden or beside another outline at the true pose get used, and biased the fit).
     refine_radii_px: tuple[int, ...] = (3, 3, 3)
+    # Depth fusion (see _depth.py): the frame's depth pixels on the hand enter the pose step
+    # as a third kind of row, with its own robust scale floored at `depth_floor_m` (what the
+    # primitives' facets and mixed pixels leave even without sensor noise). Pixels within
+    # `depth_erode_px` of the hand's outline at the model pose are not used (the pose is up
+    # to a centimetre off there), nor are points farther than `depth_gate_m` from the surface.
+    use_depth: bool = True
+    depth_floor_m: float = 0.001
+    depth_erode_px: int = 2
+    depth_gate_m: float = 0.02
+    min_depth_points: int = 20  # fewer hand pixels: edges alone
 
 
 @dataclass(frozen=True)
@@ -165,6 +176,8 @@ class _Prepared:
     grads: tuple[Gradients, Gradients]
     T_opt_hand_fk: FloatArray  # the pose the model was built at (the FK prediction at first)
     T_rl: FloatArray  # right optical ← left optical
+    geometry: HandGeometry | None = None  # the hand's primitives (for depth rows)
+    depth: DepthPoints | None = None  # depth pixels on the hand (None: edges alone)
 
 
 class HandTracker:
@@ -184,6 +197,7 @@ class HandTracker:
         self._data = mujoco.MjData(self._model)
         self._geoms = hand_geoms(self._model, self.frame)
         self._slices = int(self._model.vis.quality.numslices)  # how round geoms are drawn
+        self._prim_of_geom = {int(g): i for i, g in enumerate(self._geoms)}
         # Scene objects are not part of the robot's belief about itself: park every free body
         # far below the floor so visibility rays meet only the robot (and fixed furniture).
         for j in range(self._model.njnt):
@@ -246,7 +260,7 @@ class HandTracker:
         return in_view, ok
 
     def _cast(
-        self, origin_m: FloatArray, targets_m: FloatArray
+        self, origin_m: FloatArray, targets_m: FloatArray, exclude_body: int = -1
     ) -> tuple[NDArray[np.int32], NDArray[np.bool_]]:
         """First geom hit by each ray origin → target, and whether it stops short of the target
         by more than the visibility tolerance."""
@@ -256,7 +270,7 @@ class HandTracker:
         dist = np.zeros(n)
         mujoco.mj_multiRay(
             self._model, self._data, origin_m.copy(), rays.ravel(),
-            np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, -1, geomid, dist, None, n, 1e9,
+            np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, exclude_body, geomid, dist, None, n, 1e9,
         )  # fmt: skip
         length = np.linalg.norm(rays, axis=1)
         # Unnormalised rays: dist is the fraction of the way to the target.
@@ -281,7 +295,14 @@ class HandTracker:
             left = frame.cameras[0]
             T_world_hand = frame.T_world_cam[left] @ F_MJ_OPT @ T_opt_hand
             move = frame.T_world_hand_fk @ invert_transform(T_world_hand)
-            frame = replace(frame, T_world_cam={c: move @ T for c, T in frame.T_world_cam.items()})
+            depth = frame.depth
+            if depth is not None:
+                depth = replace(depth, T_world_cam=move @ depth.T_world_cam)
+            frame = replace(
+                frame,
+                T_world_cam={c: move @ T for c, T in frame.T_world_cam.items()},
+                depth=depth,
+            )
         left, right = frame.cameras
         geometry = self._geometry(frame.q_rad)
         T_hw = invert_transform(frame.T_world_hand_fk)
@@ -306,7 +327,46 @@ class HandTracker:
             grads or (image_gradients(frame.images[left]), image_gradients(frame.images[right])),
             T_opt_model,
             invert_transform(frame.T_left_right_opt),
+            geometry,
+            self._depth_points(frame, model),
         )
+
+    def _depth_points(self, frame: StereoFrame, model: EdgeModel) -> DepthPoints | None:
+        """The depth pixels whose rays, cast at the model pose, hit the hand well inside its
+        outline, as points in the left optical frame; None without depth or with too few."""
+        cfg, view = self.config, frame.depth
+        if not cfg.use_depth or view is None:
+            return None
+        K, T_wc = view.intrinsics, view.T_world_cam
+        T_wh = frame.T_world_hand_fk
+        # The hand's image in the depth camera, bounded by its edge points (plus the erosion).
+        X = (model.points_m @ T_wh[:3, :3].T + T_wh[:3, 3] - T_wc[:3, 3]) @ T_wc[:3, :3]
+        X = X[X[:, 2] < -0.05]
+        if len(X) == 0:
+            return None
+        u = K.cx + K.f_px * X[:, 0] / -X[:, 2]
+        v = K.cy - K.f_px * X[:, 1] / -X[:, 2]
+        m = cfg.depth_erode_px + 1
+        u0, u1 = max(int(np.floor(u.min())) - m, 0), min(int(np.ceil(u.max())) + m, K.width - 1)
+        v0, v1 = max(int(np.floor(v.min())) - m, 0), min(int(np.ceil(v.max())) + m, K.height - 1)
+        if u1 < u0 or v1 < v0:
+            return None
+        vv, uu = np.mgrid[v0 : v1 + 1, u0 : u1 + 1]
+        rays_c = pixel_rays(K, uu.ravel(), vv.ravel())
+        # The camera moved with the model pose may sit inside its own head: skip the head.
+        cam_id = mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_CAMERA, view.camera)
+        head = int(self._model.cam_bodyid[cam_id]) if cam_id >= 0 else -1
+        geomid, _ = self._cast(T_wc[:3, 3], T_wc[:3, 3] + rays_c @ T_wc[:3, :3].T, head)
+        hit = np.isin(geomid, self._geoms).reshape(uu.shape)
+        z = view.depth_m[v0 : v1 + 1, u0 : u1 + 1]
+        sel = (hand_pixels(hit, cfg.depth_erode_px) & np.isfinite(z)).ravel()
+        if np.count_nonzero(sel) < cfg.min_depth_points:
+            return None
+        p_c = rays_c[sel] * z.ravel()[sel, None].astype(float)  # rays have z = −1: z-depth
+        T_lc = F_MJ_OPT @ invert_transform(frame.T_world_cam[frame.cameras[0]]) @ T_wc
+        X_left = p_c @ T_lc[:3, :3].T + T_lc[:3, 3]
+        prim = np.array([self._prim_of_geom[int(g)] for g in geomid[sel]], dtype=int)
+        return DepthPoints(X_left, prim)
 
     def _measure(
         self, frame: StereoFrame, prep: _Prepared, R: FloatArray, t: FloatArray, radius: int
@@ -406,7 +466,24 @@ class HandTracker:
                 groups, floor = np.zeros(2 * N, dtype=int), np.asarray(cfg.floor_px[:1])
             d = np.where(mask, d, 0.0)
             eid = np.tile(prep.model.edge_id, 2) if cfg.edge_robust else None
+            n_edge_rows = rows.shape[1]
+            if prep.depth is not None and prep.geometry is not None:
+                rows_d, d_d, mask_d = self._depth_rows(prep, R[act], t[act])
+                rows = np.concatenate([rows, rows_d], axis=1)
+                d = np.concatenate([d, d_d], axis=1)
+                mask = np.concatenate([mask, mask_d], axis=1)
+                groups = np.concatenate([groups, np.full(len(prep.depth), groups.max() + 1)])
+                floor = np.append(floor, cfg.depth_floor_m)
+                if eid is not None:
+                    eid = np.concatenate([eid, eid.max() + 1 + prep.depth.prim])
             delta, w, scale, H = irls_steps(rows, d, mask, groups, floor, edges=eid)
+            if rows.shape[1] > n_edge_rows:
+                # The classifier's statistics describe the edges (what it was trained on).
+                info_d = w[:, n_edge_rows:] / scale[:, -1:] ** 2
+                rows_d = rows[:, n_edge_rows:]
+                H = H - (rows_d * info_d[..., None]).transpose(0, 2, 1) @ rows_d
+                rows, d, mask = rows[:, :n_edge_rows], d[:, :n_edge_rows], mask[:, :n_edge_rows]
+                w = w[:, :n_edge_rows]
             r = d - (rows @ delta[..., None])[..., 0]
             residual = np.sqrt(np.sum(w * r**2, axis=1) / np.maximum(w.sum(axis=1), 1e-9))
             R[act], t[act] = apply_steps(R[act], t[act], delta, cfg.max_step_m, cfg.max_step_rad)
@@ -447,6 +524,25 @@ class HandTracker:
             )
             for k in range(S)
         ]
+
+    def _depth_rows(
+        self, prep: _Prepared, R: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+        """Pose rows (A×P×6), signed surface distances [m] (A×P) and use mask of the depth
+        points at A poses: moving the hand by (v, ω) moves its surface at a point X by
+        n·(v + ω × (X − t)) along the normal n, so the step that zeroes a point's distance
+        satisfies that row · step = distance."""
+        assert prep.depth is not None and prep.geometry is not None
+        X = prep.depth.X_left
+        A, P = len(t), len(X)
+        p_h = np.einsum("spi,sij->spj", X[None, :, :] - t[:, None, :], R)  # Rᵀ (X − t)
+        dist, n_h = hand_sdf(prep.geometry, p_h)
+        n_c = np.einsum("sij,spj->spi", R, n_h)
+        rows = pose_rows(
+            n_c.reshape(-1, 3), np.tile(X, (A, 1)), np.repeat(t, P, axis=0)
+        ).reshape(A, P, 6)
+        mask = np.abs(dist) < self.config.depth_gate_m
+        return rows, np.where(mask, dist, 0.0), mask
 
     def _merge(
         self, R: FloatArray, t: FloatArray, act: NDArray[np.int_], twin: NDArray[np.int_]
