@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 
 from ..._spatial import FloatArray
 from ._image import Pinhole
-from ._model import HandGeometry
+from ._model import HandGeometry, Primitive
 
 
 @dataclass(frozen=True)
@@ -105,21 +105,42 @@ def _cylinder(p: FloatArray, r: float, h: float) -> tuple[FloatArray, FloatArray
     return d, np.where((n_out > 0)[..., None], g_out, g_in)
 
 
-def hand_sdf(geometry: HandGeometry, p_hand: FloatArray) -> tuple[FloatArray, FloatArray]:
-    """Signed distance [m] of hand-frame points (…×3) to the union of the hand's primitives,
-    and the outward unit normal of the nearest one (hand frame)."""
+def _primitive_sdf(prim: Primitive, p_hand: FloatArray) -> tuple[FloatArray, FloatArray]:
+    T = prim.T_hand_geom
+    p_g = (p_hand - T[:3, 3]) @ T[:3, :3]
+    if prim.kind == "box":
+        d, n_g = _box(p_g, prim.size_m[:3])
+    elif prim.kind == "capsule":
+        d, n_g = _capsule(p_g, float(prim.size_m[0]), float(prim.size_m[1]))
+    else:
+        d, n_g = _cylinder(p_g, float(prim.size_m[0]), float(prim.size_m[1]))
+    return d, n_g @ T[:3, :3].T
+
+
+def hand_sdf(
+    geometry: HandGeometry, p_hand: FloatArray, prim: NDArray[np.int_] | None = None
+) -> tuple[FloatArray, FloatArray]:
+    """Signed distance [m] of hand-frame points (…×P×3) to the hand's surface, and the
+    outward unit surface normals (hand frame).
+
+    Without `prim`, the surface is the union of all primitives (the nearest one decides).
+    With `prim` (P primitive indices, as `DepthPoints.prim`) each point is measured against
+    its own primitive only: the association made where its ray hit the model, a twelfth of
+    the work, and no switching between a finger and the palm behind it from one step to the
+    next.
+    """
+    if prim is not None:
+        d = np.zeros(p_hand.shape[:-1])
+        n = np.zeros(p_hand.shape)
+        for i in np.unique(prim):
+            sel = prim == i
+            d[..., sel], n[..., sel, :] = _primitive_sdf(geometry.primitives[i], p_hand[..., sel, :])
+        return d, n
     best_d = np.full(p_hand.shape[:-1], np.inf)
     best_n = np.zeros(p_hand.shape)
-    for prim in geometry.primitives:
-        T = prim.T_hand_geom
-        p_g = (p_hand - T[:3, 3]) @ T[:3, :3]
-        if prim.kind == "box":
-            d, n_g = _box(p_g, prim.size_m[:3])
-        elif prim.kind == "capsule":
-            d, n_g = _capsule(p_g, float(prim.size_m[0]), float(prim.size_m[1]))
-        else:
-            d, n_g = _cylinder(p_g, float(prim.size_m[0]), float(prim.size_m[1]))
+    for pr in geometry.primitives:
+        d, n_h = _primitive_sdf(pr, p_hand)
         closer = d < best_d
         best_d = np.where(closer, d, best_d)
-        best_n = np.where(closer[..., None], n_g @ T[:3, :3].T, best_n)
+        best_n = np.where(closer[..., None], n_h, best_n)
     return best_d, best_n

@@ -92,6 +92,13 @@ class TrackerConfig:
     # seed's pose (the first pass decides them at the FK prediction, 1 cm off: points that
     # are hidden or beside another outline at the true pose get used, and biased the fit).
     refine_radii_px: tuple[int, ...] = (3, 3, 3)
+    # The seed at the FK prediction runs first, and the others only when the classifier is
+    # less sure than this that it converged: most frames need one seed, and a run this
+    # confident was never a diverged one in training (see tools/train_hand_tracker.py).
+    confident_p: float = 0.9
+    # A seed stops iterating at the final search range once its step is below both of these.
+    stop_m: float = 5e-5
+    stop_rad: float = np.deg2rad(0.05)
     # Depth fusion (see _depth.py): the frame's depth pixels on the hand enter the pose step
     # as a third kind of row, with its own robust scale floored at `depth_floor_m` (what the
     # primitives' facets and mixed pixels leave even without sensor noise). Pixels within
@@ -436,6 +443,7 @@ class HandTracker:
         stats = np.zeros((S, len(FEATURES)))
         n_ok = np.zeros(S, dtype=int)
         twin = np.arange(S)  # a seed that joined another's pose follows that one from then on
+        iters = np.zeros(S, dtype=int)
         act = np.arange(S)
         coarse = replace(prep, model=prep.model.subset(np.arange(N) % cfg.coarse_stride == 0))
         full = prep
@@ -507,6 +515,15 @@ class HandTracker:
                 ],
                 axis=1,
             )
+            iters[act] = i + 1
+            if radius <= radii[-1]:
+                # At the final search range, a seed whose step has become negligible has
+                # converged to where its edges are: further iterations would find them again.
+                moved = np.linalg.norm(delta[:, :3], axis=1) >= cfg.stop_m
+                moved |= np.linalg.norm(delta[:, 3:], axis=1) >= cfg.stop_rad
+                act = act[moved]
+                if len(act) == 0:
+                    break
             if i + 1 < len(radii):
                 act = self._merge(R, t, act, twin)
         # A merged seed ends where the seed it joined ends (follow chains of joins).
@@ -519,7 +536,7 @@ class HandTracker:
             SeedRun(
                 make_transform(R[twin[k]], t[twin[k]]),
                 stats[twin[k]].copy(),
-                len(radii),
+                int(iters[twin[k]]),
                 int(n_ok[twin[k]]),
             )
             for k in range(S)
@@ -536,7 +553,7 @@ class HandTracker:
         X = prep.depth.X_left
         A, P = len(t), len(X)
         p_h = np.einsum("spi,sij->spj", X[None, :, :] - t[:, None, :], R)  # Rᵀ (X − t)
-        dist, n_h = hand_sdf(prep.geometry, p_h)
+        dist, n_h = hand_sdf(prep.geometry, p_h, prep.depth.prim)
         n_c = np.einsum("sij,spj->spi", R, n_h)
         rows = pose_rows(
             n_c.reshape(-1, 3), np.tile(X, (A, 1)), np.repeat(t, P, axis=0)
@@ -583,8 +600,16 @@ class HandTracker:
         prep = self.prepare(frame)
         if isinstance(prep, str):
             return replace(base, compute_s=time.perf_counter() - t0, detail=prep)
-        runs = self.run_seeds(frame, prep, self.seeds(prep))
+        seeds = self.seeds(prep)
+        runs = self.run_seeds(frame, prep, seeds[:1])
         prob = self.classifier.probability(np.array([r.features for r in runs]))
+        if len(seeds) > 1 and prob[0] < max(self.config.confident_p, self.classifier.accept_p):
+            # The FK prediction's own run is not convincing: try the other seeds (in one
+            # batch, where they may merge) and take the best of all.
+            runs = runs + self.run_seeds(frame, prep, seeds[1:])
+            prob = np.concatenate(
+                [prob, self.classifier.probability(np.array([r.features for r in runs[1:]]))]
+            )
         best = int(np.argmax(prob))
         run, T_fk, refined = runs[best], prep.T_opt_hand_fk, 0
         if self.config.refine_radii_px:
