@@ -19,6 +19,7 @@ export const API = {
   cameras: "/api/cameras",
   cameraImage: (name) => `/api/cameras/${name}/image.jpg`,
   detections: (name) => `/api/cameras/${name}/detections`,
+  handOverlay: (name) => `/api/cameras/${name}/hand_overlay`,
   events: "/api/events",
   jobReplay: (id) => `/api/jobs/${id}/replay`,
   jobReplayFrame: (id) => `/api/jobs/${id}/replay/frame`,

@@ -2,7 +2,7 @@
 
 For each episode: a World (bench scene, realistic preset, GL rendering) seeded from --seed,
 hand poses sampled over the workspace, and at each pose tracking runs from the default seeds
-plus perturbed ones (up to 3.5 cm / 12° off the FK prediction), labelled converged when they end
+plus perturbed ones (up to 6 cm / 20° off the FK prediction), labelled converged when they end
 within 5 mm / 3° of the true hand pose (the paper's precision: the
 right basin, not a precision grade) in the true camera frame. Logistic regression on the
 runs' own statistics; the weights are written as JSON (default: the shipped file). The same

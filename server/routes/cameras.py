@@ -9,8 +9,10 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from fastapi import APIRouter, HTTPException, Path, Response
 from PIL import Image
+from pydantic import BaseModel, Field
 
 from robot import CameraSpec, quat_wxyz_to_matrix
+from robot.perception.hands import last_hand_overlay
 
 from ..auth import CurrentViewer
 from ..models import AUTH_RESPONSES, CameraInfo, Detection, ErrorBody
@@ -147,3 +149,53 @@ def depth(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> Response:
     buf = io.BytesIO()
     Image.fromarray(mm).save(buf, format="PNG")
     return Response(buf.getvalue(), media_type="image/png", headers={"Cache-Control": "no-store"})
+
+
+Polyline = list[tuple[float, float]]
+
+
+class HandOverlay(BaseModel):
+    """The latest hand track drawn into one camera's image (pixels, origin top-left)."""
+
+    camera: str
+    status: Literal["none", "tracked", "not_visible", "not_converged"] = Field(
+        ..., description="none: nothing tracked yet, or not in this camera's image"
+    )
+    t: float | None = Field(None, description="simulated time of the tracked frame [s]")
+    probability: float = Field(0.0, description="the convergence classifier's p(converged)")
+    fk: list[Polyline] = Field(
+        default_factory=list, description="the hand where forward kinematics puts it"
+    )
+    tracked: list[Polyline] = Field(
+        default_factory=list, description="the hand where the stereo cameras see it"
+    )
+    fk_offset_mm: float | None = Field(None, description="seen − FK hand position [mm]")
+
+
+@router.get(
+    "/api/cameras/{name}/hand_overlay", response_model=HandOverlay, responses=NOT_FOUND
+)
+def hand_overlay(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> HandOverlay:
+    """The last `track_hand` result's hand outlines in this (stereo) camera's image: the FK
+    hand and the tracked hand, each one polyline per visible hand edge. Drawn through the
+    believed camera pose, so the tracked outline lies on the hand in the image and the FK
+    outline shows where the robot believed it was."""
+    _camera(rt, name)
+    payload = last_hand_overlay(rt.world)
+    if payload is None or name not in payload["outlines"]:
+        return HandOverlay(camera=name, status="none")
+    lines = payload["outlines"][name]
+    offset = None
+    if payload["T_world_hand"] is not None:
+        seen = np.asarray(payload["T_world_hand"])[:3, 3]
+        fk = np.asarray(payload["T_world_hand_fk"])[:3, 3]
+        offset = round(float(np.linalg.norm(seen - fk)) * 1e3, 2)
+    return HandOverlay(
+        camera=name,
+        status=payload["status"],
+        t=float(payload["t"]),
+        probability=float(payload["probability"]),
+        fk=[[(float(u), float(v)) for u, v in pl] for pl in lines["fk"]],
+        tracked=[[(float(u), float(v)) for u, v in pl] for pl in lines["tracked"]],
+        fk_offset_mm=offset,
+    )

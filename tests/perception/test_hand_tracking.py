@@ -30,6 +30,7 @@ from robot.perception.hands import (
     edge_model,
     edge_normals,
     fit_logistic,
+    hand_sdf,
     irls_step,
     irls_steps,
     labelled_runs,
@@ -53,12 +54,13 @@ def _tilt(axis: list[float], deg: float) -> np.ndarray:
     return quat_wxyz_to_matrix(np.concatenate([[np.cos(h)], np.sin(h) * a]))
 
 
-# Spread over the workspace (x 0.36-0.57 m, y -0.18-0.2 m, z 0.95-1.06 m), yaw -1 to 1.2 rad,
-# two tilted 20-25 deg: the "centre" and "right" poses alone had let a tracker that was 2.4 deg
-# off at one of them pass on a lucky layout. Margins on this layout (seed 0) are thin at two:
-# "right" 0.9 deg (the visible fingers side by side, so the wrist-axis rotation moves them in
-# depth: 0.04 px of disparity per degree; 1.0-1.05 deg on seeds 1-3) and "high_far_left"
-# 1.9 mm (0.7-2.4 mm on seeds 1-3).
+# Spread over the workspace (x 0.36-0.57 m, y -0.18-0.2 m, z 0.9-1.06 m), yaw -1 to 1.2 rad,
+# three tilted 15-25 deg: the "centre" and "right" poses alone had let a tracker that was
+# 2.4 deg off at one of them pass on a lucky layout. The three with the fingers pointing at the
+# cameras ("near_left", "near_left_low", "mid_left") are where depth decides: with stereo edges
+# alone (TrackerConfig(use_depth=False)) they ended 2.7 mm off along the optical axis, not
+# converged, and 1.6 mm off; fusing the time-of-flight depth brings every pose here within
+# 0.5 mm / 0.8 deg (seed 0; "right" keeps the thinnest margin, 0.6-0.8 deg).
 POSES = {
     "centre": make_transform(yaw_matrix(0.4) @ R_DOWN, np.array([0.45, 0.1, 0.95])),
     "right": make_transform(yaw_matrix(-0.3) @ R_DOWN, np.array([0.5, -0.12, 1.0])),
@@ -69,6 +71,10 @@ POSES = {
     ),
     "high_far_left": make_transform(
         _tilt([0, 1, 0], -20) @ yaw_matrix(-0.5) @ R_DOWN, np.array([0.55, 0.2, 1.06])
+    ),
+    "mid_left": make_transform(yaw_matrix(1.4) @ R_DOWN, np.array([0.42, 0.16, 0.9])),
+    "near_left_low": make_transform(
+        _tilt([0, 1, 0], 15) @ yaw_matrix(0.6) @ R_DOWN, np.array([0.37, 0.2, 0.9])
     ),
 }
 
@@ -102,20 +108,7 @@ def _wrong_joints(w: World, trans_m: float = 0.01, rot_deg: float = 3.0) -> np.n
     return q_wrong
 
 
-# Known shortfall, kept visible: at "near_left" (hand 0.88 m away, fingers pointing at the
-# camera) the tracker ends 2.6 mm / 0.5 deg off, nearly all of it along the optical axis. Depth
-# comes from disparity, 0.035 px per mm there, and a few edges whose left and right images are
-# located 0.2-0.8 px apart (a neighbouring hand part or the background seen differently from
-# the two viewpoints) outweigh the rest; see the issue note.
-NEAR_LEFT_DEPTH = pytest.mark.xfail(
-    strict=True, reason="hand tracking ends 2.6 mm off in depth at the near_left pose"
-)
-
-
-@pytest.mark.parametrize(
-    "pose",
-    [pytest.param(p, marks=NEAR_LEFT_DEPTH) if p == "near_left" else p for p in sorted(POSES)],
-)
+@pytest.mark.parametrize("pose", sorted(POSES))
 def test_recovers_the_true_hand_pose_from_wrong_joint_angles(world: World, pose: str) -> None:
     _present(world, pose)
     q_wrong = _wrong_joints(world)
@@ -412,3 +405,88 @@ def test_grouped_irls_weights_each_kind_by_its_scale_and_drops_a_shifted_edge() 
     assert scale[0, 0] > 10 * scale[0, 1], scale
     assert err[1] < 0.8 * err[0] and err[2] < 0.8 * err[0], err
     assert w[0, bad].max() < 0.05 < 0.5 < w[0, ~bad].mean(), (w[0, bad].max(), w[0, ~bad].mean())
+
+
+def _three_primitives() -> HandGeometry:
+    tilt = make_transform(_tilt([1, 2, 0], 30), np.array([0.05, -0.02, 0.01]))
+    return HandGeometry(
+        (
+            Primitive("b", "box", np.array([0.02, 0.03, 0.01]), tilt, 0),
+            Primitive("c", "capsule", np.array([0.008, 0.02, 0.0]),
+                      make_transform(_tilt([0, 1, 0], 90), np.array([0.0, 0.05, 0.0])), 1),
+            Primitive("y", "cylinder", np.array([0.03, 0.01, 0.0]),
+                      make_transform(np.eye(3), np.array([0.0, 0.0, -0.04])), 2),
+        ),  # fmt: skip
+        np.array([0, 1, 2]),
+        np.array([0]),
+    )
+
+
+def test_hand_sdf_distances_and_normals_match_finite_differences() -> None:
+    """The signed distance of the union of a box, a capsule and a cylinder: its normals
+    against central differences of the distance itself, and known distances."""
+    geo = _three_primitives()
+    rng = np.random.default_rng(7)
+    p = rng.uniform(-0.08, 0.1, size=(400, 3))
+    d, n = hand_sdf(geo, p)
+    h = 1e-7
+    fd = np.stack(
+        [(hand_sdf(geo, p + h * e)[0] - hand_sdf(geo, p - h * e)[0]) / (2 * h) for e in np.eye(3)],
+        axis=1,
+    )
+    smooth = np.abs(np.linalg.norm(fd, axis=1) - 1.0) < 1e-4  # off the distance field's kinks
+    assert smooth.mean() > 0.9
+    np.testing.assert_allclose(n[smooth], fd[smooth], atol=1e-5)
+    # With each point's own primitive the answer is that primitive's, not the union's.
+    own = np.full(len(p), 2)
+    d2, _ = hand_sdf(geo, p, own)
+    assert np.all(d2 >= d - 1e-12) and np.any(d2 > d + 1e-3)
+    # 1 cm out from the cylinder's bottom cap, from its side, and 5 mm inside the capsule.
+    q = np.array([[0.0, 0.0, -0.06], [0.04, 0.0, -0.04], [0.0, 0.05, 0.003]])
+    np.testing.assert_allclose(hand_sdf(geo, q)[0], [0.01, 0.01, -0.005], atol=1e-12)
+
+
+def test_depth_rows_predict_the_change_of_surface_distance() -> None:
+    """A point's surface distance changes with a pose step (v, ω) by −row·(v, ω), the row the
+    tracker builds from the surface normal exactly as for an edge (pose_rows)."""
+    geo = _three_primitives()
+    rng = np.random.default_rng(8)
+    R0, t0 = _tilt([0.3, 1, 0.2], 40), np.array([0.02, -0.01, 0.9])
+    X = rng.uniform(-0.06, 0.08, size=(60, 3)) @ R0.T + t0  # camera-frame points
+
+    def dist(R: np.ndarray, t: np.ndarray) -> np.ndarray:
+        return hand_sdf(geo, (X - t) @ R)[0]
+
+    d0, n_h = hand_sdf(geo, (X - t0) @ R0)
+    rows = pose_rows(n_h @ R0.T, X, np.tile(t0, (len(X), 1)))
+    h = 1e-7
+    for k in range(6):
+        step = np.zeros((1, 6))
+        step[0, k] = h
+        R1, t1 = apply_steps(R0[None], t0[None], step, 1.0, 1.0)
+        fd = (dist(R1[0], t1[0]) - d0) / h
+        ok = np.abs(fd + rows[:, k]) < 1e-4 * (1 + np.abs(rows[:, k]))
+        assert ok.mean() > 0.9, (k, ok.mean())  # all but points on a kink of the field
+
+
+def test_depth_points_lie_on_the_hand(world: World) -> None:
+    """The depth pixels the tracker picks at the FK prediction (1 cm / 3 deg off) are on the
+    true hand's surface: not the table beside the fingers, not the arm behind the wrist."""
+    _present(world, "near_left")
+    frame = capture_frame(world, q_rad=_wrong_joints(world))
+    assert frame.depth is not None and frame.depth.camera == "tof"
+    tracker = HandTracker(world)
+    prep = tracker.prepare(frame)
+    assert not isinstance(prep, str), prep
+    assert prep.depth is not None and prep.geometry is not None
+    assert len(prep.depth) >= 100, len(prep.depth)
+    T_true = np.diag([1.0, -1.0, -1.0, 1.0]) @ true_hand_in_camera(world)  # left optical frame
+    p_h = (prep.depth.X_left - T_true[:3, 3]) @ T_true[:3, :3]
+    d = np.abs(hand_sdf(prep.geometry, p_h)[0])
+    assert np.median(d) < 0.001 and np.percentile(d, 95) < 0.003, (
+        np.median(d), np.percentile(d, 95)
+    )
+    # Without a depth image the tracker uses edges alone (and says nothing is wrong).
+    no_depth = capture_frame(world, q_rad=_wrong_joints(world), depth=False)
+    prep2 = tracker.prepare(no_depth)
+    assert not isinstance(prep2, str) and prep2.depth is None

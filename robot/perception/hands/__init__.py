@@ -6,7 +6,8 @@ correction from where forward kinematics puts the hand to where the cameras see 
 clear ``not_visible`` / ``not_converged`` status and no pose. The pieces are public for tests,
 benchmarks and training: the hand's primitives (`hand_geometry`), its edge model
 (`edge_model`), image gradients and normal search, left/right consistency
-(`consistent_pairs`), the robust pose step (`irls_step`) and the convergence classifier.
+(`consistent_pairs`), the depth camera's hand points (`hand_sdf`), the robust pose step
+(`irls_step`) and the convergence classifier.
 """
 
 from ._classifier import (
@@ -18,6 +19,7 @@ from ._classifier import (
     fit_logistic,
     load_classifier,
 )
+from ._depth import DepthPoints, DepthView, hand_sdf
 from ._edges import CREASE, SILHOUETTE, EdgeModel, edge_model
 from ._errors import HandTrackingError
 from ._frame import (
@@ -32,7 +34,7 @@ from ._image import Gradients, Pinhole, edge_normals, image_gradients, project, 
 from ._model import HandGeometry, Primitive, hand_bodies, hand_geometry, hand_geoms
 from ._overlay import hand_outlines, overlay_payload
 from ._pose import apply_steps, irls_step, irls_steps, pose_rows, tukey_weights
-from ._skill import track_hand, tracker_for
+from ._skill import last_hand_overlay, track_hand, tracker_for
 from ._staging import (
     WORKSPACE_HI_M,
     WORKSPACE_LO_M,
@@ -67,6 +69,8 @@ __all__ = [
     "WORKSPACE_HI_M",
     "WORKSPACE_LO_M",
     "ConvergenceClassifier",
+    "DepthPoints",
+    "DepthView",
     "EdgeMatches",
     "EdgeModel",
     "Gradients",
@@ -92,10 +96,12 @@ __all__ = [
     "hand_geometry",
     "hand_geoms",
     "hand_outlines",
+    "hand_sdf",
     "image_gradients",
     "irls_step",
     "irls_steps",
     "labelled_runs",
+    "last_hand_overlay",
     "load_classifier",
     "overlay_payload",
     "perturbed_seeds",

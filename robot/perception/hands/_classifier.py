@@ -20,8 +20,8 @@ from numpy.typing import NDArray
 from ..._spatial import FloatArray
 from ._errors import HandTrackingError
 
-CLASSIFIER_FILE = "hand_convergence_v1.json"
-FORMAT_VERSION = 1
+CLASSIFIER_FILE = "hand_convergence_v2.json"
+FORMAT_VERSION = 2  # 2: the depth features
 
 # What a seed's run reports about itself at its last iteration (see _tracker.SeedRun).
 FEATURES: tuple[str, ...] = (
@@ -34,6 +34,10 @@ FEATURES: tuple[str, ...] = (
     "moved_mm",  # distance travelled from the FK prediction
     "turned_deg",  # rotation from the FK prediction
     "pos_std_mm",  # largest translation standard deviation of the last step's fit
+    # The depth camera's hand points (NaN without depth: an unmeasured feature is read as
+    # the training mean, so it says nothing either way).
+    "depth_inlier_frac",  # depth points with a non-zero Tukey weight
+    "depth_scale_mm",  # their robust residual scale
 )
 
 
@@ -58,6 +62,7 @@ class ConvergenceClassifier:
 
     def logit(self, x: FloatArray) -> FloatArray:
         z = (np.atleast_2d(np.asarray(x, dtype=float)) - self.mean) / self.std
+        z = np.where(np.isfinite(z), z, 0.0)
         return np.asarray(z @ self.weights + self.bias)
 
     def probability(self, x: FloatArray) -> FloatArray:
@@ -97,9 +102,14 @@ def fit_logistic(
         )
     if y.min() == y.max():
         raise HandTrackingError("bad_input", "training needs both converged and diverged runs")
-    mean, std = X.mean(axis=0), X.std(axis=0)
+    seen = np.isfinite(X).any(axis=0)
+    mean = np.where(seen, np.nanmean(np.where(np.isfinite(X), X, np.nan), axis=0), 0.0) if len(
+        X
+    ) else np.zeros(X.shape[1])
+    std = np.where(seen, np.nanstd(np.where(np.isfinite(X), X, np.nan), axis=0), 1.0)
     std = np.where(std > 1e-12, std, 1.0)
-    Z = np.hstack([(X - mean) / std, np.ones((len(X), 1))])
+    Zf = (X - mean) / std
+    Z = np.hstack([np.where(np.isfinite(Zf), Zf, 0.0), np.ones((len(X), 1))])
     theta = np.zeros(Z.shape[1])
     reg = np.full(Z.shape[1], l2 * len(X))
     reg[-1] = 0.0  # the bias is not shrunk

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import weakref
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -11,6 +12,7 @@ from ..._spatial import FloatArray
 from ..._world import World
 from ._classifier import ConvergenceClassifier
 from ._frame import STEREO_LEFT, STEREO_RIGHT, capture_frame
+from ._overlay import overlay_payload
 from ._tracker import HandTrack, HandTracker, TrackerConfig
 
 _TRACKERS: weakref.WeakKeyDictionary[World, HandTracker] = weakref.WeakKeyDictionary()
@@ -53,3 +55,11 @@ def track_hand(
     """
     frame = capture_frame(world, q_rad=q_rad, images=images, cameras=cameras)
     return tracker_for(world, config, classifier).track(frame)
+
+
+def last_hand_overlay(world: World) -> dict[str, Any] | None:
+    """The console overlay (`overlay_payload`) of the latest frame this world's tracker
+    tracked, or None when it has tracked none (no tracker is made for asking)."""
+    tr = _TRACKERS.get(world)
+    last = None if tr is None or not tr.serves(world) else tr.last
+    return None if last is None else overlay_payload(*last)

@@ -197,6 +197,8 @@ class HandTracker:
         classifier: ConvergenceClassifier | None = None,
     ) -> None:
         self.config = config or TrackerConfig()
+        # The latest frame tracked and its answer (latest wins), for the console's overlay.
+        self.last: tuple[HandTrack, StereoFrame] | None = None
         self._classifier = classifier  # loaded on first use: training runs without one
         self._model = world.mj_model
         self.frame = tool_site(world) if self.config.frame is None else self.config.frame
@@ -252,19 +254,25 @@ class HandTracker:
         e = cfg.occlusion_margin_m
         shifts = [s * e * T_wc[:3, k] for k in (0, 1) for s in (-1.0, 1.0)]
         push_w = cfg.visibility_push_m * model.outward[idx] @ T_wh[:3, :3].T
-        geomid, short = self._cast(T_wc[:3, 3], P_w[idx] + push_w)
+        # The cameras moved with a model pose (see `prepare`) may sit inside their own head.
+        head = self._camera_body(cam)
+        geomid, short = self._cast(T_wc[:3, 3], P_w[idx] + push_w, head)
         clear = ~short
         # Only points the camera sees at all need the (four times dearer) margin rays.
         keep = np.nonzero(clear)[0]
         if len(keep):
             m = len(keep)
             geomid, short = self._cast(
-                T_wc[:3, 3], np.concatenate([P_w[idx[keep]] + d for d in shifts])
+                T_wc[:3, 3], np.concatenate([P_w[idx[keep]] + d for d in shifts]), head
             )
             foreign = (short & ~np.isin(geomid, self._geoms)).reshape(len(shifts), m)
             clear[keep] = ~foreign.any(axis=0)
         ok[idx] = clear
         return in_view, ok
+
+    def _camera_body(self, cam: str) -> int:
+        cam_id = mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_CAMERA, cam)
+        return int(self._model.cam_bodyid[cam_id]) if cam_id >= 0 else -1
 
     def _cast(
         self, origin_m: FloatArray, targets_m: FloatArray, exclude_body: int = -1
@@ -360,9 +368,7 @@ class HandTracker:
             return None
         vv, uu = np.mgrid[v0 : v1 + 1, u0 : u1 + 1]
         rays_c = pixel_rays(K, uu.ravel(), vv.ravel())
-        # The camera moved with the model pose may sit inside its own head: skip the head.
-        cam_id = mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_CAMERA, view.camera)
-        head = int(self._model.cam_bodyid[cam_id]) if cam_id >= 0 else -1
+        head = self._camera_body(view.camera)  # as in `_visible`
         geomid, _ = self._cast(T_wc[:3, 3], T_wc[:3, 3] + rays_c @ T_wc[:3, :3].T, head)
         hit = np.isin(geomid, self._geoms).reshape(uu.shape)
         z = view.depth_m[v0 : v1 + 1, u0 : u1 + 1]
@@ -485,7 +491,10 @@ class HandTracker:
                 if eid is not None:
                     eid = np.concatenate([eid, eid.max() + 1 + prep.depth.prim])
             delta, w, scale, H = irls_steps(rows, d, mask, groups, floor, edges=eid)
+            depth_stats = np.full((A, 2), np.nan)
             if rows.shape[1] > n_edge_rows:
+                depth_stats[:, 0] = np.mean(w[:, n_edge_rows:] > 0, axis=1)
+                depth_stats[:, 1] = scale[:, -1] * 1e3
                 # The classifier's statistics describe the edges (what it was trained on).
                 info_d = w[:, n_edge_rows:] / scale[:, -1:] ** 2
                 rows_d = rows[:, n_edge_rows:]
@@ -512,6 +521,8 @@ class HandTracker:
                     np.linalg.norm(t[act] - T0[:3, 3], axis=1) * 1e3,
                     np.rad2deg(turned),
                     translation_std_m(H) * 1e3,
+                    depth_stats[:, 0],
+                    depth_stats[:, 1],
                 ],
                 axis=1,
             )
@@ -589,6 +600,12 @@ class HandTracker:
         return out
 
     def track(self, frame: StereoFrame) -> HandTrack:
+        """Track the hand in one frame (and keep the answer as `last`)."""
+        track = self._track(frame)
+        self.last = (track, frame)
+        return track
+
+    def _track(self, frame: StereoFrame) -> HandTrack:
         t0 = time.perf_counter()
         left = frame.cameras[0]
         base = HandTrack(

@@ -46,11 +46,14 @@ def labelled_runs(
     rng: np.random.Generator,
     n_poses: int,
     n_random_seeds: int = 16,
-    max_m: float = 0.035,
-    max_deg: float = 12.0,
+    max_m: float = 0.06,
+    max_deg: float = 20.0,
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Features, labels (1 = converged) and final (pos mm, rot deg) errors of tracking runs
-    from the default seeds plus `n_random_seeds` perturbed ones, at `n_poses` hand poses."""
+    from the default seeds plus `n_random_seeds` perturbed ones, at `n_poses` hand poses.
+
+    The perturbations reach 6 cm / 20°: with depth fused, runs from 3.5 cm / 12° nearly all
+    converge, and a classifier needs diverged runs to learn what they look like."""
     feats, labels, errs = [], [], []
     done = 0
     while done < n_poses:
