@@ -14,6 +14,9 @@ rendering excluded and reported as render_ms_median; track_wall_ms_median is wal
 is inflated when the machine's cores are shared).
 
     MUJOCO_GL=egl .venv/bin/python bench/hand_tracking.py --episodes 3 --poses 10
+
+Ablations: --no-depth (stereo edges alone, no time-of-flight fusion), --all-seeds (every seed
+on every frame instead of the FK seed alone when the classifier is confident).
 """
 
 from __future__ import annotations
@@ -27,6 +30,8 @@ import time
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import cv2
+from dataclasses import replace
+
 import numpy as np
 
 from robot import World
@@ -35,6 +40,7 @@ from robot.perception.hands import (
     pose_error_mm_deg,
     present_hand,
     sample_hand_pose,
+    TrackerConfig,
     tracker_for,
     true_hand_in_camera,
 )
@@ -45,9 +51,9 @@ def world_seed(seed: int, episode: int) -> int:
     return int.from_bytes(h[:8], "little") >> 1
 
 
-def episode(seed: int, e: int, n_poses: int) -> list[dict]:
+def episode(seed: int, e: int, n_poses: int, config: TrackerConfig) -> list[dict]:
     w = World("bench", seed=world_seed(seed, e), realism="realistic", use_gl=True)
-    tracker = tracker_for(w)
+    tracker = tracker_for(w, config)
     rng = np.random.default_rng([seed, e, 17])
     out: list[dict] = []
     attempts = 0
@@ -71,6 +77,8 @@ def episode(seed: int, e: int, n_poses: int) -> list[dict]:
             "probability": round(res.probability, 4),
             "n_points": res.n_points,
             "n_consistent": res.n_consistent,
+            "seeds": res.seeds,
+            "iterations": res.iterations,
             "fk_pos_err_mm": round(fk_mm, 3),
             "fk_rot_err_deg": round(fk_deg, 3),
             "pos_err_mm": None,
@@ -94,9 +102,16 @@ def main() -> None:
     ap.add_argument("--episodes", type=int, default=3)
     ap.add_argument("--poses", type=int, default=10, help="hand poses per episode")
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--no-depth", action="store_true", help="stereo edges alone")
+    ap.add_argument("--all-seeds", action="store_true", help="every seed on every frame")
     args = ap.parse_args()
+    config = TrackerConfig()
+    if args.no_depth:
+        config = replace(config, use_depth=False)
+    if args.all_seeds:
+        config = replace(config, confident_p=2.0)
     cv2.setNumThreads(1)  # one core, and no outcome depending on OpenCV's thread pool
-    every = [r for e in range(args.episodes) for r in episode(args.seed, e, args.poses)]
+    every = [r for e in range(args.episodes) for r in episode(args.seed, e, args.poses, config)]
     rows = [r for r in every if r["status"] != "not_visible"]  # frames the tracker ran on
     tracked = [r for r in rows if r["status"] == "tracked"]
     pos = np.array([r["pos_err_mm"] for r in tracked]) if tracked else np.array([np.nan])
@@ -117,6 +132,8 @@ def main() -> None:
         "render_ms_median": round(float(np.median([r["render_ms"] for r in rows])), 2),
         "fk_rot_err_deg_median": round(float(np.median([r["fk_rot_err_deg"] for r in rows])), 3),
         "error_ratio_to_fk": round(float(np.median(pos)) / float(np.median(fk)), 3),
+        "seeds_mean": round(float(np.mean([r["seeds"] for r in rows])), 2),
+        "config": {"use_depth": config.use_depth, "confident_p": config.confident_p},
     }
     print(json.dumps(summary), flush=True)
 

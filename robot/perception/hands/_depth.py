@@ -80,14 +80,14 @@ def _box(p: FloatArray, size: FloatArray) -> tuple[FloatArray, FloatArray]:
     return d, grad
 
 
-def _capsule(p: FloatArray, r: float, h: float) -> tuple[FloatArray, FloatArray]:
+def _capsule(p: FloatArray, r: FloatArray, h: FloatArray) -> tuple[FloatArray, FloatArray]:
     c = p.copy()
     c[..., 2] = p[..., 2] - np.clip(p[..., 2], -h, h)
     n = np.linalg.norm(c, axis=-1)
     return n - r, c / np.maximum(n, 1e-12)[..., None]
 
 
-def _cylinder(p: FloatArray, r: float, h: float) -> tuple[FloatArray, FloatArray]:
+def _cylinder(p: FloatArray, r: FloatArray, h: FloatArray) -> tuple[FloatArray, FloatArray]:
     rho = np.hypot(p[..., 0], p[..., 1])
     radial = np.stack([p[..., 0], p[..., 1], np.zeros_like(rho)], axis=-1) / np.maximum(
         rho, 1e-12
@@ -105,15 +105,20 @@ def _cylinder(p: FloatArray, r: float, h: float) -> tuple[FloatArray, FloatArray
     return d, np.where((n_out > 0)[..., None], g_out, g_in)
 
 
+_SDF = {"box": _box, "capsule": _capsule, "cylinder": _cylinder}
+
+
+def _kind_sdf(kind: str, p_g: FloatArray, size: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Signed distance and normal (geom frame) of points p_g (…×3) to primitives of one kind
+    with per-point sizes (…×3, MuJoCo's geom_size)."""
+    if kind == "box":
+        return _box(p_g, size)
+    return _SDF[kind](p_g, size[..., 0], size[..., 1])
+
+
 def _primitive_sdf(prim: Primitive, p_hand: FloatArray) -> tuple[FloatArray, FloatArray]:
     T = prim.T_hand_geom
-    p_g = (p_hand - T[:3, 3]) @ T[:3, :3]
-    if prim.kind == "box":
-        d, n_g = _box(p_g, prim.size_m[:3])
-    elif prim.kind == "capsule":
-        d, n_g = _capsule(p_g, float(prim.size_m[0]), float(prim.size_m[1]))
-    else:
-        d, n_g = _cylinder(p_g, float(prim.size_m[0]), float(prim.size_m[1]))
+    d, n_g = _kind_sdf(prim.kind, (p_hand - T[:3, 3]) @ T[:3, :3], np.asarray(prim.size_m[:3]))
     return d, n_g @ T[:3, :3].T
 
 
@@ -130,12 +135,18 @@ def hand_sdf(
     next.
     """
     if prim is not None:
+        # Each point in its primitive's frame, then one distance evaluation per kind.
+        R = np.array([pr.T_hand_geom[:3, :3] for pr in geometry.primitives])[prim]  # P×3×3
+        o = np.array([pr.T_hand_geom[:3, 3] for pr in geometry.primitives])[prim]
+        size = np.array([pr.size_m[:3] for pr in geometry.primitives])[prim]
+        kinds = np.array([pr.kind for pr in geometry.primitives])[prim]
+        p_g = np.einsum("...pi,pij->...pj", p_hand - o, R)
         d = np.zeros(p_hand.shape[:-1])
-        n = np.zeros(p_hand.shape)
-        for i in np.unique(prim):
-            sel = prim == i
-            d[..., sel], n[..., sel, :] = _primitive_sdf(geometry.primitives[i], p_hand[..., sel, :])
-        return d, n
+        n_g = np.zeros(p_hand.shape)
+        for kind in np.unique(kinds):
+            sel = kinds == kind
+            d[..., sel], n_g[..., sel, :] = _kind_sdf(str(kind), p_g[..., sel, :], size[sel])
+        return d, np.einsum("pij,...pj->...pi", R, n_g)
     best_d = np.full(p_hand.shape[:-1], np.inf)
     best_n = np.zeros(p_hand.shape)
     for pr in geometry.primitives:

@@ -97,7 +97,7 @@ class TrackerConfig:
     # confident was never a diverged one in training (see tools/train_hand_tracker.py).
     confident_p: float = 0.9
     # A seed stops iterating at the final search range once its step is below both of these.
-    stop_m: float = 5e-5
+    stop_m: float = 1e-4
     stop_rad: float = np.deg2rad(0.05)
     # Depth fusion (see _depth.py): the frame's depth pixels on the hand enter the pose step
     # as a third kind of row, with its own robust scale floored at `depth_floor_m` (what the
