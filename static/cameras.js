@@ -1,9 +1,12 @@
-// Camera tiles from /api/cameras: an RGB view with the running job's detections drawn over it,
-// and a depth view with its colour legend in metres.
+// Camera tiles from /api/cameras: an RGB view with the running job's detections drawn over it
+// (and, on a stereo camera, the last hand track: the FK hand and the tracked hand), and a depth
+// view with its colour legend in metres.
 import { $, el } from "./dom.js";
 import { API, request } from "./api.js";
 
 const OVERLAY = "#ffe14a";
+// The hand track's two outlines (server/routes/cameras.py hand_overlay).
+const HAND_FK = "#ff5a36", HAND_SEEN = "#36e0ff";
 
 // The server's depth colour map (server/routes/cameras.py): near warm, far cool, none black.
 function depthColour(x) {
@@ -22,6 +25,17 @@ function legend(range) {
     el("div", { class: "hint" }, "depth along the optical axis; black: no return"));
 }
 
+function handLegend() {
+  const swatch = (colour, dashed) => el("span", {
+    class: "swatch",
+    style: `display: inline-block; width: 18px; vertical-align: middle; border-top: 2px ${dashed ? "dashed" : "solid"} ${colour}`,
+  });
+  return el("div", { class: "hand-legend", style: "display: none; gap: 10px; flex-wrap: wrap; font-size: 11px; margin-top: 4px" },
+    el("span", { "data-key": "fk" }, swatch(HAND_FK, true), " FK hand"),
+    el("span", { "data-key": "tracked" }, swatch(HAND_SEEN, false), " tracked hand"),
+    el("span", { class: "hand-status" }, ""));
+}
+
 function tile(kind, cams) {
   const select = el("select", { "aria-label": `${kind} camera` });
   for (const c of cams) select.append(el("option", { value: c.name }, `${c.name} ${c.width}×${c.height}`));
@@ -29,7 +43,9 @@ function tile(kind, cams) {
   const overlay = el("canvas", { class: "overlay", "aria-hidden": "true" });
   const fig = el("figure", { class: `cam ${kind}` }, el("div", { class: "frame" }, img, overlay),
     el("figcaption", {}, select));
-  return { fig, select, img, overlay, cams: new Map(cams.map((c) => [c.name, c])) };
+  const hand = kind === "rgb" ? handLegend() : null;
+  if (hand) fig.append(hand);
+  return { fig, select, img, overlay, hand, cams: new Map(cams.map((c) => [c.name, c])) };
 }
 
 function drawDetections(t, dets) {
@@ -53,6 +69,36 @@ function drawDetections(t, dets) {
     ctx.fillText(`${d.name} ${d.score.toFixed(2)}`, x, y);
   }
   t.overlay.dataset.count = String(dets.length);
+}
+
+// The last hand track over the image: FK outline dashed, tracked outline solid. Called after
+// drawDetections (which sized and cleared the canvas).
+function drawHand(t, ov) {
+  const cam = t.cams.get(t.select.value);
+  const w = t.overlay.width;
+  const n = { fk: 0, tracked: 0 };
+  if (cam && w && ov && ov.status !== "none") {
+    const s = w / cam.width;
+    const ctx = t.overlay.getContext("2d");
+    ctx.lineWidth = 1.5;
+    for (const [key, colour, dash] of [["fk", HAND_FK, [4, 3]], ["tracked", HAND_SEEN, []]]) {
+      ctx.strokeStyle = colour; ctx.setLineDash(dash);
+      ctx.beginPath();
+      for (const line of ov[key]) {
+        line.forEach(([u, v], i) => (i ? ctx.lineTo(u * s, v * s) : ctx.moveTo(u * s, v * s)));
+      }
+      ctx.stroke();
+      n[key] = ov[key].length;
+    }
+    ctx.setLineDash([]);
+  }
+  t.overlay.dataset.handFk = String(n.fk);
+  t.overlay.dataset.handTracked = String(n.tracked);
+  if (!t.hand) return;
+  t.hand.style.display = n.fk || n.tracked ? "flex" : "none"; // an inline display beats [hidden]
+  const off = ov && ov.fk_offset_mm !== null && ov.fk_offset_mm !== undefined ? ` · seen ${ov.fk_offset_mm.toFixed(1)} mm from FK` : "";
+  t.hand.querySelector(".hand-status").textContent = ov && ov.status !== "none"
+    ? `${ov.status} at t = ${ov.t.toFixed(1)} s, p = ${ov.probability.toFixed(2)}${off}` : "";
 }
 
 export function createCameraPanel() {
@@ -97,9 +143,14 @@ export function createCameraPanel() {
       for (const t of tiles) {
         t.img.src = `${API.cameraImage(t.select.value)}?t=${stamp}`;
         if (!t.fig.classList.contains("rgb")) continue;
-        const dets = (await request("GET", API.detections(t.select.value), undefined, { quiet: true })) || [];
-        drawDetections(t, dets);
-        list.replaceChildren(...dets.map((d) => el("li", {}, `${d.name} · score ${d.score.toFixed(2)}`)));
+        const [dets, ov] = await Promise.all([
+          request("GET", API.detections(t.select.value), undefined, { quiet: true }),
+          request("GET", API.handOverlay(t.select.value), undefined, { quiet: true }),
+        ]);
+        // Both drawn in one go: the canvas is never seen cleared between them.
+        drawDetections(t, dets || []);
+        drawHand(t, ov);
+        list.replaceChildren(...(dets || []).map((d) => el("li", {}, `${d.name} · score ${d.score.toFixed(2)}`)));
       }
     },
   };
