@@ -29,18 +29,18 @@ import time
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
-import cv2
 from dataclasses import replace
 
+import cv2
 import numpy as np
 
 from robot import World
 from robot.perception.hands import (
+    TrackerConfig,
     capture_frame,
     pose_error_mm_deg,
     present_hand,
     sample_hand_pose,
-    TrackerConfig,
     tracker_for,
     true_hand_in_camera,
 )

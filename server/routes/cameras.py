@@ -172,9 +172,7 @@ class HandOverlay(BaseModel):
     fk_offset_mm: float | None = Field(None, description="seen − FK hand position [mm]")
 
 
-@router.get(
-    "/api/cameras/{name}/hand_overlay", response_model=HandOverlay, responses=NOT_FOUND
-)
+@router.get("/api/cameras/{name}/hand_overlay", response_model=HandOverlay, responses=NOT_FOUND)
 def hand_overlay(name: CameraName, rt: RuntimeDep, _: CurrentViewer) -> HandOverlay:
     """The last `track_hand` result's hand outlines in this (stereo) camera's image: the FK
     hand and the tracked hand, each one polyline per visible hand edge. Drawn through the

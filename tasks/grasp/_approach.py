@@ -13,7 +13,7 @@ from robot.grasping import Envelope, ReactiveConfig, top_envelope
 from robot.manipulation import FINGER_REACH_M, LinearMove, natural_ik, top_hand_rotation
 from robot.planning import Planner, PlanResult, arm_chain
 
-from ..skills import controller_leaf, execute, reach_envelope
+from ..skills import controller_leaf, execute, reach_envelope, servo_hand_skill
 from ._record import Candidate, GraspRun, Pose
 
 DESCEND_M_S = 0.20  # the straight descent onto the pre-grasp pose (it ends in free space)
@@ -31,15 +31,50 @@ REACTIVE_CONE_DEG = (12.0, 15.0)
 SHOULDER_MIN_RAD = 0.15  # reactive approach: q2 kept this far off its singular zero
 
 
-def approach(g: GraspRun, how: str) -> Node:
+def approach(g: GraspRun, how: str, servo_hand: bool = False) -> Node:
+    """`servo_hand` (opt-in, off in campaigns): after the descent, track the hand in the
+    stereo pair and move it so the hand the cameras see reaches the pre-grasp position
+    (tasks.skills.servo_hand_skill): the encoder errors are then gone from the last
+    centimetres, as on ARM-S (II-C). Where the servo cannot run (the hand not visible or not
+    tracked) the grasp continues from the FK pre-grasp, and result["servo_skipped"] says why."""
     if how == "planned":
-        return (
+        node: Node = (
             plan_approach(g)
             & Behavior(lambda: _planned_path_world(g), name="planned_path")
             & execute(g.ctx, "plan", name="approach")
             & _descend_leaf(g, lambda: None)
         )
-    return reactive_approach(g)
+    else:
+        node = reactive_approach(g)
+    if not servo_hand:
+        return node
+    servo = servo_hand_skill(g.ctx, lambda: g.rec.pre()[:3, 3], hand=lambda: g.hand_open)
+    measured = Behavior(lambda: _record_pregrasp_error(g, "servoed_"), name="pregrasp")
+
+    def skipped() -> bool:
+        # A hand the stereo pair cannot see over the object (the arm hides it from one camera)
+        # leaves the FK pre-grasp as it was: the grasp goes on without the correction.
+        ctx = g.ctx
+        ctx.result["servo_skipped"] = f"{ctx.failure_reason}: {ctx.failure_detail}"
+        ctx.failure_reason, ctx.failure_detail = None, None
+        return True
+
+    return node & ((servo & measured) | Behavior(skipped, name="servo_skipped"))
+
+
+def _record_pregrasp_error(g: GraspRun, prefix: str = "") -> bool:
+    """result[prefix + "pregrasp_err_mm"]: how far the true hand is from where the plan put it
+    relative to the object — (true hand − true object) − (pre-grasp − localised object) — the
+    error the fingers meet the object with. Measured on ground truth, for benchmarks."""
+    T_obj = g.ctx.blackboard.get("object_pose")  # the pose plan_grasp planned from
+    if T_obj is None or g.rec.T_pre is None:
+        return True
+    planned = np.asarray(g.rec.pre()[:3, 3]) - np.asarray(T_obj, dtype=float)[:3, 3]
+    true = g.world.true_ee_pose()[:3, 3] - np.asarray(g.world.object_pose(g.obj)[0], dtype=float)
+    e = true - planned
+    g.ctx.result[prefix + "pregrasp_err_mm"] = round(float(np.linalg.norm(e)) * 1e3, 3)
+    g.ctx.result[prefix + "pregrasp_err_xy_mm"] = round(float(np.linalg.norm(e[:2])) * 1e3, 3)
+    return True
 
 
 def _clear_top_z_m(g: GraspRun) -> float:
@@ -128,7 +163,10 @@ def _descend_leaf(g: GraspRun, turn_to: Callable[[], np.ndarray | None]) -> Beha
         p = g.rec.pre()[:3, 3]
         return LinearMove(g.rr(), p, speed_m_s=DESCEND_M_S, hand=g.hand_open, R_goal=R_goal)
 
-    return controller_leaf(g.ctx, "descend", make, DESCEND_TIMEOUT_S)
+    # The pre-grasp error is recorded as the descent ends (no extra node in the tree).
+    return controller_leaf(
+        g.ctx, "descend", make, DESCEND_TIMEOUT_S, on_done=lambda _: _record_pregrasp_error(g)
+    )
 
 
 def reactive_approach(g: GraspRun) -> Node:

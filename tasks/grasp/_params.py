@@ -19,6 +19,11 @@ class GraspParams(Params):
     localize: Literal["perception", "ground_truth"] = Field(
         "perception", description="where the object pose comes from (ground_truth: tests)"
     )
+    servo_hand: bool = Field(
+        False,
+        description="after the descent, servo the hand the stereo cameras see onto the "
+        "pre-grasp position (hand tracking, ARM-S II-C)",
+    )
 
 
 class GraspAndPlaceParams(GraspParams):

@@ -40,7 +40,8 @@ def build_grasp(p: GraspParams, ctx: TaskContext, place: GraspAndPlaceParams | N
         )
         & plan_grasp(g, p.localize)
         & Announce(
-            Behavior(open_hand, name="open_hand") & approach(g, p.approach), "Caution, moving arm"
+            Behavior(open_hand, name="open_hand") & approach(g, p.approach, p.servo_hand),
+            "Caution, moving arm",
         )
         & Announce(grasp_phases(g), f"Grasping {g.label}")
     )

@@ -19,7 +19,7 @@ from ._cluster import (
     sense_cluster_skill,
 )
 from ._controller import LeafController, controller_leaf
-from ._hands import capture_stereo_skill, track_hand_skill
+from ._hands import capture_stereo_skill, servo_hand_skill, track_hand_skill
 from ._motion import check_pose_skill, follow_trajectory, hand_skill, move_joints_skill
 from ._neck import aim_neck_skill, look_at_skill
 from ._perception import (
@@ -64,6 +64,7 @@ __all__ = [
     "plan_to",
     "reach_envelope",
     "sense_cluster_skill",
+    "servo_hand_skill",
     "servo_to",
     "track_hand_skill",
     "verify_skill",

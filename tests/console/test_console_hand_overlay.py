@@ -31,9 +31,13 @@ pytestmark = pytest.mark.slow
 COLOURS_JS = """() => {
   const c = document.querySelector('#cams figure.rgb canvas.overlay');
   const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-  const near = (i, r, g, b) => Math.abs(d[i] - r) + Math.abs(d[i + 1] - g) + Math.abs(d[i + 2] - b) < 60 && d[i + 3] > 200;
+  const near = (i, r, g, b) =>
+    Math.abs(d[i] - r) + Math.abs(d[i + 1] - g) + Math.abs(d[i + 2] - b) < 60 && d[i + 3] > 200;
   let fk = 0, seen = 0;
-  for (let i = 0; i < d.length; i += 4) { if (near(i, 255, 90, 54)) fk++; if (near(i, 54, 224, 255)) seen++; }
+  for (let i = 0; i < d.length; i += 4) {
+    if (near(i, 255, 90, 54)) fk++;
+    if (near(i, 54, 224, 255)) seen++;
+  }
   return { fk, seen, w: c.width, h: c.height };
 }"""
 

@@ -412,11 +412,21 @@ def _three_primitives() -> HandGeometry:
     return HandGeometry(
         (
             Primitive("b", "box", np.array([0.02, 0.03, 0.01]), tilt, 0),
-            Primitive("c", "capsule", np.array([0.008, 0.02, 0.0]),
-                      make_transform(_tilt([0, 1, 0], 90), np.array([0.0, 0.05, 0.0])), 1),
-            Primitive("y", "cylinder", np.array([0.03, 0.01, 0.0]),
-                      make_transform(np.eye(3), np.array([0.0, 0.0, -0.04])), 2),
-        ),  # fmt: skip
+            Primitive(
+                "c",
+                "capsule",
+                np.array([0.008, 0.02, 0.0]),
+                make_transform(_tilt([0, 1, 0], 90), np.array([0.0, 0.05, 0.0])),
+                1,
+            ),
+            Primitive(
+                "y",
+                "cylinder",
+                np.array([0.03, 0.01, 0.0]),
+                make_transform(np.eye(3), np.array([0.0, 0.0, -0.04])),
+                2,
+            ),
+        ),
         np.array([0, 1, 2]),
         np.array([0]),
     )
@@ -484,7 +494,8 @@ def test_depth_points_lie_on_the_hand(world: World) -> None:
     p_h = (prep.depth.X_left - T_true[:3, 3]) @ T_true[:3, :3]
     d = np.abs(hand_sdf(prep.geometry, p_h)[0])
     assert np.median(d) < 0.001 and np.percentile(d, 95) < 0.003, (
-        np.median(d), np.percentile(d, 95)
+        np.median(d),
+        np.percentile(d, 95),
     )
     # Without a depth image the tracker uses edges alone (and says nothing is wrong).
     no_depth = capture_frame(world, q_rad=_wrong_joints(world), depth=False)

@@ -16,9 +16,7 @@ HAND_M = [0.45, 0.1, 0.95]
 
 def _run(api: Api, task: str, params: dict[str, Any], wait_until: Callable[..., Any]) -> dict:
     job = api.submit(task, params)
-    wait_until(
-        lambda: api.job(job["id"])["state"] in TERMINAL, 90.0, what=f"{task} job to finish"
-    )
+    wait_until(lambda: api.job(job["id"])["state"] in TERMINAL, 90.0, what=f"{task} job to finish")
     done = api.job(job["id"])
     assert done["state"] == "succeeded", done
     return done

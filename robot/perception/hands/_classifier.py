@@ -103,9 +103,11 @@ def fit_logistic(
     if y.min() == y.max():
         raise HandTrackingError("bad_input", "training needs both converged and diverged runs")
     seen = np.isfinite(X).any(axis=0)
-    mean = np.where(seen, np.nanmean(np.where(np.isfinite(X), X, np.nan), axis=0), 0.0) if len(
-        X
-    ) else np.zeros(X.shape[1])
+    mean = (
+        np.where(seen, np.nanmean(np.where(np.isfinite(X), X, np.nan), axis=0), 0.0)
+        if len(X)
+        else np.zeros(X.shape[1])
+    )
     std = np.where(seen, np.nanstd(np.where(np.isfinite(X), X, np.nan), axis=0), 1.0)
     std = np.where(std > 1e-12, std, 1.0)
     Zf = (X - mean) / std

@@ -52,9 +52,7 @@ def pixel_rays(K: Pinhole, u: NDArray[np.int_], v: NDArray[np.int_]) -> FloatArr
     return np.stack([(u - K.cx) / K.f_px, -(v - K.cy) / K.f_px, -np.ones(len(u))], axis=1)
 
 
-def hand_pixels(
-    hit_hand: NDArray[np.bool_], erode_px: int
-) -> NDArray[np.bool_]:
+def hand_pixels(hit_hand: NDArray[np.bool_], erode_px: int) -> NDArray[np.bool_]:
     """Pixels whose ray hits the hand with every neighbour within `erode_px` hitting it too:
     the model pose is up to a centimetre off, so pixels near the hand's outline may show the
     table or the arm behind it."""
@@ -89,9 +87,10 @@ def _capsule(p: FloatArray, r: FloatArray, h: FloatArray) -> tuple[FloatArray, F
 
 def _cylinder(p: FloatArray, r: FloatArray, h: FloatArray) -> tuple[FloatArray, FloatArray]:
     rho = np.hypot(p[..., 0], p[..., 1])
-    radial = np.stack([p[..., 0], p[..., 1], np.zeros_like(rho)], axis=-1) / np.maximum(
-        rho, 1e-12
-    )[..., None]
+    radial = (
+        np.stack([p[..., 0], p[..., 1], np.zeros_like(rho)], axis=-1)
+        / np.maximum(rho, 1e-12)[..., None]
+    )
     axial = np.zeros_like(p)
     axial[..., 2] = np.sign(p[..., 2])
     dr, dz = rho - r, np.abs(p[..., 2]) - h
@@ -105,7 +104,7 @@ def _cylinder(p: FloatArray, r: FloatArray, h: FloatArray) -> tuple[FloatArray, 
     return d, np.where((n_out > 0)[..., None], g_out, g_in)
 
 
-_SDF = {"box": _box, "capsule": _capsule, "cylinder": _cylinder}
+_ROUND = {"capsule": _capsule, "cylinder": _cylinder}
 
 
 def _kind_sdf(kind: str, p_g: FloatArray, size: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -113,7 +112,7 @@ def _kind_sdf(kind: str, p_g: FloatArray, size: FloatArray) -> tuple[FloatArray,
     with per-point sizes (…×3, MuJoCo's geom_size)."""
     if kind == "box":
         return _box(p_g, size)
-    return _SDF[kind](p_g, size[..., 0], size[..., 1])
+    return _ROUND[kind](p_g, size[..., 0], size[..., 1])
 
 
 def _primitive_sdf(prim: Primitive, p_hand: FloatArray) -> tuple[FloatArray, FloatArray]:

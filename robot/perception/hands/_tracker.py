@@ -285,7 +285,8 @@ class HandTracker:
         dist = np.zeros(n)
         mujoco.mj_multiRay(
             self._model, self._data, origin_m.copy(), rays.ravel(),
-            np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, exclude_body, geomid, dist, None, n, 1e9,
+            np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, exclude_body,
+            geomid, dist, None, n, 1e9,
         )  # fmt: skip
         length = np.linalg.norm(rays, axis=1)
         # Unnormalised rays: dist is the fraction of the way to the target.
@@ -566,9 +567,9 @@ class HandTracker:
         p_h = np.einsum("spi,sij->spj", X[None, :, :] - t[:, None, :], R)  # Rᵀ (X − t)
         dist, n_h = hand_sdf(prep.geometry, p_h, prep.depth.prim)
         n_c = np.einsum("sij,spj->spi", R, n_h)
-        rows = pose_rows(
-            n_c.reshape(-1, 3), np.tile(X, (A, 1)), np.repeat(t, P, axis=0)
-        ).reshape(A, P, 6)
+        rows = pose_rows(n_c.reshape(-1, 3), np.tile(X, (A, 1)), np.repeat(t, P, axis=0)).reshape(
+            A, P, 6
+        )
         mask = np.abs(dist) < self.config.depth_gate_m
         return rows, np.where(mask, dist, 0.0), mask
 
