@@ -61,20 +61,31 @@ def main() -> None:
             print(json.dumps(row), flush=True)
             rows.append(row)
 
-    def med(key: str, servo: bool) -> float | None:
-        v = [r[key] for r in rows if r["servo_hand"] == servo and r[key] is not None]
-        return round(float(np.median(v)), 3) if v else None
+    # Paired over the trials where the servo ran (same seed: the same errors both ways).
+    by = {(r["trial"], r["servo_hand"]): r for r in rows}
+    ran = [k for k in range(args.trials) if by[(k, True)]["servoed_pregrasp_err_mm"] is not None]
+    before = [by[(k, False)]["pregrasp_err_mm"] for k in ran]
+    after = [by[(k, True)]["servoed_pregrasp_err_mm"] for k in ran]
+
+    def med(v: list[Any]) -> float | None:
+        return round(float(np.median(np.asarray(v, dtype=float))), 3) if v else None
 
     summary = {
         "object": args.object,
         "trials": args.trials,
-        "success_without": sum(r["success"] for r in rows if not r["servo_hand"]),
-        "success_with": sum(r["success"] for r in rows if r["servo_hand"]),
-        "pregrasp_err_mm_median_without": med("pregrasp_err_mm", False),
-        "pregrasp_err_mm_median_with": med("servoed_pregrasp_err_mm", True),
-        "pregrasp_err_xy_mm_median_without": med("pregrasp_err_xy_mm", False),
-        "pregrasp_err_xy_mm_median_with": med("servoed_pregrasp_err_xy_mm", True),
-        "servo_correction_mm_median": med("servo_correction_mm", True),
+        "servo_ran": len(ran),
+        "success_without": sum(bool(by[(k, False)]["success"]) for k in range(args.trials)),
+        "success_with": sum(bool(by[(k, True)]["success"]) for k in range(args.trials)),
+        "pregrasp_err_mm_median_without": med(before),
+        "pregrasp_err_mm_median_with": med(after),
+        "pregrasp_err_xy_mm_median_without": med(
+            [by[(k, False)]["pregrasp_err_xy_mm"] for k in ran]
+        ),
+        "pregrasp_err_xy_mm_median_with": med(
+            [by[(k, True)]["servoed_pregrasp_err_xy_mm"] for k in ran]
+        ),
+        "improved": sum(a < b for a, b in zip(after, before, strict=True)),
+        "servo_correction_mm_median": med([by[(k, True)]["servo_correction_mm"] for k in ran]),
     }
     print(json.dumps(summary), flush=True)
 

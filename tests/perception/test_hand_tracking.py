@@ -58,9 +58,10 @@ def _tilt(axis: list[float], deg: float) -> np.ndarray:
 # three tilted 15-25 deg: the "centre" and "right" poses alone had let a tracker that was
 # 2.4 deg off at one of them pass on a lucky layout. The three with the fingers pointing at the
 # cameras ("near_left", "near_left_low", "mid_left") are where depth decides: with stereo edges
-# alone (TrackerConfig(use_depth=False)) they ended 2.7 mm off along the optical axis, not
-# converged, and 1.6 mm off; fusing the time-of-flight depth brings every pose here within
-# 0.5 mm / 0.8 deg (seed 0; "right" keeps the thinnest margin, 0.6-0.8 deg).
+# alone (TrackerConfig(use_depth=False)) "near_left" ended 2.6 mm off and "mid_left" 1.8 mm,
+# nearly all along the optical axis, and "near_left_low" was not converged under the edge-only
+# classifier; fusing the time-of-flight depth brings every pose here within 0.6 mm / 0.8 deg
+# (seed 0; "right" keeps the thinnest margin, 0.6-0.8 deg).
 POSES = {
     "centre": make_transform(yaw_matrix(0.4) @ R_DOWN, np.array([0.45, 0.1, 0.95])),
     "right": make_transform(yaw_matrix(-0.3) @ R_DOWN, np.array([0.5, -0.12, 1.0])),

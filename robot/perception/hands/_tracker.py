@@ -4,9 +4,13 @@ Per frame: build the edge model at the FK prediction, keep the control points th
 says both cameras see, then from each seed pose iterate: project, search each normal for the
 strongest gradient peaks, keep left/right-consistent edges, take a robust pose step (each
 pair's mean and left−right offsets weighted by their own scales, each edge judged as a
-whole). Seeds that meet merge. The convergence classifier scores each seed's final
-statistics; the best seed's pose is refined with the edge model and visibility rebuilt there,
-and reported only when the classifier calls the refined run converged.
+whole) together with the depth camera's pixels on the hand (point-to-surface rows, their own
+robust scale: _depth.py), which pin down the depth stereo edges see poorly. The seed at the
+FK prediction runs first; the other seeds only when the classifier is not confident of it.
+Seeds that meet merge, and stop once their step is negligible. The convergence classifier
+scores each seed's final statistics; the best seed's pose is refined with the edge model,
+visibility and depth points rebuilt there, and reported only when the classifier calls the
+refined run converged.
 """
 
 from __future__ import annotations
