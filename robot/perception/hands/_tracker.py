@@ -4,9 +4,13 @@ Per frame: build the edge model at the FK prediction, keep the control points th
 says both cameras see, then from each seed pose iterate: project, search each normal for the
 strongest gradient peaks, keep left/right-consistent edges, take a robust pose step (each
 pair's mean and left−right offsets weighted by their own scales, each edge judged as a
-whole). Seeds that meet merge. The convergence classifier scores each seed's final
-statistics; the best seed's pose is refined with the edge model and visibility rebuilt there,
-and reported only when the classifier calls the refined run converged.
+whole) together with the depth camera's pixels on the hand (point-to-surface rows, their own
+robust scale: _depth.py), which pin down the depth stereo edges see poorly. The seed at the
+FK prediction runs first; the other seeds only when the classifier is not confident of it.
+Seeds that meet merge, and stop once their step is negligible. The convergence classifier
+scores each seed's final statistics; the best seed's pose is refined with the edge model,
+visibility and depth points rebuilt there, and reported only when the classifier calls the
+refined run converged.
 """
 
 from __future__ import annotations
@@ -21,6 +25,7 @@ from numpy.typing import NDArray
 from ..._spatial import FloatArray, invert_transform, make_transform
 from ..._world import World
 from ._classifier import FEATURES, ConvergenceClassifier, load_classifier
+from ._depth import DepthPoints, hand_pixels, hand_sdf, pixel_rays
 from ._edges import EdgeModel, edge_model
 from ._errors import HandTrackingError
 from ._frame import StereoFrame, tool_site
@@ -91,6 +96,23 @@ class TrackerConfig:
     # seed's pose (the first pass decides them at the FK prediction, 1 cm off: points that
     # are hidden or beside another outline at the true pose get used, and biased the fit).
     refine_radii_px: tuple[int, ...] = (3, 3, 3)
+    # The seed at the FK prediction runs first, and the others only when the classifier is
+    # less sure than this that it converged: most frames need one seed, and a run this
+    # confident was never a diverged one in training (see tools/train_hand_tracker.py).
+    confident_p: float = 0.9
+    # A seed stops iterating at the final search range once its step is below both of these.
+    stop_m: float = 1e-4
+    stop_rad: float = np.deg2rad(0.05)
+    # Depth fusion (see _depth.py): the frame's depth pixels on the hand enter the pose step
+    # as a third kind of row, with its own robust scale floored at `depth_floor_m` (what the
+    # primitives' facets and mixed pixels leave even without sensor noise). Pixels within
+    # `depth_erode_px` of the hand's outline at the model pose are not used (the pose is up
+    # to a centimetre off there), nor are points farther than `depth_gate_m` from the surface.
+    use_depth: bool = True
+    depth_floor_m: float = 0.001
+    depth_erode_px: int = 2
+    depth_gate_m: float = 0.02
+    min_depth_points: int = 20  # fewer hand pixels: edges alone
 
 
 @dataclass(frozen=True)
@@ -165,6 +187,8 @@ class _Prepared:
     grads: tuple[Gradients, Gradients]
     T_opt_hand_fk: FloatArray  # the pose the model was built at (the FK prediction at first)
     T_rl: FloatArray  # right optical ← left optical
+    geometry: HandGeometry | None = None  # the hand's primitives (for depth rows)
+    depth: DepthPoints | None = None  # depth pixels on the hand (None: edges alone)
 
 
 class HandTracker:
@@ -177,6 +201,8 @@ class HandTracker:
         classifier: ConvergenceClassifier | None = None,
     ) -> None:
         self.config = config or TrackerConfig()
+        # The latest frame tracked and its answer (latest wins), for the console's overlay.
+        self.last: tuple[HandTrack, StereoFrame] | None = None
         self._classifier = classifier  # loaded on first use: training runs without one
         self._model = world.mj_model
         self.frame = tool_site(world) if self.config.frame is None else self.config.frame
@@ -184,6 +210,7 @@ class HandTracker:
         self._data = mujoco.MjData(self._model)
         self._geoms = hand_geoms(self._model, self.frame)
         self._slices = int(self._model.vis.quality.numslices)  # how round geoms are drawn
+        self._prim_of_geom = {int(g): i for i, g in enumerate(self._geoms)}
         # Scene objects are not part of the robot's belief about itself: park every free body
         # far below the floor so visibility rays meet only the robot (and fixed furniture).
         for j in range(self._model.njnt):
@@ -231,22 +258,28 @@ class HandTracker:
         e = cfg.occlusion_margin_m
         shifts = [s * e * T_wc[:3, k] for k in (0, 1) for s in (-1.0, 1.0)]
         push_w = cfg.visibility_push_m * model.outward[idx] @ T_wh[:3, :3].T
-        geomid, short = self._cast(T_wc[:3, 3], P_w[idx] + push_w)
+        # The cameras moved with a model pose (see `prepare`) may sit inside their own head.
+        head = self._camera_body(cam)
+        geomid, short = self._cast(T_wc[:3, 3], P_w[idx] + push_w, head)
         clear = ~short
         # Only points the camera sees at all need the (four times dearer) margin rays.
         keep = np.nonzero(clear)[0]
         if len(keep):
             m = len(keep)
             geomid, short = self._cast(
-                T_wc[:3, 3], np.concatenate([P_w[idx[keep]] + d for d in shifts])
+                T_wc[:3, 3], np.concatenate([P_w[idx[keep]] + d for d in shifts]), head
             )
             foreign = (short & ~np.isin(geomid, self._geoms)).reshape(len(shifts), m)
             clear[keep] = ~foreign.any(axis=0)
         ok[idx] = clear
         return in_view, ok
 
+    def _camera_body(self, cam: str) -> int:
+        cam_id = mujoco.mj_name2id(self._model, mujoco.mjtObj.mjOBJ_CAMERA, cam)
+        return int(self._model.cam_bodyid[cam_id]) if cam_id >= 0 else -1
+
     def _cast(
-        self, origin_m: FloatArray, targets_m: FloatArray
+        self, origin_m: FloatArray, targets_m: FloatArray, exclude_body: int = -1
     ) -> tuple[NDArray[np.int32], NDArray[np.bool_]]:
         """First geom hit by each ray origin → target, and whether it stops short of the target
         by more than the visibility tolerance."""
@@ -256,7 +289,8 @@ class HandTracker:
         dist = np.zeros(n)
         mujoco.mj_multiRay(
             self._model, self._data, origin_m.copy(), rays.ravel(),
-            np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, -1, geomid, dist, None, n, 1e9,
+            np.array([1, 1, 1, 0, 0, 0], dtype=np.uint8), 1, exclude_body,
+            geomid, dist, None, n, 1e9,
         )  # fmt: skip
         length = np.linalg.norm(rays, axis=1)
         # Unnormalised rays: dist is the fraction of the way to the target.
@@ -281,7 +315,14 @@ class HandTracker:
             left = frame.cameras[0]
             T_world_hand = frame.T_world_cam[left] @ F_MJ_OPT @ T_opt_hand
             move = frame.T_world_hand_fk @ invert_transform(T_world_hand)
-            frame = replace(frame, T_world_cam={c: move @ T for c, T in frame.T_world_cam.items()})
+            depth = frame.depth
+            if depth is not None:
+                depth = replace(depth, T_world_cam=move @ depth.T_world_cam)
+            frame = replace(
+                frame,
+                T_world_cam={c: move @ T for c, T in frame.T_world_cam.items()},
+                depth=depth,
+            )
         left, right = frame.cameras
         geometry = self._geometry(frame.q_rad)
         T_hw = invert_transform(frame.T_world_hand_fk)
@@ -306,7 +347,44 @@ class HandTracker:
             grads or (image_gradients(frame.images[left]), image_gradients(frame.images[right])),
             T_opt_model,
             invert_transform(frame.T_left_right_opt),
+            geometry,
+            self._depth_points(frame, model),
         )
+
+    def _depth_points(self, frame: StereoFrame, model: EdgeModel) -> DepthPoints | None:
+        """The depth pixels whose rays, cast at the model pose, hit the hand well inside its
+        outline, as points in the left optical frame; None without depth or with too few."""
+        cfg, view = self.config, frame.depth
+        if not cfg.use_depth or view is None:
+            return None
+        K, T_wc = view.intrinsics, view.T_world_cam
+        T_wh = frame.T_world_hand_fk
+        # The hand's image in the depth camera, bounded by its edge points (plus the erosion).
+        X = (model.points_m @ T_wh[:3, :3].T + T_wh[:3, 3] - T_wc[:3, 3]) @ T_wc[:3, :3]
+        X = X[X[:, 2] < -0.05]
+        if len(X) == 0:
+            return None
+        u = K.cx + K.f_px * X[:, 0] / -X[:, 2]
+        v = K.cy - K.f_px * X[:, 1] / -X[:, 2]
+        m = cfg.depth_erode_px + 1
+        u0, u1 = max(int(np.floor(u.min())) - m, 0), min(int(np.ceil(u.max())) + m, K.width - 1)
+        v0, v1 = max(int(np.floor(v.min())) - m, 0), min(int(np.ceil(v.max())) + m, K.height - 1)
+        if u1 < u0 or v1 < v0:
+            return None
+        vv, uu = np.mgrid[v0 : v1 + 1, u0 : u1 + 1]
+        rays_c = pixel_rays(K, uu.ravel(), vv.ravel())
+        head = self._camera_body(view.camera)  # as in `_visible`
+        geomid, _ = self._cast(T_wc[:3, 3], T_wc[:3, 3] + rays_c @ T_wc[:3, :3].T, head)
+        hit = np.isin(geomid, self._geoms).reshape(uu.shape)
+        z = view.depth_m[v0 : v1 + 1, u0 : u1 + 1]
+        sel = (hand_pixels(hit, cfg.depth_erode_px) & np.isfinite(z)).ravel()
+        if np.count_nonzero(sel) < cfg.min_depth_points:
+            return None
+        p_c = rays_c[sel] * z.ravel()[sel, None].astype(float)  # rays have z = −1: z-depth
+        T_lc = F_MJ_OPT @ invert_transform(frame.T_world_cam[frame.cameras[0]]) @ T_wc
+        X_left = p_c @ T_lc[:3, :3].T + T_lc[:3, 3]
+        prim = np.array([self._prim_of_geom[int(g)] for g in geomid[sel]], dtype=int)
+        return DepthPoints(X_left, prim)
 
     def _measure(
         self, frame: StereoFrame, prep: _Prepared, R: FloatArray, t: FloatArray, radius: int
@@ -376,6 +454,7 @@ class HandTracker:
         stats = np.zeros((S, len(FEATURES)))
         n_ok = np.zeros(S, dtype=int)
         twin = np.arange(S)  # a seed that joined another's pose follows that one from then on
+        iters = np.zeros(S, dtype=int)
         act = np.arange(S)
         coarse = replace(prep, model=prep.model.subset(np.arange(N) % cfg.coarse_stride == 0))
         full = prep
@@ -406,7 +485,27 @@ class HandTracker:
                 groups, floor = np.zeros(2 * N, dtype=int), np.asarray(cfg.floor_px[:1])
             d = np.where(mask, d, 0.0)
             eid = np.tile(prep.model.edge_id, 2) if cfg.edge_robust else None
+            n_edge_rows = rows.shape[1]
+            if prep.depth is not None and prep.geometry is not None:
+                rows_d, d_d, mask_d = self._depth_rows(prep, R[act], t[act])
+                rows = np.concatenate([rows, rows_d], axis=1)
+                d = np.concatenate([d, d_d], axis=1)
+                mask = np.concatenate([mask, mask_d], axis=1)
+                groups = np.concatenate([groups, np.full(len(prep.depth), groups.max() + 1)])
+                floor = np.append(floor, cfg.depth_floor_m)
+                if eid is not None:
+                    eid = np.concatenate([eid, eid.max() + 1 + prep.depth.prim])
             delta, w, scale, H = irls_steps(rows, d, mask, groups, floor, edges=eid)
+            depth_stats = np.full((A, 2), np.nan)
+            if rows.shape[1] > n_edge_rows:
+                depth_stats[:, 0] = np.mean(w[:, n_edge_rows:] > 0, axis=1)
+                depth_stats[:, 1] = scale[:, -1] * 1e3
+                # The classifier's statistics describe the edges (what it was trained on).
+                info_d = w[:, n_edge_rows:] / scale[:, -1:] ** 2
+                rows_d = rows[:, n_edge_rows:]
+                H = H - (rows_d * info_d[..., None]).transpose(0, 2, 1) @ rows_d
+                rows, d, mask = rows[:, :n_edge_rows], d[:, :n_edge_rows], mask[:, :n_edge_rows]
+                w = w[:, :n_edge_rows]
             r = d - (rows @ delta[..., None])[..., 0]
             residual = np.sqrt(np.sum(w * r**2, axis=1) / np.maximum(w.sum(axis=1), 1e-9))
             R[act], t[act] = apply_steps(R[act], t[act], delta, cfg.max_step_m, cfg.max_step_rad)
@@ -427,9 +526,20 @@ class HandTracker:
                     np.linalg.norm(t[act] - T0[:3, 3], axis=1) * 1e3,
                     np.rad2deg(turned),
                     translation_std_m(H) * 1e3,
+                    depth_stats[:, 0],
+                    depth_stats[:, 1],
                 ],
                 axis=1,
             )
+            iters[act] = i + 1
+            if radius <= radii[-1]:
+                # At the final search range, a seed whose step has become negligible has
+                # converged to where its edges are: further iterations would find them again.
+                moved = np.linalg.norm(delta[:, :3], axis=1) >= cfg.stop_m
+                moved |= np.linalg.norm(delta[:, 3:], axis=1) >= cfg.stop_rad
+                act = act[moved]
+                if len(act) == 0:
+                    break
             if i + 1 < len(radii):
                 act = self._merge(R, t, act, twin)
         # A merged seed ends where the seed it joined ends (follow chains of joins).
@@ -442,11 +552,30 @@ class HandTracker:
             SeedRun(
                 make_transform(R[twin[k]], t[twin[k]]),
                 stats[twin[k]].copy(),
-                len(radii),
+                int(iters[twin[k]]),
                 int(n_ok[twin[k]]),
             )
             for k in range(S)
         ]
+
+    def _depth_rows(
+        self, prep: _Prepared, R: FloatArray, t: FloatArray
+    ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+        """Pose rows (A×P×6), signed surface distances [m] (A×P) and use mask of the depth
+        points at A poses: moving the hand by (v, ω) moves its surface at a point X by
+        n·(v + ω × (X − t)) along the normal n, so the step that zeroes a point's distance
+        satisfies that row · step = distance."""
+        assert prep.depth is not None and prep.geometry is not None
+        X = prep.depth.X_left
+        A, P = len(t), len(X)
+        p_h = np.einsum("spi,sij->spj", X[None, :, :] - t[:, None, :], R)  # Rᵀ (X − t)
+        dist, n_h = hand_sdf(prep.geometry, p_h, prep.depth.prim)
+        n_c = np.einsum("sij,spj->spi", R, n_h)
+        rows = pose_rows(n_c.reshape(-1, 3), np.tile(X, (A, 1)), np.repeat(t, P, axis=0)).reshape(
+            A, P, 6
+        )
+        mask = np.abs(dist) < self.config.depth_gate_m
+        return rows, np.where(mask, dist, 0.0), mask
 
     def _merge(
         self, R: FloatArray, t: FloatArray, act: NDArray[np.int_], twin: NDArray[np.int_]
@@ -476,6 +605,12 @@ class HandTracker:
         return out
 
     def track(self, frame: StereoFrame) -> HandTrack:
+        """Track the hand in one frame (and keep the answer as `last`)."""
+        track = self._track(frame)
+        self.last = (track, frame)
+        return track
+
+    def _track(self, frame: StereoFrame) -> HandTrack:
         t0 = time.perf_counter()
         left = frame.cameras[0]
         base = HandTrack(
@@ -487,8 +622,16 @@ class HandTracker:
         prep = self.prepare(frame)
         if isinstance(prep, str):
             return replace(base, compute_s=time.perf_counter() - t0, detail=prep)
-        runs = self.run_seeds(frame, prep, self.seeds(prep))
+        seeds = self.seeds(prep)
+        runs = self.run_seeds(frame, prep, seeds[:1])
         prob = self.classifier.probability(np.array([r.features for r in runs]))
+        if len(seeds) > 1 and prob[0] < max(self.config.confident_p, self.classifier.accept_p):
+            # The FK prediction's own run is not convincing: try the other seeds (in one
+            # batch, where they may merge) and take the best of all.
+            runs = runs + self.run_seeds(frame, prep, seeds[1:])
+            prob = np.concatenate(
+                [prob, self.classifier.probability(np.array([r.features for r in runs[1:]]))]
+            )
         best = int(np.argmax(prob))
         run, T_fk, refined = runs[best], prep.T_opt_hand_fk, 0
         if self.config.refine_radii_px:
