@@ -18,6 +18,7 @@ from . import (
     move_joints,
     move_to_pose,
     navigate_to,
+    pick_and_palletize,
     reach_envelope,
     staple,
     track_hand,
@@ -42,5 +43,6 @@ CATALOG = TaskCatalog(
         cluster_grasp.TASK,
         navigate_to.TASK,
         dock_pallet.TASK,
+        pick_and_palletize.TASK,
     ]
 )

@@ -61,13 +61,18 @@
         <body name="agv_body">
           <joint name="base_yaw" type="hinge" axis="0 0 1" range="-6.3 6.3" damping="50" armature="10"/>
           <inertial pos="0.1 0 0.3" mass="400" diaginertia="40 80 100"/>
-          <geom name="agv_chassis" type="box" pos="0.35 0 0.25" size="0.45 0.4 0.2"/>
-          <geom name="agv_mast" type="box" pos="-0.15 0 0.9" size="0.05 0.35 0.5"/>
+          <!-- Palletizing (issue 20): the arm stands just ahead of the fork root (x 0.15), as on
+               APPLE's CitiTruck, so it reaches both the pallet on the forks and a platform in
+               front; the chassis ends 0.27 m ahead of the arm (where it did relative to the
+               arm before) and the full-width mast, which stood between the arm and the
+               pallet, is a thin pole at the side carrying the fork camera's bracket. -->
+          <geom name="agv_chassis" type="box" pos="0.085 0 0.25" size="0.185 0.4 0.2"/>
+          <geom name="agv_mast" type="box" pos="-0.15 0.38 0.9" size="0.03 0.03 0.5"/>
           <site name="base_site" pos="0 0 0"/>
           <!-- Navigation (issue 19): the 2-D laser scanner in the chassis (0.3 m above the
                floor: over the forks and pallets, under the arm) and a depth camera on the
                mast looking along the forks, down at the pallet pockets. -->
-          <site name="lidar_site" pos="0.3 0 0.3"/>
+          <site name="lidar_site" pos="0.3 0 0.3"/>  <!-- ahead of the shortened chassis -->
           <camera name="fork_depth" pos="-0.25 0 1.0" xyaxes="0 1 0 -0.5 0 0.866" fovy="60"/>
           <body name="agv_forks" pos="-0.2 0 0.05">
             <joint name="fork_lift" type="slide" axis="0 0 1" range="0 0.25" damping="100" armature="5"/>
@@ -75,7 +80,7 @@
             <geom name="fork_left" type="box" pos="-0.6 0.285 0" size="0.6 0.05 0.025"/>
             <geom name="fork_right" type="box" pos="-0.6 -0.285 0" size="0.6 0.05 0.025"/>
           </body>
-          <body name="iiwa_base" pos="0.55 0 0.45">
+          <body name="iiwa_base" pos="0.15 0 0.45">
             <inertial pos="0 0 0.05" mass="5" diaginertia="0.05 0.05 0.05"/>
             <geom name="iiwa_base_geom" type="cylinder" pos="0 0 0.05" size="0.1 0.05"/>
               <body name="iiwa_link1" pos="0 0 0.1575">
@@ -271,7 +276,7 @@
     <actuatorfrc name="belt_grip_current" actuator="belt_grip_motor"/>
   </sensor>
   <keyframe>
-    <!-- The sensing pose over the loading zone: gripper pointing straight down at (1.15, 0,
+    <!-- The sensing pose over the loading zone: gripper pointing straight down at (0.75, 0,
          1.05) m, the palm camera seeing the whole platform. -->
     <key name="home" qpos="0 0 0 0 0 0.5342 0 -0.7722 0 1.835193 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0"/>
   </keyframe>

@@ -22,57 +22,57 @@
     <light name="hall_light" pos="1 0 4" dir="0 0 -1" directional="true"
            castshadow="false" diffuse="0.8 0.8 0.8"/>
     <geom name="floor" type="plane" size="8 8 0.1" rgba="0.45 0.47 0.5 1"/>
-    <body name="loading_platform" pos="1.2 0.0 0">
+    <body name="loading_platform" pos="0.8 0.0 0">
       <geom name="platform_top" type="box" pos="0 0 0.49"
             size="0.3 0.4 0.01" rgba="0.55 0.4 0.25 1"/>
       <geom name="platform_base" type="box" pos="0 0 0.24"
             size="0.27999999999999997 0.38 0.24" class="env_visual" rgba="0.4 0.3 0.2 1"/>
     </body>
-    <body name="coke_00" pos="1.18909 -0.11137 0.57350">
+    <body name="coke_00" pos="0.78909 -0.11137 0.57350">
       <freejoint name="coke_00_joint"/>
       <geom name="coke_00_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_01" pos="1.18909 -0.05046 0.57350">
+    <body name="coke_01" pos="0.78909 -0.05046 0.57350">
       <freejoint name="coke_01_joint"/>
       <geom name="coke_01_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_02" pos="1.18909 0.01046 0.57350">
+    <body name="coke_02" pos="0.78909 0.01046 0.57350">
       <freejoint name="coke_02_joint"/>
       <geom name="coke_02_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_03" pos="1.18909 0.07137 0.57350">
+    <body name="coke_03" pos="0.78909 0.07137 0.57350">
       <freejoint name="coke_03_joint"/>
       <geom name="coke_03_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_04" pos="1.25000 -0.11137 0.57350">
+    <body name="coke_04" pos="0.85000 -0.11137 0.57350">
       <freejoint name="coke_04_joint"/>
       <geom name="coke_04_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_05" pos="1.25000 -0.05046 0.57350">
+    <body name="coke_05" pos="0.85000 -0.05046 0.57350">
       <freejoint name="coke_05_joint"/>
       <geom name="coke_05_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_06" pos="1.25000 0.01046 0.57350">
+    <body name="coke_06" pos="0.85000 0.01046 0.57350">
       <freejoint name="coke_06_joint"/>
       <geom name="coke_06_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_07" pos="1.25000 0.07137 0.57350">
+    <body name="coke_07" pos="0.85000 0.07137 0.57350">
       <freejoint name="coke_07_joint"/>
       <geom name="coke_07_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_08" pos="1.31091 -0.11137 0.57350">
+    <body name="coke_08" pos="0.91091 -0.11137 0.57350">
       <freejoint name="coke_08_joint"/>
       <geom name="coke_08_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_09" pos="1.31091 -0.05046 0.57350">
+    <body name="coke_09" pos="0.91091 -0.05046 0.57350">
       <freejoint name="coke_09_joint"/>
       <geom name="coke_09_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_10" pos="1.31091 0.01046 0.57350">
+    <body name="coke_10" pos="0.91091 0.01046 0.57350">
       <freejoint name="coke_10_joint"/>
       <geom name="coke_10_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>
-    <body name="coke_11" pos="1.31091 0.07137 0.57350">
+    <body name="coke_11" pos="0.91091 0.07137 0.57350">
       <freejoint name="coke_11_joint"/>
       <geom name="coke_11_geom" type="cylinder" size="0.0290 0.0730" mass="0.358" class="can"/>
     </body>

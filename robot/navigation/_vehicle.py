@@ -29,7 +29,7 @@ class ForkliftParams:
     speed_reverse_max_m_s: float = 0.6
     accel_max_m_s2: float = 0.8
     # Footprint in the body frame (x forward to the arm end, y left): chassis and forks.
-    body_x_m: tuple[float, float] = (-0.22, 0.82)
+    body_x_m: tuple[float, float] = (-0.22, 0.27)
     body_half_width_m: float = 0.42
     fork_x_m: tuple[float, float] = (-1.4, -0.22)
     fork_half_width_m: float = 0.34

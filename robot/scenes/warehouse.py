@@ -55,13 +55,15 @@ PRODUCTS: dict[str, ProductSpec] = {
     "bull": ProductSpec("bull", "Red Bull", 0.272, 0.053, 0.134, (0.2, 0.3, 0.75, 1.0)),
 }
 
-PLATFORM_XY_M = (1.2, 0.0)  # the loading platform's centre in the world
+# The platform stands 0.65 m ahead of the arm's base as it always did (the arm moved 0.4 m
+# back on the AGV for palletizing, issue 20: the platform moved with it).
+PLATFORM_XY_M = (0.8, 0.0)  # the loading platform's centre in the world
 PLATFORM_HALF_M = (0.3, 0.4, 0.01)
 PLATFORM_TOP_M = 0.5
 # The cluster's nominal centre on the platform: its near corner ~20 cm inside the platform's
 # front edge: the pre-grasp pose is then well inside the arm's reach (at 1.17 m the elbow
-# ran into its 120 deg limit on near corners).
-CLUSTER_XY_M = (1.25, -0.02)
+# ran into its 120 deg limit on near corners; 0.77 m now, with the arm 0.4 m further back).
+CLUSTER_XY_M = (0.85, -0.02)
 CENTRE_SIGMA_M = 0.02  # per axis (Table I sigma^c: 1-3 cm)
 YAW_SPREAD_RAD = math.radians(8.0)
 GAP_M = (0.001, 0.004)  # free gaps between neighbours, drawn per row

@@ -11,7 +11,7 @@ from robot.perception import Good, PerceptionError, detect_cluster
 from robot.scenes import PRODUCTS, warehouse_scene
 
 GOODS = {k: Good(k, v.diameter_m, v.height_m) for k, v in PRODUCTS.items()}
-SHOULDER_XY = np.array([0.55, 0.0])
+SHOULDER_XY = np.array([0.15, 0.0])  # the arm's base on the AGV at the loading zone
 
 
 def _detect(w: World) -> object:
@@ -64,7 +64,7 @@ def test_an_empty_platform_is_not_a_cluster() -> None:
     top = w.surface().top_z_m
     empty = pts[pts[:, 2] < top + 0.01]  # the view without the cans
     with pytest.raises(PerceptionError, match="no cluster"):
-        detect_cluster(empty, top, GOODS, SHOULDER_XY, camera_xyz_m=np.array([1.1, 0, 1.1]))
+        detect_cluster(empty, top, GOODS, SHOULDER_XY, camera_xyz_m=np.array([0.7, 0, 1.1]))
     with pytest.raises(PerceptionError, match="N×3"):
         detect_cluster(np.zeros((5, 2)), top, GOODS, SHOULDER_XY, camera_xyz_m=np.zeros(3))
 

@@ -1,0 +1,314 @@
+"""Palletizing leaves (APPLE IV, Fig. 7): the pallet's placement slots, the constraint sets of the
+pick & place phases (extraction above a plane, transfer into a cylinder over the slot), the
+compliant placement, the navigation steps shared with `dock_pallet`, and a phase clock.
+
+Frames: slots are given in the base frame (x forward to the arm end, y left, the pallet on the
+forks behind the arm at x < 0) and turned into the world through the base's joint state, as
+the arm's own kinematics are. Blackboard entries: "slot" (the current slot's world xy [m]),
+"placed" (the slots used so far, world xy), "held_offset_m" (the palm's height above the
+held item's bottom, from the grasp).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Generator
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from behaviors import Behavior
+from robot import RobotState
+from robot.grasping import (
+    AxisCone,
+    CartesianImpedance,
+    Envelope,
+    KinematicState,
+    PlaneBand,
+    RadialBand,
+)
+from robot.manipulation import Command
+from robot.navigation import DockOutcome, NavigationError, Navigator, NoPathError
+
+from .._context import TaskContext
+from ._controller import controller_leaf
+
+UP = np.array([0.0, 0.0, 1.0])
+# EUR pallet on the forks (robot.navigation docks it with the fork root 2 cm short of the
+# entry face): its centre 0.64 m behind the base origin. The deck top stands 44 mm over the
+# forks' top face (the pocket ceiling rests on the forks: 144 mm pallet, pockets to 100 mm).
+PALLET_CENTRE_X_M = -0.64
+DECK_OVER_FORK_TOP_M = 0.044
+FORK_HALF_THICKNESS_M = 0.025
+FORKS_BODY = "agv_forks"
+ARM_BASE_BODY = "iiwa_base"
+# Twelve slots on the pallet's near half, three rows of four, 12 and 14 cm apart: an open
+# belt finger sweeps ~9 cm to the side of the item it lets go, so neighbours sit beyond that.
+# No slot straight behind the arm: j1 reaches +-170 deg, a slot at 180 deg is out of reach.
+SLOT_ROWS_X_M = (-0.32, -0.44, -0.56)
+SLOT_COLS_Y_M = (0.22, -0.22, 0.36, -0.36)
+MAX_ITEMS = len(SLOT_ROWS_X_M) * len(SLOT_COLS_Y_M)
+AXIS_CONE_DEG = 12.0
+APPROACH_CONE_DEG = 20.0
+TRANSFER_RADIUS_M = 0.015  # the cylinder over the slot the palm origin must enter
+TRANSFER_BAND_M = 0.06  # its height band: from the clearance plane up by this much
+CLEARANCE_M = 0.04  # the held item's bottom over whatever it passes (platform, placed items)
+
+
+def pallet_slots(n: int) -> list[tuple[float, float]]:
+    """The first `n` placement slots (base frame x, y [m]), nearest row first."""
+    if not 1 <= n <= MAX_ITEMS:
+        raise ValueError(f"items must be 1..{MAX_ITEMS}, got {n}")
+    return [(x, y) for x in SLOT_ROWS_X_M for y in SLOT_COLS_Y_M][:n]
+
+
+def base_to_world_xy(ctx: TaskContext, xy_base: tuple[float, float]) -> NDArray[np.float64]:
+    x, y, yaw = ctx.world.true_base_pose()  # the base joints: the arm's own kinematics
+    c, s = math.cos(yaw), math.sin(yaw)
+    return np.array([x + c * xy_base[0] - s * xy_base[1], y + s * xy_base[0] + c * xy_base[1]])
+
+
+def deck_top_z(ctx: TaskContext) -> float:
+    """The deck's height [m] from the forks' height (the robot's own fork joint)."""
+    return float(
+        ctx.world.body_pose(FORKS_BODY)[2, 3] + FORK_HALF_THICKNESS_M + DECK_OVER_FORK_TOP_M
+    )
+
+
+def extraction_envelope(plane_z_m: float) -> Envelope:
+    """Fig. 7 extraction: the palm origin above a plane, the wrap axis (palm x) vertical."""
+    return Envelope(
+        "extraction",
+        (
+            PlaneBand(UP.copy(), float(plane_z_m), np.inf, name="above_plane"),
+            AxisCone(0, UP.copy(), math.radians(AXIS_CONE_DEG), symmetric=True, name="axis_cone"),
+        ),
+    )
+
+
+def transfer_envelope(
+    slot_xy_m: NDArray[np.float64], z_lo_m: float, approach_dir: NDArray[np.float64]
+) -> Envelope:
+    """Fig. 7 transfer: the palm origin in a vertical cylinder over the slot, in a height band
+    above the clearance plane; the wrap axis vertical, the approach axis in a cone about the
+    horizontal direction from the arm to the slot (the hand reaches out over the pallet)."""
+    c = np.array([slot_xy_m[0], slot_xy_m[1], 0.0])
+    v = np.array([approach_dir[0], approach_dir[1], 0.0])
+    v /= np.linalg.norm(v)
+    return Envelope(
+        "transfer",
+        (
+            RadialBand(c, UP.copy(), 0.0, TRANSFER_RADIUS_M, name="cylinder"),
+            PlaneBand(UP.copy(), float(z_lo_m), float(z_lo_m) + TRANSFER_BAND_M, name="height"),
+            AxisCone(0, UP.copy(), math.radians(AXIS_CONE_DEG), symmetric=True, name="axis_cone"),
+            AxisCone(2, v, math.radians(APPROACH_CONE_DEG), name="approach_cone"),
+        ),
+        meta={"slot_x": float(slot_xy_m[0]), "slot_y": float(slot_xy_m[1])},
+    )
+
+
+def carry_configuration(ctx: TaskContext, slot_xy_m: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The arm as it is, turned about j1 so the palm faces the slot from the arm's base: the
+    bulk of the transfer, as one joint motion (a Cartesian path from the platform to the
+    pallet would pass through the arm's own shoulder)."""
+    w = ctx.world
+    q = w.state().q_arm_rad.copy()
+    o = w.body_pose(ARM_BASE_BODY)[:2, 3]
+    palm = w.site_pose(w.robot_spec.ee_site)[:2, 3]
+    d_az = math.atan2(*(slot_xy_m - o)[::-1]) - math.atan2(*(palm - o)[::-1])
+    d_az = (d_az + math.pi) % (2 * math.pi) - math.pi
+    lim, arm = w.limits, w.robot_spec.arm_slice
+    q[0] = float(np.clip(q[0] + d_az, lim.q_lower[arm][0] + 0.02, lim.q_upper[arm][0] - 0.02))
+    return q
+
+
+class PlaceController:
+    """Lower the tool frame straight down at `speed_m_s` with a soft vertical wrist (the
+    servo's vertical stiffness scaled by `vertical_stiffness`), holding the start orientation
+    (the cone on the wrap axis) and xy; done when the tool stops sinking (the item stands on
+    the deck) or reaches `floor_z_m`."""
+
+    def __init__(
+        self,
+        ctx: TaskContext,
+        floor_z_m: float,
+        vertical_stiffness: float = 0.1,
+        speed_m_s: float = 0.08,
+    ) -> None:
+        self.w = ctx.world
+        self.frame = self.w.robot_spec.ee_site
+        T = self.w.site_pose(self.frame)
+        self.xy0, self.R0 = T[:2, 3].copy(), T[:3, :3].copy()
+        self.floor_z = float(floor_z_m)
+        self.speed = speed_m_s
+        self.imp = CartesianImpedance(vertical_stiffness, ((0.0, 0.0, 1.0),))
+        self.done, self.failed, self.detail = False, None, ""
+        self._z_hist: list[float] = []
+        self.stopped_z_m: float | None = None
+
+    def step(self, state: RobotState) -> Command:
+        kin = KinematicState(self.w.robot, state.q_rad)
+        fid = kin.frame_id(self.frame)
+        R, p = kin.pose(fid)
+        self._z_hist.append(float(p[2]))
+        # Contact: over 0.2 s (10 ticks) the tool sank less than 2 mm while commanded down.
+        if len(self._z_hist) > 10 and self._z_hist[-11] - p[2] < 0.002:
+            self.done, self.stopped_z_m = True, float(p[2])
+            return Command(None)
+        if p[2] <= self.floor_z:
+            self.done, self.stopped_z_m = True, float(p[2])
+            return Command(None)
+        v = np.array([*(3.0 * (self.xy0 - p[:2])), -self.speed])
+        Re = self.R0 @ R.T
+        w_err = 0.5 * np.array([Re[2, 1] - Re[1, 2], Re[0, 2] - Re[2, 0], Re[1, 0] - Re[0, 1]])
+        J = kin.jacobian(fid)
+        qd = J.T @ np.linalg.solve(J @ J.T + 1e-4 * np.eye(6), np.concatenate([v, 2.0 * w_err]))
+        vmax = self.w.limits.v_max[self.w.robot_spec.arm_slice]
+        S = self.imp.stiffness_scale(kin)
+        return Command(np.clip(qd, -0.5 * vmax, 0.5 * vmax), stiffness_scale=S)
+
+    def status(self) -> str:
+        z = self.w.site_pose(self.frame)[2, 3]
+        return f"the tool frame is at {z:.3f} m, still sinking toward {self.floor_z:.3f} m"
+
+
+def place_skill(
+    ctx: TaskContext,
+    contact_z_m: Callable[[], float],
+    *,
+    vertical_stiffness: float,
+    max_early_m: float = 0.03,
+    timeout_s: float = 8.0,
+) -> Behavior:
+    """Lower the held item onto the deck compliantly. `contact_z_m()` (read when the leaf
+    starts) is the palm height where the item's bottom meets the deck; stopping more than
+    `max_early_m` above it means the item landed on something else (reason ``misplaced``)."""
+    expect: dict[str, float] = {}
+
+    def make() -> PlaceController:
+        expect["z"] = contact_z_m()
+        return PlaceController(ctx, expect["z"] - 0.02, vertical_stiffness)
+
+    def landed(ctl: PlaceController) -> bool:
+        assert ctl.stopped_z_m is not None
+        ctx.result.setdefault("place_stop_above_expected_mm", []).append(
+            round(1e3 * (ctl.stopped_z_m - expect["z"]), 1)
+        )
+        if ctl.stopped_z_m > expect["z"] + max_early_m:
+            return ctx.fail(
+                "misplaced",
+                f"place: the item stopped {1e3 * (ctl.stopped_z_m - expect['z']):.0f} mm above "
+                "the deck (it landed on something)",
+            )
+        return True
+
+    return controller_leaf(ctx, "place", make, timeout_s, phase="grasp", on_done=landed)
+
+
+# -- navigation steps (shared with dock_pallet) ---------------------------------------------------
+def nav_step_skill(
+    ctx: TaskContext,
+    name: str,
+    phase: str,
+    make: Callable[[], Generator[None, None, DockOutcome | None]],
+) -> Behavior:
+    """A leaf stepping one of robot.navigation's docking generators (approach, insert_forks,
+    lift) once per tick; its outcome's reason fails the leaf, the e-stop stops it."""
+
+    def run() -> Generator[None, None, bool]:
+        with ctx.phase(phase):
+            gen = make()
+            try:
+                while True:
+                    if ctx.world.estopped:
+                        return ctx.fail("estop", f"{name}: the e-stop is latched")
+                    next(gen)
+                    yield
+            except StopIteration as stop:
+                out: DockOutcome | None = stop.value
+        if out is not None and not out.ok:
+            return ctx.fail(out.reason, f"{name}: {out.detail}")
+        return True
+
+    return Behavior(run, name=name)
+
+
+def plan_route_skill(
+    ctx: TaskContext, nav: Navigator, goal: Callable[[], NDArray[np.float64]], name: str
+) -> Behavior:
+    """Plan to `goal()` (x, y, yaw) and leave the reference on the blackboard for the drive
+    (reasons ``no_path``, ``invalid_target``)."""
+
+    def run() -> bool:
+        with ctx.phase("planning"):
+            g = goal()
+            try:
+                nav.check_goal(g)
+                ctx.blackboard["reference"] = nav.plan(g)
+            except NoPathError as exc:
+                return ctx.fail("no_path", f"{name}: {exc}")
+            except NavigationError as exc:
+                return ctx.fail("invalid_target", f"{name}: {exc}")
+        return True
+
+    return Behavior(run, name=name)
+
+
+def fork_lift_skill(ctx: TaskContext, nav: Navigator, height_m: float, wait_s: float) -> Behavior:
+    """Move the forks to `height_m` and wait for them (localising meanwhile)."""
+
+    def run() -> Generator[None, None, bool]:
+        with ctx.phase("motion"):
+            nav.set_lift(height_m)
+            t_end = ctx.world.now() + wait_s
+            while ctx.world.now() < t_end:
+                if ctx.world.estopped:
+                    return ctx.fail("estop", "forks: the e-stop is latched")
+                nav.localise()
+                yield
+        return True
+
+    return Behavior(run, name=f"forks_to_{height_m * 100:.0f}cm")
+
+
+# -- the flow's clock ---------------------------------------------------------------------------
+@dataclass
+class PhaseClock:
+    """Simulated (and wall) seconds per flow phase: `mark(phase)` leaves close the running
+    phase and open the next; a phase marked again accumulates. `items` holds one pick time
+    per item (from its `mark_item` to the next mark)."""
+
+    ctx: TaskContext
+    sim_s: dict[str, float] = field(default_factory=dict)
+    wall_s: dict[str, float] = field(default_factory=dict)
+    items: list[float] = field(default_factory=list)
+    _open: tuple[str, float, float] | None = None
+
+    def _close(self) -> None:
+        if self._open is None:
+            return
+        name, t0, w0 = self._open
+        dt, dw = self.ctx.world.now() - t0, time.perf_counter() - w0
+        if name == "pick":
+            self.items.append(dt)
+        self.sim_s[name] = self.sim_s.get(name, 0.0) + dt
+        self.wall_s[name] = self.wall_s.get(name, 0.0) + dw
+        self._open = None
+
+    def mark(self, phase: str) -> Behavior:
+        def run() -> bool:
+            self._close()
+            if phase != "end":
+                self._open = (phase, self.ctx.world.now(), time.perf_counter())
+            return True
+
+        return Behavior(run, name=f"clock_{phase}")
+
+    def summary(self) -> dict[str, Any]:
+        self._close()
+        out: dict[str, Any] = {f"t_{k}_s": round(v, 3) for k, v in self.sim_s.items()}
+        out["t_pick_s"] = [round(t, 3) for t in self.items]
+        return out
