@@ -63,6 +63,8 @@ from .navigate_to import drive_skill, localise_skill
 from .skills import (
     CLEARANCE_M,
     MAX_ITEMS,
+    TRANSFER_BAND_M,
+    TRANSFER_LIFT_M,
     GraspSettings,
     PhaseClock,
     approach_cluster_skill,
@@ -81,7 +83,9 @@ from .skills import (
     pallet_slots,
     place_skill,
     plan_route_skill,
+    reach_over_pallet_skill,
     sense_cluster_skill,
+    transfer_configuration,
     transfer_envelope,
 )
 
@@ -172,7 +176,7 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
             if which == "transfer":
                 slot = ctx.blackboard["slot"]
                 o = w.body_pose("iiwa_base")[:2, 3]
-                z_lo = deck_top_z(ctx) + p.grasp_height_m + item_height() + CLEARANCE_M
+                z_lo = deck_top_z(ctx) + p.grasp_height_m + TRANSFER_LIFT_M
                 return transfer_envelope(slot, z_lo, slot - o)
             return envs[which]
 
@@ -180,6 +184,15 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
 
     def open_gripper() -> bool:
         belt_gripper(ctx).open()
+        return True
+
+    def plan_transfer() -> bool:
+        slot = ctx.blackboard["slot"]
+        z = deck_top_z(ctx) + p.grasp_height_m + TRANSFER_LIFT_M + 0.5 * TRANSFER_BAND_M
+        q = transfer_configuration(ctx, slot, z)
+        if q is None:
+            return ctx.fail("unreachable", f"no arm configuration over the slot at {slot}")
+        ctx.blackboard["q_transfer"] = q
         return True
 
     def check_held() -> bool:
@@ -250,8 +263,10 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
             move_joints_skill(
                 ctx, lambda: carry_configuration(ctx, ctx.blackboard["slot"]), name="swing"
             )
-            & approach_cluster_skill(
-                ctx, "transfer", envelope("transfer"), avoid_goods=False, timeout_s=t
+            & Behavior(plan_transfer, name="plan_transfer")
+            & move_joints_skill(ctx, lambda: ctx.blackboard["q_transfer"], name="over_slot")
+            & reach_over_pallet_skill(
+                ctx, "transfer", envelope("transfer"), lambda: deck_top_z(ctx), timeout_s=t
             )
             & Behavior(check_held, name="check_held"),
             "Transferring to the pallet",

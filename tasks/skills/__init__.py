@@ -25,6 +25,8 @@ from ._neck import aim_neck_skill, look_at_skill
 from ._palletize import (
     CLEARANCE_M,
     MAX_ITEMS,
+    TRANSFER_BAND_M,
+    TRANSFER_LIFT_M,
     PhaseClock,
     PlaceController,
     base_to_world_xy,
@@ -36,6 +38,8 @@ from ._palletize import (
     pallet_slots,
     place_skill,
     plan_route_skill,
+    reach_over_pallet_skill,
+    transfer_configuration,
     transfer_envelope,
 )
 from ._perception import (
@@ -53,6 +57,8 @@ __all__ = [
     "MAX_CANDIDATES",
     "MAX_ITEMS",
     "REACH_TIMEOUT_S",
+    "TRANSFER_BAND_M",
+    "TRANSFER_LIFT_M",
     "EnvelopeReach",
     "GraspSettings",
     "LeafController",
@@ -92,9 +98,11 @@ __all__ = [
     "plan_route_skill",
     "plan_to",
     "reach_envelope",
+    "reach_over_pallet_skill",
     "sense_cluster_skill",
     "servo_to",
     "track_hand_skill",
+    "transfer_configuration",
     "transfer_envelope",
     "verify_skill",
 ]

@@ -14,34 +14,41 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Generator
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
 
 from behaviors import Behavior
-from robot import RobotState
+from robot import RobotState, derive_seed, solve_ik
 from robot.grasping import (
+    ArmLimits,
     AxisCone,
     CartesianImpedance,
     Envelope,
     KinematicState,
     PlaneBand,
     RadialBand,
+    ReactiveConfig,
+    ReactiveController,
+    scene_from_world,
 )
 from robot.manipulation import Command
 from robot.navigation import DockOutcome, NavigationError, Navigator, NoPathError
 
 from .._context import TaskContext
 from ._controller import controller_leaf
+from ._reactive import EnvelopeReach
+
+TICK_S = 0.02
 
 UP = np.array([0.0, 0.0, 1.0])
 # EUR pallet on the forks (robot.navigation docks it with the fork root 2 cm short of the
-# entry face): its centre 0.64 m behind the base origin. The deck top stands 44 mm over the
-# forks' top face (the pocket ceiling rests on the forks: 144 mm pallet, pockets to 100 mm).
+# entry face): its centre 0.64 m behind the base origin. The deck top stands 22 mm over the
+# forks' top face: over the pockets the deck boards (122..144 mm up the pallet) rest on them.
 PALLET_CENTRE_X_M = -0.64
-DECK_OVER_FORK_TOP_M = 0.044
+DECK_OVER_FORK_TOP_M = 0.022
 FORK_HALF_THICKNESS_M = 0.025
 FORKS_BODY = "agv_forks"
 ARM_BASE_BODY = "iiwa_base"
@@ -54,8 +61,15 @@ MAX_ITEMS = len(SLOT_ROWS_X_M) * len(SLOT_COLS_Y_M)
 AXIS_CONE_DEG = 12.0
 APPROACH_CONE_DEG = 20.0
 TRANSFER_RADIUS_M = 0.015  # the cylinder over the slot the palm origin must enter
-TRANSFER_BAND_M = 0.06  # its height band: from the clearance plane up by this much
-CLEARANCE_M = 0.04  # the held item's bottom over whatever it passes (platform, placed items)
+TRANSFER_BAND_M = 0.06  # its height band: from the item's bottom TRANSFER_LIFT_M over the deck
+# The transfer ends low over the deck: from the swing (high, over everything) it comes down
+# the cylinder, never across a placed item; a band as high as the placed items' tops folded
+# the elbow into its 120 deg limit over the near row.
+TRANSFER_LIFT_M = 0.04
+CLEARANCE_M = 0.04  # the held item's bottom over its neighbours' tops when it is lifted out
+# The held item's axis sits this far behind the palm origin along the approach axis after the
+# pull-in (measured on Coke cans: 41-50 mm): the cylinder is centred that far beyond the slot.
+HELD_BEHIND_PALM_M = 0.045
 
 
 def pallet_slots(n: int) -> list[tuple[float, float]]:
@@ -92,12 +106,12 @@ def extraction_envelope(plane_z_m: float) -> Envelope:
 def transfer_envelope(
     slot_xy_m: NDArray[np.float64], z_lo_m: float, approach_dir: NDArray[np.float64]
 ) -> Envelope:
-    """Fig. 7 transfer: the palm origin in a vertical cylinder over the slot, in a height band
-    above the clearance plane; the wrap axis vertical, the approach axis in a cone about the
-    horizontal direction from the arm to the slot (the hand reaches out over the pallet)."""
-    c = np.array([slot_xy_m[0], slot_xy_m[1], 0.0])
+    """Fig. 7 transfer: the palm origin in a vertical cylinder over the slot (the held item's
+    axis over its centre), in a height band from `z_lo_m` up; the wrap axis vertical, the
+    approach axis in a cone about the horizontal direction from the arm to the slot."""
     v = np.array([approach_dir[0], approach_dir[1], 0.0])
     v /= np.linalg.norm(v)
+    c = np.array([slot_xy_m[0], slot_xy_m[1], 0.0]) + HELD_BEHIND_PALM_M * v
     return Envelope(
         "transfer",
         (
@@ -123,6 +137,66 @@ def carry_configuration(ctx: TaskContext, slot_xy_m: NDArray[np.float64]) -> NDA
     lim, arm = w.limits, w.robot_spec.arm_slice
     q[0] = float(np.clip(q[0] + d_az, lim.q_lower[arm][0] + 0.02, lim.q_upper[arm][0] - 0.02))
     return q
+
+
+def transfer_configuration(
+    ctx: TaskContext, slot_xy_m: NDArray[np.float64], palm_z_m: float
+) -> NDArray[np.float64] | None:
+    """Arm joints putting the palm over the slot (the held item's axis on the slot centre) at
+    `palm_z_m`, approach axis horizontal and pointing away from the arm, wrap axis vertical;
+    None when no IK solution converges. Seeded with the sensing pose turned to the slot (an
+    elbow-up branch), restarts drawn from the world's seed (same seed, same run)."""
+    w = ctx.world
+    o = w.body_pose(ARM_BASE_BODY)[:2, 3]
+    v = np.array([*(slot_xy_m - o), 0.0])
+    v /= np.linalg.norm(v)
+    T = np.eye(4)
+    T[:3, 0], T[:3, 2] = UP, v
+    T[:3, 1] = np.cross(v, UP)
+    T[:3, 3] = [*(slot_xy_m + HELD_BEHIND_PALM_M * v[:2]), palm_z_m]
+    arm = w.robot_spec.arm_slice
+    q_seed = w.state().q_rad.copy()
+    home = w.home_configuration()
+    q_seed[arm] = home
+    q_seed[arm.start] = math.atan2(v[1], v[0]) - w.true_base_pose()[2]
+    rng = np.random.default_rng(derive_seed(w.seed, "transfer_ik"))
+    res = solve_ik(w.robot, T, q_seed, w.robot_spec.ee_site, rng=rng)
+    return np.asarray(res.q_arm_rad, dtype=float).copy() if res.success else None
+
+
+def reach_over_pallet_skill(
+    ctx: TaskContext,
+    name: str,
+    envelope: Callable[[], Envelope],
+    deck_z_m: Callable[[], float],
+    timeout_s: float,
+) -> Behavior:
+    """Reach an envelope over the pallet with the reactive stack of tasks. The World's obstacle
+    scene takes the platform's top as the table plane the arm stays above; over the pallet the
+    plane is the deck (`deck_z_m()`, read when the leaf starts). The goods and the pallet are
+    not obstacles: the hand holds one, and the deck plane stands for the pallet."""
+
+    def make() -> EnvelopeReach:
+        w = ctx.world
+        env = envelope()
+        scene = replace(scene_from_world(w, exclude=w.objects), table_z_m=deck_z_m())
+        lim, arm = w.limits, w.robot_spec.arm_slice
+        ctl = ReactiveController(
+            w.robot,
+            env,
+            ArmLimits(lim.q_lower[arm], lim.q_upper[arm], lim.v_max[arm], lim.a_max[arm]),
+            scene=scene,
+            q_ref_arm=w.state().q_arm_rad,
+            config=ReactiveConfig(dt_s=TICK_S),
+        )
+        ctx.blackboard["envelope_segments"] = env.wire().tolist()
+        return EnvelopeReach(ctl, env, timeout_s)
+
+    def reached(reach: EnvelopeReach) -> bool:
+        ctx.result[f"{name}_s"] = reach.reach_s
+        return True
+
+    return controller_leaf(ctx, name, make, timeout_s, on_done=reached, make_failure="unreachable")
 
 
 class PlaceController:
@@ -180,12 +254,14 @@ def place_skill(
     contact_z_m: Callable[[], float],
     *,
     vertical_stiffness: float,
-    max_early_m: float = 0.03,
+    max_early_m: float = 0.06,
     timeout_s: float = 8.0,
 ) -> Behavior:
     """Lower the held item onto the deck compliantly. `contact_z_m()` (read when the leaf
-    starts) is the palm height where the item's bottom meets the deck; stopping more than
-    `max_early_m` above it means the item landed on something else (reason ``misplaced``)."""
+    starts) is the palm height where the item's bottom meets the deck if it sits in the hand
+    as grasped; stopping more than `max_early_m` above it means the item landed on something
+    else (reason ``misplaced``: an item's top is 13-17 cm up). Items slip down in the hand by
+    up to ~3 cm between grasp and placement (measured), hence the margin."""
     expect: dict[str, float] = {}
 
     def make() -> PlaceController:
