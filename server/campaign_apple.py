@@ -114,6 +114,17 @@ def _parse_list(text: str, known: tuple[str, ...], what: str) -> list[str]:
     return list(dict.fromkeys(names))
 
 
+# `bench apple --flow`: grasp (Table I, the default) or palletize (the Fig. 7 commissioning run,
+# server/campaign_palletize.py).
+FLOWS = ("grasp", "palletize")
+
+
+def parse_flow(text: str) -> str:
+    if text not in FLOWS:
+        raise CampaignError(f"unknown flow {text!r}; known: {', '.join(FLOWS)}")
+    return text
+
+
 def parse_products(text: str) -> list[str]:
     return _parse_list(text, PRODUCT_NAMES, "product")
 

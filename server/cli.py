@@ -237,18 +237,31 @@ def _bench(args: argparse.Namespace) -> int:
 def _bench_apple(args: argparse.Namespace) -> int:
     """`bartop bench apple`: APPLE Table I (server/campaign_apple.py)."""
     from .campaign import CampaignAborted, CampaignError
-    from .campaign_apple import parse_arrangements, parse_products, run_apple_campaign
+    from .campaign_apple import parse_arrangements, parse_flow, parse_products, run_apple_campaign
+    from .campaign_palletize import run_palletize_campaign
 
     try:
-        summary = run_apple_campaign(
-            parse_products(args.products),
-            parse_arrangements(args.arrangements),
-            args.trials,
-            args.seed,
-            args.workers,
-            Path(args.out),
-            realism=args.realism,
-        )
+        if parse_flow(args.flow) == "palletize":
+            summary = run_palletize_campaign(
+                args.items,
+                args.trials,
+                args.seed,
+                args.workers,
+                Path(args.out),
+                realism=args.realism,
+                backend=args.backend,
+                address=args.address,
+            )
+        else:
+            summary = run_apple_campaign(
+                parse_products(args.products),
+                parse_arrangements(args.arrangements),
+                args.trials,
+                args.seed,
+                args.workers,
+                Path(args.out),
+                realism=args.realism,
+            )
     except CampaignError as exc:
         print(f"bartop bench: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -360,6 +373,9 @@ def build_parser() -> argparse.ArgumentParser:
     # bench apple (APPLE Table I): products x arrangements; --objects/--approach do not apply.
     bench.add_argument("--products", default="all", help="apple: all, or beer,coke,bull")
     bench.add_argument("--arrangements", default="all", help="apple: all, or rect,random")
+    # bench apple --flow palletize: the Fig. 7 commissioning run with --items items.
+    bench.add_argument("--flow", default="grasp", help="apple: grasp (Table I) or palletize")
+    bench.add_argument("--items", type=int, default=2, help="apple --flow palletize: 1..12")
     bench.set_defaults(func=_bench)
 
     token = sub.add_parser("token", help="print a new API token for a data dir")

@@ -49,7 +49,7 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
-from behaviors import Announce, Behavior, ForceSuccess, Node, Repeat
+from behaviors import Announce, Behavior, ForceSuccess, Loop, Node, Repeat
 from robot import quat_wxyz_to_matrix
 from robot.navigation import Navigator, approach, expected_pose, insert_forks, lift
 from robot.scenes import PRODUCTS
@@ -63,6 +63,7 @@ from .navigate_to import drive_skill, localise_skill
 from .skills import (
     CLEARANCE_M,
     MAX_ITEMS,
+    PALLET_CENTRE_X_M,
     TRANSFER_BAND_M,
     TRANSFER_LIFT_M,
     GraspSettings,
@@ -89,6 +90,7 @@ from .skills import (
     transfer_envelope,
 )
 
+APPROACH_ATTEMPTS = 2
 EXTRACT_M = 0.03  # back out of the cluster before lifting (as cluster_grasp does)
 RETREAT_M = 0.12
 ON_DECK_TOL_M = 0.015  # an item's bottom this close to the deck top rests on it
@@ -210,7 +212,7 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
             t_end = w.now() + 0.6
             while w.now() < t_end:
                 yield
-            state["placed"].append(ctx.blackboard["slot"].tolist())
+            state["placed"].append(slots[state["item"]])
             return True
 
         return Behavior(run, name="release")
@@ -291,8 +293,13 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         Behavior(record, name="record_ground_truth")
         & clock.mark("drive")
         & Announce(localise_skill(ctx, nav), "Localising")
+        # A second try plans again from where the first stopped: the approach's tight last
+        # manoeuvres can lose the reference (robot.navigation; seen at seed 0, ideal).
         & Announce(
-            nav_step_skill(ctx, "approach", "motion", lambda: approach(nav, prior, others)),
+            Loop(
+                nav_step_skill(ctx, "approach", "motion", lambda: approach(nav, prior, others)),
+                max_attempts=APPROACH_ATTEMPTS,
+            ),
             "Driving to the pickup zone",
         )
         & clock.mark("dock")
@@ -333,7 +340,7 @@ def _judge(
     ctx: TaskContext,
     p: PickAndPalletizeParams,
     goods: list[str],
-    placed_slots: list[list[float]],
+    placed_slots: list[tuple[float, float]],
     clock: PhaseClock,
 ) -> bool:
     """Ground truth: the items standing on the deck, the pallet down in the target zone."""
@@ -353,11 +360,14 @@ def _judge(
             fallen.append(name)
         elif abs(pos[2] - h / 2 - deck_z) <= ON_DECK_TOL_M:
             on.append(name)
+    # Slots are base-frame points; docked, the pallet's axes are the base's and its centre
+    # PALLET_CENTRE_X_M behind the base origin: in the pallet's frame a slot is (x - that, y).
+    local_slots = [np.array([x - PALLET_CENTRE_X_M, y]) for x, y in placed_slots]
     offsets = []
     for name in on:
-        xy = w.object_pose(name)[0][:2]
-        if placed_slots:
-            offsets.append(min(float(np.hypot(*(xy - np.array(s)))) for s in placed_slots))
+        local = (R.T @ (w.object_pose(name)[0] - o))[:2]
+        if local_slots:
+            offsets.append(min(float(np.linalg.norm(local - s)) for s in local_slots))
     zone = {z.name: z for z in w.scene_spec.zones}["target"]
     c, s = math.cos(zone.pose[2]), math.sin(zone.pose[2])
     dx, dy = o[0] - zone.pose[0], o[1] - zone.pose[1]

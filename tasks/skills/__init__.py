@@ -25,6 +25,7 @@ from ._neck import aim_neck_skill, look_at_skill
 from ._palletize import (
     CLEARANCE_M,
     MAX_ITEMS,
+    PALLET_CENTRE_X_M,
     TRANSFER_BAND_M,
     TRANSFER_LIFT_M,
     PhaseClock,
@@ -56,6 +57,7 @@ __all__ = [
     "CLEARANCE_M",
     "MAX_CANDIDATES",
     "MAX_ITEMS",
+    "PALLET_CENTRE_X_M",
     "REACH_TIMEOUT_S",
     "TRANSFER_BAND_M",
     "TRANSFER_LIFT_M",

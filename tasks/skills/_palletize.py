@@ -377,6 +377,8 @@ class PhaseClock:
     def mark(self, phase: str) -> Behavior:
         def run() -> bool:
             self._close()
+            # The times so far in the result: a run that fails later still reports them.
+            self.ctx.result.update(self._times())
             if phase != "end":
                 self._open = (phase, self.ctx.world.now(), time.perf_counter())
             return True
@@ -385,6 +387,9 @@ class PhaseClock:
 
     def summary(self) -> dict[str, Any]:
         self._close()
+        return self._times()
+
+    def _times(self) -> dict[str, Any]:
         out: dict[str, Any] = {f"t_{k}_s": round(v, 3) for k, v in self.sim_s.items()}
         out["t_pick_s"] = [round(t, 3) for t in self.items]
         return out

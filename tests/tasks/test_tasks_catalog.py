@@ -34,6 +34,7 @@ def test_every_task_is_listed_once_in_the_catalog_module() -> None:
         "cluster_grasp",
         "navigate_to",
         "dock_pallet",
+        "pick_and_palletize",
     ]
     assert callable(move_joints_skill)  # skills are public: no private import needed
 
@@ -42,7 +43,7 @@ def test_capabilities_of_the_two_robots(mini_scene: SceneSpec) -> None:
     assert robot_capabilities(ARMS) >= {"arm", "hand", "neck", "depth_camera", "camera"}
     mini = robot_capabilities(mini_scene.robot)
     assert "gripper" in mini and "hand" not in mini and "neck" not in mini
-    apple_only = {"cluster_grasp", "navigate_to", "dock_pallet"}
+    apple_only = {"cluster_grasp", "navigate_to", "dock_pallet", "pick_and_palletize"}
     assert all(t.runs_on(ARMS) for t in CATALOG if t.name not in apple_only)
     assert not CATALOG.get("dock_pallet").runs_on(ARMS)  # APPLE's forklift only
     assert not CATALOG.get("cluster_grasp").runs_on(ARMS)  # APPLE's belt gripper only

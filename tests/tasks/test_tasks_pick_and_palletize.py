@@ -1,0 +1,59 @@
+"""`pick_and_palletize` (APPLE Fig. 7): one ideal run with two items, end to end, judged on
+ground truth; bounded params; the task refuses a scene without the hall's pallets."""
+
+from __future__ import annotations
+
+import pytest
+from pydantic import ValidationError
+
+from robot import BENCH, World
+from robot.scenes import warehouse_scene
+from tasks import CATALOG, TaskError, execute_in_world
+
+SEED = 0  # the hall's pallets drawn from it; no walkers in the default warehouse
+
+
+@pytest.fixture(scope="module")
+def run():
+    world = World("warehouse", seed=SEED, realism="ideal", use_gl=False)
+    return world, execute_in_world(world, "pick_and_palletize", {"items": 2}, max_sim_s=400.0)
+
+
+def test_two_items_end_up_on_the_pallet_delivered_to_the_target(run) -> None:
+    world, out = run
+    assert out.error is None, out.error
+    assert out.success, (out.failure_reason, out.result.get("failure_detail"))
+    r = out.result
+    assert r["items_placed"] == 2 and r["items_fallen"] == []
+    assert r["pallet_in_target"]
+    assert len(r["slot_offsets_mm"]) == 2 and max(r["slot_offsets_mm"]) < 30.0
+    # The flow's phases were timed: driving, docking, sensing, one pick per item, delivery.
+    for k in ("t_drive_s", "t_dock_s", "t_sense_s", "t_deliver_s"):
+        assert r[k] > 0.0, k
+    assert len(r["t_pick_s"]) == 2 and min(r["t_pick_s"]) > 0.0
+    assert out.timings["grasp"]["sim_s"] > 0.0 and out.timings["motion"]["sim_s"] > 0.0
+    # Ground truth again, independently of the judge: both cans stand on the deck.
+    deck_z = world.body_pose("pallet_a")[2, 3] + 0.144
+    on = [
+        n
+        for n in world.objects
+        if n.startswith("coke") and abs(world.object_pose(n)[0][2] - 0.073 - deck_z) < 0.015
+    ]
+    assert len(on) == 2
+
+
+def test_params_are_bounded() -> None:
+    task = CATALOG.get("pick_and_palletize")
+    for bad in ({"items": 0}, {"items": 13}, {"items": 2.0}, {"pallet": "pallet_z"}):
+        with pytest.raises(ValidationError):
+            task.parse(bad)
+    assert task.parse({"items": 12}).items == 12  # type: ignore[attr-defined]
+
+
+def test_a_scene_without_the_halls_pallets_is_refused() -> None:
+    with pytest.raises(TaskError, match="run it on scene 'warehouse'"):
+        CATALOG.check_scene("pick_and_palletize", BENCH)
+    # A Table I cluster scene hosts APPLE but has no hall: the task says what it needs.
+    world = World(warehouse_scene("coke", "rect", 0), seed=0, realism="ideal", use_gl=False)
+    with pytest.raises(TaskError, match="pallet 'pallet_a' is not in scene"):
+        execute_in_world(world, "pick_and_palletize", {"items": 1})
