@@ -26,9 +26,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from behaviors import Announce, Behavior, Node
+from behaviors import Announce, Behavior, Loop, Node
 from robot.navigation import (
-    DockOutcome,
     Navigator,
     approach,
     expected_pose,
@@ -41,7 +40,9 @@ from ._catalog import Task
 from ._context import TaskContext
 from ._params import Params
 from .navigate_to import localise_skill
+from .skills import nav_step_skill
 
+APPROACH_ATTEMPTS = 2
 PalletName = Literal["pallet_a", "pallet_b"]  # the warehouse's pallets (SceneSpec.floor_objects)
 
 
@@ -51,25 +52,6 @@ class DockPalletParams(Params):
     min_lift_m: float = Field(0.04, ge=0.01, le=0.2, allow_inf_nan=False)
     tolerance_m: float = Field(0.03, gt=0.0, le=0.2, allow_inf_nan=False)
     tolerance_deg: float = Field(1.0, gt=0.0, le=10.0, allow_inf_nan=False)
-
-
-def _outcome_leaf(ctx: TaskContext, name: str, phase: str, make: object) -> Behavior:
-    def run() -> Generator[None, None, bool]:
-        with ctx.phase(phase):
-            gen = make()  # type: ignore[operator]
-            try:
-                while True:
-                    if ctx.world.estopped:
-                        return ctx.fail("estop", f"{name}: the e-stop is latched")
-                    next(gen)
-                    yield
-            except StopIteration as stop:
-                out: DockOutcome | None = stop.value
-        if out is not None and not out.ok:
-            return ctx.fail(out.reason, f"{name}: {out.detail}")
-        return True
-
-    return Behavior(run, name=name)
 
 
 def build(p: DockPalletParams, ctx: TaskContext) -> Node:
@@ -121,15 +103,21 @@ def build(p: DockPalletParams, ctx: TaskContext) -> Node:
     return (
         Behavior(record_truth, name="record_ground_truth")
         & Announce(localise_skill(ctx, nav), "Localising")
+        # A second try plans again from where the first stopped: the approach's tight last
+        # manoeuvres can lose the reference (a small change to the robot's geometry flipped
+        # seed 0 between docking and `lost`).
         & Announce(
-            _outcome_leaf(ctx, "approach", "motion", lambda: approach(nav, prior, others)),
+            Loop(
+                nav_step_skill(ctx, "approach", "motion", lambda: approach(nav, prior, others)),
+                max_attempts=APPROACH_ATTEMPTS,
+            ),
             "Approaching the pallet",
         )
         & Announce(
-            _outcome_leaf(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior)),
+            nav_step_skill(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior)),
             "Inserting the forks",
         )
-        & Announce(_outcome_leaf(ctx, "lift", "grasp", lift_gen), "Lifting")
+        & Announce(nav_step_skill(ctx, "lift", "grasp", lift_gen), "Lifting")
         & Behavior(judge, name="judge")
     )
 
