@@ -8,18 +8,20 @@ from pydantic import ValidationError
 
 from robot import BENCH, World
 from robot.scenes import warehouse_scene
-from tasks import CATALOG, TaskError, execute_in_world
+from tasks import CATALOG, TaskError, TaskOutcome, execute_in_world
 
 SEED = 0  # the hall's pallets drawn from it; no walkers in the default warehouse
 
 
 @pytest.fixture(scope="module")
-def run():
+def run() -> tuple[World, TaskOutcome]:
     world = World("warehouse", seed=SEED, realism="ideal", use_gl=False)
     return world, execute_in_world(world, "pick_and_palletize", {"items": 2}, max_sim_s=400.0)
 
 
-def test_two_items_end_up_on_the_pallet_delivered_to_the_target(run) -> None:
+def test_two_items_end_up_on_the_pallet_delivered_to_the_target(
+    run: tuple[World, TaskOutcome],
+) -> None:
     world, out = run
     assert out.error is None, out.error
     assert out.success, (out.failure_reason, out.result.get("failure_detail"))
