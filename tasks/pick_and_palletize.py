@@ -64,7 +64,6 @@ from .skills import (
     CLEARANCE_M,
     MAX_ITEMS,
     PALLET_CENTRE_X_M,
-    TRANSFER_BAND_M,
     TRANSFER_LIFT_M,
     GraspSettings,
     PhaseClock,
@@ -86,7 +85,6 @@ from .skills import (
     plan_route_skill,
     reach_over_pallet_skill,
     sense_cluster_skill,
-    transfer_configuration,
     transfer_envelope,
 )
 
@@ -188,15 +186,6 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         belt_gripper(ctx).open()
         return True
 
-    def plan_transfer() -> bool:
-        slot = ctx.blackboard["slot"]
-        z = deck_top_z(ctx) + p.grasp_height_m + TRANSFER_LIFT_M + 0.5 * TRANSFER_BAND_M
-        q = transfer_configuration(ctx, slot, z)
-        if q is None:
-            return ctx.fail("unreachable", f"no arm configuration over the slot at {slot}")
-        ctx.blackboard["q_transfer"] = q
-        return True
-
     def check_held() -> bool:
         g = belt_gripper(ctx)
         d = 2 * ctx.blackboard["cluster"].item_radius_m
@@ -265,8 +254,6 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
             move_joints_skill(
                 ctx, lambda: carry_configuration(ctx, ctx.blackboard["slot"]), name="swing"
             )
-            & Behavior(plan_transfer, name="plan_transfer")
-            & move_joints_skill(ctx, lambda: ctx.blackboard["q_transfer"], name="over_slot")
             & reach_over_pallet_skill(
                 ctx, "transfer", envelope("transfer"), lambda: deck_top_z(ctx), timeout_s=t
             )

@@ -40,7 +40,6 @@ from ._palletize import (
     place_skill,
     plan_route_skill,
     reach_over_pallet_skill,
-    transfer_configuration,
     transfer_envelope,
 )
 from ._perception import (
@@ -104,7 +103,6 @@ __all__ = [
     "sense_cluster_skill",
     "servo_to",
     "track_hand_skill",
-    "transfer_configuration",
     "transfer_envelope",
     "verify_skill",
 ]

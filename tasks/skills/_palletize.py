@@ -21,7 +21,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from behaviors import Behavior
-from robot import RobotState, derive_seed, solve_ik
+from robot import RobotState
 from robot.grasping import (
     ArmLimits,
     AxisCone,
@@ -137,31 +137,6 @@ def carry_configuration(ctx: TaskContext, slot_xy_m: NDArray[np.float64]) -> NDA
     lim, arm = w.limits, w.robot_spec.arm_slice
     q[0] = float(np.clip(q[0] + d_az, lim.q_lower[arm][0] + 0.02, lim.q_upper[arm][0] - 0.02))
     return q
-
-
-def transfer_configuration(
-    ctx: TaskContext, slot_xy_m: NDArray[np.float64], palm_z_m: float
-) -> NDArray[np.float64] | None:
-    """Arm joints putting the palm over the slot (the held item's axis on the slot centre) at
-    `palm_z_m`, approach axis horizontal and pointing away from the arm, wrap axis vertical;
-    None when no IK solution converges. Seeded with the sensing pose turned to the slot (an
-    elbow-up branch), restarts drawn from the world's seed (same seed, same run)."""
-    w = ctx.world
-    o = w.body_pose(ARM_BASE_BODY)[:2, 3]
-    v = np.array([*(slot_xy_m - o), 0.0])
-    v /= np.linalg.norm(v)
-    T = np.eye(4)
-    T[:3, 0], T[:3, 2] = UP, v
-    T[:3, 1] = np.cross(v, UP)
-    T[:3, 3] = [*(slot_xy_m + HELD_BEHIND_PALM_M * v[:2]), palm_z_m]
-    arm = w.robot_spec.arm_slice
-    q_seed = w.state().q_rad.copy()
-    home = w.home_configuration()
-    q_seed[arm] = home
-    q_seed[arm.start] = math.atan2(v[1], v[0]) - w.true_base_pose()[2]
-    rng = np.random.default_rng(derive_seed(w.seed, "transfer_ik"))
-    res = solve_ik(w.robot, T, q_seed, w.robot_spec.ee_site, rng=rng)
-    return np.asarray(res.q_arm_rad, dtype=float).copy() if res.success else None
 
 
 def reach_over_pallet_skill(
