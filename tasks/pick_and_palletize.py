@@ -144,9 +144,8 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         return True
 
     def check_docked() -> bool:
-        # What the robot can tell: the forks are up (its own joint) and carry a load on the
-        # far side of the camera's view is left to the judge; the pallet's rise is ground
-        # truth here, as dock_pallet's judge has it.
+        # A judge step mid-flow (ground truth, as dock_pallet's judge measures it): loading
+        # goods onto forks that came up without the pallet would only end in `dropped`.
         rise = float(w.body_pose(p.pallet)[2, 3] - truth["pallet_z0"])
         ctx.result["pallet_rise_m"] = rise
         if rise < 0.5 * p.lift_m:
