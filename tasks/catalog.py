@@ -19,6 +19,7 @@ from . import (
     move_to_pose,
     navigate_to,
     open_door,
+    pick_and_palletize,
     reach_envelope,
     staple,
     track_hand,
@@ -44,5 +45,6 @@ CATALOG = TaskCatalog(
         cluster_grasp.TASK,
         navigate_to.TASK,
         dock_pallet.TASK,
+        pick_and_palletize.TASK,
     ]
 )

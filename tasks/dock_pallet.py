@@ -28,9 +28,8 @@ from typing import Literal
 import numpy as np
 from pydantic import Field
 
-from behaviors import Announce, Behavior, Node
+from behaviors import Announce, Behavior, Loop, Node
 from robot.navigation import (
-    DockOutcome,
     Navigator,
     approach,
     expected_pose,
@@ -38,13 +37,14 @@ from robot.navigation import (
     insertion_pose,
     lift,
 )
-from robot.safety import SafetyPause
 
 from ._catalog import Task
 from ._context import TaskContext
 from ._params import Params
-from .navigate_to import NAV_STATUS_KEY, localise_skill, safety_hold
+from .navigate_to import NAV_STATUS_KEY, localise_skill
+from .skills import nav_step_skill
 
+APPROACH_ATTEMPTS = 2
 PalletName = Literal["pallet_a", "pallet_b"]  # the warehouse's pallets (SceneSpec.floor_objects)
 
 
@@ -54,35 +54,6 @@ class DockPalletParams(Params):
     min_lift_m: float = Field(0.04, ge=0.01, le=0.2, allow_inf_nan=False)
     tolerance_m: float = Field(0.03, gt=0.0, le=0.2, allow_inf_nan=False)
     tolerance_deg: float = Field(1.0, gt=0.0, le=10.0, allow_inf_nan=False)
-
-
-def _outcome_leaf(
-    ctx: TaskContext, name: str, phase: str, make: object, nav: Navigator
-) -> Behavior:
-    def run() -> Generator[None, None, bool]:
-        with ctx.phase(phase):
-            gen = make()  # type: ignore[operator]
-            pause = SafetyPause(ctx.world, nav)
-            try:
-                while True:
-                    if ctx.world.estopped:
-                        return ctx.fail("estop", f"{name}: the e-stop is latched")
-                    held = safety_hold(ctx, pause, name)
-                    if held is not None:
-                        if not held:
-                            return False
-                        nav.localise()
-                        yield
-                        continue
-                    next(gen)
-                    yield
-            except StopIteration as stop:
-                out: DockOutcome | None = stop.value
-        if out is not None and not out.ok:
-            return ctx.fail(out.reason, f"{name}: {out.detail}")
-        return True
-
-    return Behavior(run, name=name)
 
 
 def build(p: DockPalletParams, ctx: TaskContext) -> Node:
@@ -135,15 +106,21 @@ def build(p: DockPalletParams, ctx: TaskContext) -> Node:
     return (
         Behavior(record_truth, name="record_ground_truth")
         & Announce(localise_skill(ctx, nav), "Localising")
+        # A second try plans again from where the first stopped: the approach's tight last
+        # manoeuvres can lose the reference (a small change to the robot's geometry flipped
+        # seed 0 between docking and `lost`).
         & Announce(
-            _outcome_leaf(ctx, "approach", "motion", lambda: approach(nav, prior, others), nav),
+            Loop(
+                nav_step_skill(ctx, "approach", "motion", lambda: approach(nav, prior, others), nav),
+                max_attempts=APPROACH_ATTEMPTS,
+            ),
             "Approaching the pallet",
         )
         & Announce(
-            _outcome_leaf(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior), nav),
+            nav_step_skill(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior), nav),
             "Inserting the forks",
         )
-        & Announce(_outcome_leaf(ctx, "lift", "grasp", lift_gen, nav), "Lifting")
+        & Announce(nav_step_skill(ctx, "lift", "grasp", lift_gen, nav), "Lifting")
         & Behavior(judge, name="judge")
     )
 

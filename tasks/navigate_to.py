@@ -31,6 +31,7 @@ from robot.safety import STOP_TIMEOUT_S, SafetyPause
 from ._catalog import Task
 from ._context import TaskContext
 from ._params import Finite, Params
+from .skills import safety_hold
 
 # The blackboard entry holding the navigator's latest `NavStatus` (the server's `base` event
 # reads it; entries are replaced, never mutated).
@@ -108,24 +109,6 @@ def drive_skill(
                 nav.halt()
 
     return Behavior(run, name=name)
-
-
-def safety_hold(ctx: TaskContext, pause: SafetyPause, name: str) -> bool | None:
-    """None: drive on. True: hold this tick (a protective stop). False: the stop outlasted its
-    timeout, the task failed with `safety_stop`."""
-    held = pause.check()
-    if held == "go":
-        ctx.result["safety_holds"] = pause.holds
-        return None
-    if held == "timeout":
-        status = ctx.world.safety_status()
-        why = "; ".join(status.reasons) if status is not None else ""
-        ctx.fail(
-            "safety_stop",
-            f"{name}: held in a protective stop for {pause.stopped_for_s:.0f} s ({why})",
-        )
-        return False
-    return True
 
 
 def build(p: NavigateToParams, ctx: TaskContext) -> Node:
