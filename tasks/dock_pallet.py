@@ -111,7 +111,9 @@ def build(p: DockPalletParams, ctx: TaskContext) -> Node:
         # seed 0 between docking and `lost`).
         & Announce(
             Loop(
-                nav_step_skill(ctx, "approach", "motion", lambda: approach(nav, prior, others), nav),
+                nav_step_skill(
+                    ctx, "approach", "motion", lambda: approach(nav, prior, others), nav
+                ),
                 max_attempts=APPROACH_ATTEMPTS,
             ),
             "Approaching the pallet",

@@ -283,7 +283,9 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         # manoeuvres can lose the reference (robot.navigation; seen at seed 0, ideal).
         & Announce(
             Loop(
-                nav_step_skill(ctx, "approach", "motion", lambda: approach(nav, prior, others), nav),
+                nav_step_skill(
+                    ctx, "approach", "motion", lambda: approach(nav, prior, others), nav
+                ),
                 max_attempts=APPROACH_ATTEMPTS,
             ),
             "Driving to the pickup zone",
