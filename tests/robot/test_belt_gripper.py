@@ -10,6 +10,7 @@ import pytest
 from robot import APPLE, BeltGripper, SceneSpec, World
 
 RIG = Path(__file__).parent / "assets"
+PALM_X_M = 0.76  # the palm at home, world x (the rigs' items stand there)
 
 
 def _rig(name: str, objects: tuple[str, ...]) -> SceneSpec:
@@ -106,6 +107,6 @@ def _between_fingers(w: World) -> set[str]:
     out = set()
     for name in w.objects:
         p = w.object_pose(name)[0]
-        if abs(p[1]) < 0.05 and 0.985 < p[2] < 1.125 and abs(p[0] - 1.16) < 0.08:
+        if abs(p[1]) < 0.05 and 0.985 < p[2] < 1.125 and abs(p[0] - PALM_X_M) < 0.08:
             out.add(name)
     return out

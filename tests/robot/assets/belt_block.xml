@@ -10,7 +10,7 @@
   <worldbody>
     <geom name="rig_floor" type="plane" size="4 4 0.1"/>
     <!-- A fixed plate between the proximal phalanges: they meet it within ~0.2 rad. -->
-    <body name="rig_blocker" pos="1.1590 0 1.1008">
+    <body name="rig_blocker" pos="0.7590 0 1.1008">
       <geom name="rig_blocker_geom" type="box" size="0.04 0.032 0.006"/>
     </body>
   </worldbody>

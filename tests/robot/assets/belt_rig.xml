@@ -9,21 +9,21 @@
   </default>
   <worldbody>
     <geom name="rig_floor" type="plane" size="4 4 0.1"/>
-    <body name="rig_pedestal" pos="1.1590 0 0">
+    <body name="rig_pedestal" pos="0.7590 0 0">
       <geom name="rig_pedestal_top" type="box" pos="0 0 0.5054" size="0.012 0.012 0.5054"/>
     </body>
     <!-- Coke-like can (358 g, diameter 58 mm) held between the distal phalanges. -->
-    <body name="can_a" pos="1.1590 0 1.0403">
+    <body name="can_a" pos="0.7590 0 1.0403">
       <freejoint name="can_a_joint"/>
       <geom name="can_a_geom" type="cylinder" size="0.029 0.06" mass="0.358" quat="0.7071068 0 0.7071068 0"/>
     </body>
     <!-- Two Red-Bull-like cans (272 g, diameter 53 mm) stacked between the fingers, for the
          separation step: one near the palm, one at the fingertips on the pedestal. -->
-    <body name="can_upper" pos="1.1590 0 1.0913">
+    <body name="can_upper" pos="0.7590 0 1.0913">
       <freejoint name="can_upper_joint"/>
       <geom name="can_upper_geom" type="cylinder" size="0.0265 0.06" mass="0.272" quat="0.7071068 0 0.7071068 0"/>
     </body>
-    <body name="can_lower" pos="1.1590 0 1.0374">
+    <body name="can_lower" pos="0.7590 0 1.0374">
       <freejoint name="can_lower_joint"/>
       <geom name="can_lower_geom" type="cylinder" size="0.0265 0.06" mass="0.272" quat="0.7071068 0 0.7071068 0"/>
     </body>
