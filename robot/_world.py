@@ -267,6 +267,11 @@ class World:
                     self, self.audio, mic_sites=(robot.microphones[0], robot.microphones[1])
                 )
                 sensors.add(self.microphones)
+                # A fixture that sounds (the drill) drives its source in this scene.
+                for fixture in fixtures.values():
+                    attach = getattr(fixture, "attach_audio", None)
+                    if attach is not None:
+                        attach(self.audio)
             self._latest: RobotState | None = self._make_state()
 
     @staticmethod

@@ -50,4 +50,6 @@
   <include file="fixtures/stapler.xml"/>
   <include file="fixtures/flashlight.xml"/>
   <include file="fixtures/phone.xml"/>
+  <!-- drill + lumber (branch drill) -->
+  <include file="fixtures/drill.xml"/>
 </mujoco>

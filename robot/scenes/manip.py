@@ -5,9 +5,11 @@ from __future__ import annotations
 from .._assets import ASSETS_DIR
 from .._spec import ReachPoint, SceneSpec
 from ..fixtures import (
+    DRILL_GRIP_OBJ_M,
     FLASHLIGHT_BUTTON_OBJ_M,
     PHONE_SLOT_OBJ_M,
     STAPLER_PAD_OBJ_M,
+    Drill,
     FixtureSpec,
     Flashlight,
     Phone,
@@ -22,23 +24,30 @@ STAPLER_PAD_REACH_M = 0.75
 # phone's cradle slot is reached with the handset held under the hand, the wrist ~24 cm up.
 FLASHLIGHT_BUTTON_REACH_M = 0.75
 PHONE_SLOT_REACH_M = 0.74
+# The drill is captured by its grip from behind, the palm 9 cm above the table (branch drill).
+DRILL_GRIP_REACH_M = 0.70
 
 MANIP = SceneSpec(
     name="manip",
     mjcf=ASSETS_DIR / "scene_manip.xml",
     robot=ARMS,
     surfaces=("table_top",),
-    objects=("stapler", "stapler_sheets", "flashlight", "phone", "phone_handset"),
+    objects=("stapler", "stapler_sheets", "flashlight", "phone", "phone_handset", "drill"),
     fixtures=(
         FixtureSpec("stapler", make=Stapler, carried=("stapler_sheets",)),
         FixtureSpec("flashlight", make=Flashlight),
         FixtureSpec("phone", make=Phone),
+        FixtureSpec("drill", make=Drill),
+        FixtureSpec("lumber"),
     ),
-    description="ARM-S Table I manipulation: table, stapler and sheets, flashlight, phone",
+    description=(
+        "ARM-S Table I manipulation: table, stapler and sheets, flashlight, phone, drill and lumber"
+    ),
     reach_m=0.80,
     reach_points=(
         ReachPoint("stapler", STAPLER_PAD_OBJ_M, reach_m=STAPLER_PAD_REACH_M),
         ReachPoint("flashlight", FLASHLIGHT_BUTTON_OBJ_M, reach_m=FLASHLIGHT_BUTTON_REACH_M),
         ReachPoint("phone", PHONE_SLOT_OBJ_M, reach_m=PHONE_SLOT_REACH_M),
+        ReachPoint("drill", DRILL_GRIP_OBJ_M, reach_m=DRILL_GRIP_REACH_M),
     ),
 )
