@@ -30,7 +30,8 @@ TIP_IN_DRILL = np.array([0.19, 0.0, 0.172])
 def _rig_xml(held: bool) -> str:
     hold = (
         """<worldbody><body name="holder" mocap="true" pos="0 0 2"/></worldbody>
-  <equality><weld body1="holder" body2="drill" relpose="0 0 0 1 0 0 0" solref="0.004 1" solimp="0.99 0.999 0.001"/></equality>"""
+  <equality><weld body1="holder" body2="drill" relpose="0 0 0 1 0 0 0" solref="0.004 1"
+                  solimp="0.99 0.999 0.001"/></equality>"""
         if held
         else ""
     )
@@ -143,7 +144,7 @@ def test_bit_does_not_advance_without_pressure() -> None:
     assert st["band"] == "high" and st["bit_force_N"] < 0.1 and st["hole_depth_m"] == 0.0
     _press(rig, 0.0001, 7.0)  # resting on it, far below the cutting force: it only rubs
     st = rig.state
-    assert 0.0 < rig.drill.max_force_N and st["bit_force_N"] < CUT_THRESHOLD_N
+    assert rig.drill.max_force_N > 0.0 and st["bit_force_N"] < CUT_THRESHOLD_N
     assert st["hole_depth_m"] == 0.0
 
 
