@@ -6,13 +6,15 @@ the support, the hand compliant to their force), `CompliantGrasp` (fingers close
 tips keep touching the support; per-finger stop on contact, then a torque-limited squeeze),
 `CompliantRelease` (guarded lowering until the support takes the object, then a gentle
 opening), `CompliantPress` (a guarded descent onto a fixture's pad, then a force-controlled
-press), `LinearMove`.
+press), `LinearMove`; the drill's Fig. 8 capture (`DrillCapture`: touch the shaft, touch
+the base, capture the shaft), `TriggerSqueeze` and `DrillPress` (feed the bit a depth past contact).
 `STRATEGIES` holds one `GraspStrategy` per bench object; `grasp_frame` turns a localised pose
 into pre-grasp and grasp tool poses; `grasp_candidates` ranks them by how the arm reaches them
 (`natural_ik`: the shoulder-forward branch).
 """
 
 from ._candidates import grasp_candidates, natural_ik, reachable_above, unreachable_objects
+from ._capture import DrillCapture, DrillPress, TriggerSqueeze
 from ._compliant import (
     PROX_CLOSED_RAD,
     PROX_OPEN_RAD,
@@ -48,9 +50,12 @@ __all__ = [
     "CompliantPress",
     "CompliantRelease",
     "CompliantRetreat",
+    "DrillCapture",
+    "DrillPress",
     "GraspStrategy",
     "HandCommand",
     "LinearMove",
+    "TriggerSqueeze",
     "finger_pressure",
     "grasp_candidates",
     "grasp_frame",

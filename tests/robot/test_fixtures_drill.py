@@ -24,7 +24,7 @@ FRAGMENTS = Path(robot.__file__).parent / "assets" / "fixtures"
 TRIGGER_SPRING_N_M, TRIGGER_PRELOAD_M = 500.0, 0.003  # drill.xml
 # Bit down: the drill's x (the bit) along world -z, its z along world +x.
 Q_BIT_DOWN = np.array([np.cos(np.pi / 4), 0.0, np.sin(np.pi / 4), 0.0])
-TIP_IN_DRILL = np.array([0.19, 0.0, 0.172])
+TIP_IN_DRILL = np.array([0.19, 0.0, 0.192])
 
 
 def _rig_xml(held: bool) -> str:

@@ -1,0 +1,401 @@
+"""The drill capture by guarded moves (ARM-S II-F, Fig. 8): touch the shaft, touch the base,
+capture the shaft; the trigger is then pulled by finger 1 (`TriggerSqueeze`).
+
+The drill stands on its battery, the grip (the "shaft") upright. The hand comes from behind
+the grip, palm facing it, palm y up (finger 1 above finger 2, finger 3 opposite them), fingers
+open. Each step is a guarded move that replaces a perceived coordinate by a felt one:
+
+1. ``touch_shaft``: the open hand moves along the approach direction until the wrist F/T
+   feels the grip push back (`contact_N`): the drill's position along the approach (in the
+   table plane) is now known to the contact, not to perception's centimetre;
+2. ``touch_base``: the hand backs off the grip by `backoff_m` (its knuckles, proud of the
+   palm, then clear the grip's sides), finger 2 (the bottom finger) curls to lie over the
+   battery beside the grip, and the hand moves down until the finger lands on the battery's
+   top (the vertical F/T force rises): the trigger's height relative to the hand is now
+   known — it is where finger 1 lies;
+3. ``capture``: the palm goes back onto the grip (``press_back``, a guarded move again) and
+   the fingers close (finger 3 and 2 with the squeeze torque, finger 1 short of the trigger);
+   done once every finger has stopped.
+
+Failures: ``no_contact`` (the approach went `max_approach_m` without touching), ``no_base``
+(the descent went `max_descent_m` without the finger landing), ``empty`` (a finger closed on
+nothing: the grip was not between the fingers).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._spatial import FloatArray
+from .._state import RobotState
+from ..planning import ResolvedRate
+from ._compliant import DOWN, Command, HandCommand, _Primitive, _prox, tool_force_world
+
+F1, F2, F3 = 0, 1, 2  # HandCommand.prox_rad order
+BASELINE_TICKS = 6
+FORCE_ALPHA = 0.4  # low-pass weight of the newest F/T sample
+HOLD_GAIN_1_S = 3.0  # position hold across the motion (see DrillCapture._move)
+
+
+class DrillCapture(_Primitive):
+    """Fig. 8's three guarded moves; then the drill is held with finger 1 on the trigger.
+
+    `approach_world` is the horizontal unit vector from the palm toward the grip (the drill's
+    forward axis); the first `fast_for_m` of the approach (clear of the grip whatever the
+    perception error) go at `fast_m_s`, the rest at `speed_m_s`. `bottom_close_rad` is finger 2's wrap around the grip for the base touch,
+    `capture_rad` the targets the fingers close toward (they stop on contact: a finger whose
+    angle stops advancing or whose pad feels > 1 N); finger 1's is short of the trigger's
+    travel (it would stall only once the trigger bottoms out): it rests at the trigger and
+    `TriggerSqueeze` pulls it from there.
+    """
+
+    def __init__(
+        self,
+        rr: ResolvedRate,
+        approach_world: FloatArray,
+        *,
+        speed_m_s: float = 0.02,
+        fast_m_s: float = 0.06,
+        fast_for_m: float = 0.0,
+        contact_N: float = 3.0,
+        base_contact_N: float = 2.5,
+        max_approach_m: float = 0.08,
+        max_descent_m: float = 0.05,
+        min_descent_m: float = 0.004,
+        backoff_m: float = 0.01,
+        bottom_close_rad: float = 0.4,
+        capture_rad: tuple[float, float, float] = (0.3, 1.6, 1.6),
+        close_rate_rad_s: float = 1.2,
+        press_back_N: float = 3.0,
+        torque_scale: float = 1.0,
+        settle_s: float = 0.4,
+        tick_s: float = 0.02,
+    ) -> None:
+        super().__init__(rr)
+        a = np.asarray(approach_world, dtype=float)
+        a = np.array([a[0], a[1], 0.0])
+        if not (np.all(np.isfinite(a)) and np.linalg.norm(a) > 1e-6):
+            raise ValueError(f"approach_world must be a finite horizontal direction, got {a}")
+        self.a = a / np.linalg.norm(a)
+        self.speed_m_s, self.contact_N, self.base_contact_N = speed_m_s, contact_N, base_contact_N
+        self.fast_m_s, self.fast_for_m = fast_m_s, fast_for_m
+        self.max_approach_m, self.max_descent_m = max_approach_m, max_descent_m
+        self.min_descent_m, self.backoff_m = min_descent_m, backoff_m
+        self.bottom_close_rad = bottom_close_rad
+        self.capture_rad = np.asarray(capture_rad, dtype=float)
+        self.close_rate, self.press_back_N = close_rate_rad_s, press_back_N
+        self.torque_scale = torque_scale
+        self.settle_ticks = max(1, round(settle_s / tick_s))
+        self.tick_s = tick_s
+        self.phase = "touch_shaft"
+        self.shaft_contact_m: FloatArray | None = None  # tool position at the shaft touch
+        self.base_contact_z_m: float | None = None  # tool height at the base touch
+        self.prox_at_contact = np.zeros(3)
+        self._fv = np.zeros(3)
+        self._fv0: list[FloatArray] = []
+        self._phase_ticks = 0
+        self._p_phase: FloatArray | None = None
+        self._target = np.zeros(3)
+        self._prev_q: FloatArray | None = None
+        self.stopped = np.zeros(3, dtype=bool)
+        self._lift0 = self._push0 = 0.0
+        self._p_ref: FloatArray | None = None
+        self._closed_at = 0
+        self._landed = 0
+
+    # -- sensing ------------------------------------------------------------------------------
+    def _force(self, state: RobotState) -> FloatArray:
+        """The F/T force change since the free hand's baseline, world axes, low-passed [N]."""
+        f = tool_force_world(state)
+        if len(self._fv0) < BASELINE_TICKS:
+            self._fv0.append(f)
+        f0 = np.mean(self._fv0, axis=0)
+        self._fv += FORCE_ALPHA * ((f - f0) - self._fv)
+        return self._fv
+
+    @property
+    def push_back_N(self) -> float:
+        """How hard the grip pushes the palm back (against the approach) [N]."""
+        return float(-self._fv @ self.a)
+
+    @property
+    def lift_N(self) -> float:
+        """How hard something pushes the hand up (the battery under finger 2) [N]."""
+        return float(-self._fv @ DOWN)
+
+    def status(self) -> str:
+        return f"{self.phase}: push {self.push_back_N:.1f} N, lift {self.lift_N:.1f} N"
+
+    def _hand(self, prox: FloatArray) -> HandCommand:
+        # Measured angles seed the targets: clip them into the joints' range (encoder offsets).
+        return HandCommand(
+            np.clip(np.asarray(prox, dtype=float), 0.0, 2.44), 0.0, self.torque_scale
+        )
+
+    def _next(self, phase: str, T: FloatArray) -> None:
+        self.phase, self._phase_ticks, self._p_phase = phase, 0, T[:3, 3].copy()
+        self._p_ref = T[:3, 3].copy()
+
+    def _move(self, state: RobotState, T: FloatArray, v: FloatArray) -> FloatArray:
+        """Joint velocities for a tool velocity `v` [m/s] that also holds the tool on its line:
+        the finger forces push the hand about, and a pure velocity command would drift with
+        them. The reference advances with `v`; the error across `v` is corrected."""
+        p = T[:3, 3]
+        if self._p_ref is None:
+            self._p_ref = p.copy()
+        self._p_ref = self._p_ref + v * self.tick_s
+        e = self._p_ref - p
+        n = float(np.linalg.norm(v))
+        if n > 1e-9:  # along a guarded move the contact decides, not the reference
+            u = v / n
+            e = e - (e @ u) * u
+            self._p_ref = p + e  # keep the reference level with the hand along the motion
+        return self._qd(state, T, v + HOLD_GAIN_1_S * e)
+
+    # -- the sequence -------------------------------------------------------------------------
+    def step(self, state: RobotState) -> Command:
+        T = self._begin(state)
+        f = self._force(state)
+        del f
+        q = _prox(state)
+        if self._p_phase is None:
+            self._p_phase = T[:3, 3].copy()
+        self._phase_ticks += 1
+        travelled = float(np.linalg.norm(T[:3, 3] - self._p_phase))
+        if self.ticks <= BASELINE_TICKS:
+            return Command(np.zeros(7), self._hand(np.zeros(3)))
+        if self.phase == "touch_shaft":
+            if self.push_back_N > self.contact_N:
+                self.shaft_contact_m = T[:3, 3].copy()
+                self._target = np.clip(q, 0.0, None)
+                self._next("back_off", T)
+                return Command(np.zeros(7), self._hand(self._target))
+            if travelled > self.max_approach_m:
+                return self._fail(
+                    "no_contact", f"moved {travelled:.3f} m toward the grip without touching it"
+                )
+            # Fast over the first `fast_for_m` (short of where the grip can be), then slowly.
+            v = self.fast_m_s if travelled < self.fast_for_m else self.speed_m_s
+            return Command(self._move(state, T, v * self.a), self._hand(np.zeros(3)))
+        if self.phase == "back_off":
+            # Off the grip by `backoff_m`: the knuckles, proud of the palm, then clear the
+            # grip's sides, so nothing rubs on the drill on the way down but finger 2.
+            if travelled >= self.backoff_m:
+                self._next("close_bottom", T)
+                return Command(np.zeros(7), self._hand(self._target))
+            return Command(
+                self._move(state, T, -0.5 * self.speed_m_s * self.a), self._hand(self._target)
+            )
+        if self.phase == "close_bottom":
+            # Finger 2 curls to lie over the battery, beside the grip (it does not touch it).
+            self._target[F2] = min(
+                self.bottom_close_rad, self._target[F2] + self.close_rate * self.tick_s
+            )
+            if self._target[F2] < self.bottom_close_rad:
+                self._closed_at = self._phase_ticks
+            elif self._phase_ticks - self._closed_at > self.settle_ticks:  # finger transients
+                self._next("touch_base", T)
+                self._lift0 = self.lift_N  # the descent's reference: only the base adds to it
+            return Command(self._move(state, T, np.zeros(3)), self._hand(self._target))
+        if self.phase == "touch_base":
+            # The approach height puts finger 2 above the battery: a rise before the hand has
+            # come down `min_descent_m` is the start of the motion, not the base.
+            landed = self.lift_N - self._lift0 > self.base_contact_N
+            self._landed = self._landed + 1 if landed and travelled > self.min_descent_m else 0
+            if self._landed >= 3:
+                self.base_contact_z_m = float(T[2, 3])
+                self._next("press_back", T)
+                self._push0 = self.push_back_N
+                return Command(np.zeros(7), self._hand(self._target))
+            if travelled > self.max_descent_m:
+                return self._fail(
+                    "no_base", f"lowered {travelled:.3f} m without finger 2 landing on the base"
+                )
+            v = 0.5 * self.speed_m_s * DOWN
+            return Command(self._move(state, T, v), self._hand(self._target))
+        if self.phase == "press_back":
+            # Back onto the grip (finger 2 slides on the battery's top), then the capture.
+            if self.push_back_N - self._push0 > self.contact_N:
+                self._prev_q = q.copy()
+                self._next("capture", T)
+                return Command(np.zeros(7), self._hand(self._target))
+            if travelled > self.backoff_m + 0.03:
+                return self._fail("no_contact", "the grip was not there after the base touch")
+            return Command(
+                self._move(state, T, 0.5 * self.speed_m_s * self.a), self._hand(self._target)
+            )
+        if self.phase == "capture":
+            return self._capture(state, T, q)
+        return Command(np.zeros(7), self._hand(self._target))
+
+    def _capture(self, state: RobotState, T: FloatArray, q: FloatArray) -> Command:
+        """Palm back onto the grip (a light push), fingers 3, 1 and 2 close until they stop."""
+        assert self._prev_q is not None
+        advancing = q - self._prev_q > 0.2 * self.close_rate * self.tick_s
+        self._prev_q = q.copy()
+        press = np.array([float(np.sum(state.tactile_N[k])) for k in ("f1", "f2", "f3")])
+        for i in range(3):
+            if self.stopped[i]:
+                continue
+            goal = self.capture_rad[i]
+            if q[i] >= goal - 0.03 and self._target[i] >= goal:
+                self.stopped[i] = True
+                continue
+            stalled = self._target[i] - q[i] > 0.12 and not advancing[i]
+            if stalled or press[i] > 1.0:
+                self.stopped[i] = True
+                self.prox_at_contact[i] = q[i]
+                continue
+            self._target[i] = min(goal, self._target[i] + self.close_rate * self.tick_s)
+        # The palm keeps a light push on the grip while the fingers close around it.
+        v = float(np.clip(0.004 * (self.press_back_N - self.push_back_N), -0.01, 0.01)) * self.a
+        if self.stopped.all():
+            if not np.any(self.prox_at_contact > 0):
+                return self._fail("empty", "the fingers closed on nothing")
+            self._phase_ticks_settled = getattr(self, "_phase_ticks_settled", 0) + 1
+            if self._phase_ticks_settled >= self.settle_ticks:
+                self.done = True
+                return Command(np.zeros(7), self._hand(self.hold_targets))
+            return Command(np.zeros(7), self._hand(self.hold_targets))
+        return Command(self._move(state, T, v), self._hand(self._target))
+
+    @property
+    def hold_targets(self) -> FloatArray:
+        """The finger targets that hold the drill: fingers 2 and 3 squeeze past their contact
+        (the torque limit sets the grip), finger 1 rests on the trigger without pulling it."""
+        out = self._target.copy()
+        out[F2] = self.prox_at_contact[F2] + 0.4 if self.prox_at_contact[F2] > 0 else out[F2]
+        out[F3] = self.prox_at_contact[F3] + 0.4 if self.prox_at_contact[F3] > 0 else out[F3]
+        out[F1] = self.prox_at_contact[F1] if self.prox_at_contact[F1] > 0 else out[F1]
+        return out
+
+
+class TriggerSqueeze:
+    """Finger 1's pull on the trigger, one step at a time (the task listens between steps).
+
+    `start` are the holding finger targets after the capture; each `squeeze()` moves finger 1's
+    target `step_rad` further (the finger's servo pushes the trigger harder), up to `max_rad`.
+    `release()` brings finger 1 back to where it touched the trigger.
+    """
+
+    def __init__(self, start: FloatArray, step_rad: float = 0.05, max_rad: float = 1.8) -> None:
+        if not (np.isfinite(step_rad) and step_rad > 0):
+            raise ValueError(f"step_rad must be finite and > 0, got {step_rad}")
+        self.start = np.asarray(start, dtype=float).copy()
+        self.targets = self.start.copy()
+        self.step_rad, self.max_rad = step_rad, max_rad
+        self.steps = 0
+
+    def squeeze(self) -> bool:
+        """One step further; False when finger 1 is already at `max_rad` (nothing more)."""
+        if self.targets[F1] >= self.max_rad:
+            return False
+        self.targets[F1] = min(self.max_rad, self.targets[F1] + self.step_rad)
+        self.steps += 1
+        return True
+
+    def release(self) -> FloatArray:
+        self.targets[F1] = self.start[F1]
+        return self.targets.copy()
+
+
+class DrillPress(_Primitive):
+    """Press a held drill's bit down into the work and feed it `depth_m` past the first touch.
+
+    "descend" at `speed_m_s` until the vertical F/T force rises `contact_N` above the baseline
+    (the bit touched: `contact_z_m`); then "feed": the push is regulated to `press_N` by an
+    admittance law, and the tool's advance below the contact (`advance_m`, the robot's own
+    measure of the hole: its kinematics, not the wood's state) is tracked. Done at
+    `depth_m`. The tool's horizontal position is held where it touched (a bit moved sideways
+    in its hole binds).
+
+    Failures: ``no_contact`` (lowered `max_distance_m` without touching); ``stalled`` (pressing
+    at the set force without advancing `stall_m` for `stall_s`: the bit does not cut).
+    """
+
+    def __init__(
+        self,
+        rr: ResolvedRate,
+        hand: HandCommand | None,
+        depth_m: float,
+        press_N: float,
+        *,
+        speed_m_s: float = 0.01,
+        contact_N: float = 3.0,
+        max_distance_m: float = 0.06,
+        admittance_m_s_N: float = 0.0008,
+        max_feed_m_s: float = 0.008,
+        ramp_N_s: float = 30.0,
+        stall_m: float = 0.001,
+        stall_s: float = 3.0,
+        tick_s: float = 0.02,
+        k_xy_1_s: float = 3.0,
+    ) -> None:
+        super().__init__(rr)
+        for name, v in (("depth_m", depth_m), ("press_N", press_N)):
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"{name} must be finite and > 0, got {v}")
+        self.hand = hand
+        self.depth_m, self.press_N = float(depth_m), float(press_N)
+        self.speed_m_s, self.contact_N = speed_m_s, contact_N
+        self.max_distance_m = max_distance_m
+        self.admittance, self.max_feed = admittance_m_s_N, max_feed_m_s
+        self.ramp_N_s, self.tick_s = ramp_N_s, tick_s
+        self.stall_m, self.stall_ticks = stall_m, max(1, round(stall_s / tick_s))
+        self.k_xy = k_xy_1_s
+        self.phase = "descend"
+        self.contact_z_m: float | None = None
+        self.contact_xy_m: FloatArray | None = None
+        self.advance_m = 0.0
+        self.peak_force_N = 0.0
+        self.set_force_N = 0.0
+        self._bias: list[float] = []
+        self._best = 0.0
+        self._since_best = 0
+
+    @property
+    def force_N(self) -> float:
+        return self.f_up_N - (float(np.mean(self._bias)) if self._bias else 0.0)
+
+    def status(self) -> str:
+        return f"{self.phase}: {self.force_N:.1f} N, advanced {self.advance_m * 1e3:.1f} mm"
+
+    def step(self, state: RobotState) -> Command:
+        T = self._begin(state)
+        assert self._T0 is not None
+        z = float(T[2, 3])
+        if self.ticks <= BASELINE_TICKS:
+            if self.ticks >= 3:
+                self._bias.append(self.f_up_N)
+            return Command(np.zeros(7), self.hand)
+        f = self.force_N
+        self.peak_force_N = max(self.peak_force_N, f)
+        if self.phase == "descend":
+            if f > self.contact_N:
+                self.phase, self.contact_z_m = "feed", z
+                self.contact_xy_m = T[:2, 3].copy()
+                self.set_force_N = f
+            elif self._T0[2, 3] - z > self.max_distance_m:
+                return self._fail(
+                    "no_contact", f"lowered {self._T0[2, 3] - z:.3f} m without the bit touching"
+                )
+            else:
+                return Command(self._qd(state, T, self.speed_m_s * DOWN), self.hand)
+        assert self.contact_z_m is not None and self.contact_xy_m is not None
+        self.advance_m = max(self.advance_m, self.contact_z_m - z)
+        if self.advance_m >= self.depth_m:
+            self.done = True
+            return Command(np.zeros(7), self.hand)
+        if self.advance_m > self._best + self.stall_m:
+            self._best, self._since_best = self.advance_m, 0
+        elif f > 0.8 * self.press_N:
+            self._since_best += 1
+            if self._since_best >= self.stall_ticks:
+                return self._fail(
+                    "stalled",
+                    f"pressing {f:.0f} N without advancing (at {self.advance_m * 1e3:.1f} mm)",
+                )
+        self.set_force_N = min(self.press_N, self.set_force_N + self.ramp_N_s * self.tick_s)
+        vz = float(np.clip(self.admittance * (self.set_force_N - f), -self.max_feed, self.max_feed))
+        v = np.array([*(self.k_xy * (self.contact_xy_m - T[:2, 3])), 0.0]) + vz * DOWN
+        return Command(self._qd(state, T, v), self.hand)

@@ -1,0 +1,493 @@
+"""Task `drill_hole` (ARM-S Table I, drill hole: 90 % of 38): capture the drill by the Fig. 8
+guarded moves, squeeze its trigger until it *sounds* fast, drill 2 cm into the lumber at the
+red dot, withdraw, put the drill back down.
+
+Tree::
+
+    check_request
+    & (Announce(find_drill & find_dot, "Search for the drill and the red dot")
+       * (move_to_ready * open_hand))
+    & plan_capture & Announce(plan_to(pre-capture) & execute, "Caution, moving arm")
+    & Announce(capture, "Capturing the drill")           touch shaft, touch base, capture shaft
+    & Announce(lift & check_held, "Lifting the drill")
+    & Announce(plan_to(over the dot) & execute, "Bringing the drill over the red dot")
+    & Announce(Loop(squeeze & settle & hear("high"), max_squeezes) | no_high_speed,
+               "Squeezing the trigger")
+    & Announce(drill, "Drilling")                        guarded touch, then fed 2 cm by force
+    & Announce(withdraw & release_trigger, "Withdrawing the bit")
+    & Announce(plan_to(over the drill's place) & execute & put_down & open & back_off,
+               "Putting the drill down")
+    & judge
+
+The trigger: finger 1 lies on it after the capture; each squeeze moves finger 1's servo
+target a step further (robot.manipulation.TriggerSqueeze), and after each the drill is heard
+(`hear_drill_speed`, expect "high"): as in the paper, the sound classifier is the *only*
+signal that the trigger is pulled far enough — the task never reads the trigger's travel or
+the chuck speed. Not heard high after `max_squeezes`: ``no_high_speed``, and the bit is never
+pressed.
+
+The hole's depth as the task knows it: the hand's advance below the point where the bit first
+touched the wood (DrillPress: the wrist F/T feels the touch; its kinematics measure the
+advance). The bit's tip in the hand frame comes from the capture's two felt contacts (the palm
+on the grip's back, finger 2 on the battery) and the drill's model.
+
+Where things are: the drill from `detect_objects` (depth) or its true pose
+(`localize="ground_truth"`); the red dot from `robot.perception.find_red_dot` on the head
+camera's RGB and depth (needs GL rendering), or the dot's true site (`ground_truth`).
+
+Judged on ground truth (the drill fixture's state): success is a hole ≥ `HOLE_DEPTH_M` deep
+whose entry lies within `ON_DOT_M` of the dot's centre, the drill not stalled, and the drill
+put back standing on the table. Failure reasons: ``not_found`` (no drill or dot in the scene,
+or not localised), ``unreachable`` (no arm pose for the capture or over the dot),
+``planning_failed`` / ``collision`` ... (the planner's own), ``capture_failed`` (a Fig. 8 step
+found no grip, no base, or closed on nothing), ``dropped`` (the drill left the hand, or was
+not put down standing on the table), ``no_high_speed`` (never heard high),
+``no_contact`` (the bit touched nothing where the dot should be), ``stalled`` (the bit stopped
+cutting: it bound in its hole, or did not bite), ``off_dot`` (the hole's entry is more than
+1 cm from the dot), ``shallow`` (the hole is less than 2 cm deep), ``timeout``, ``estop``,
+``invalid_target``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Generator
+from typing import Literal
+
+import numpy as np
+from pydantic import Field
+
+from behaviors import Announce, Behavior, Loop, Node
+from robot import make_transform, quat_wxyz_to_matrix
+from robot.manipulation import (
+    CompliantPress,
+    DrillCapture,
+    DrillPress,
+    HandCommand,
+    LinearMove,
+    TriggerSqueeze,
+    natural_ik,
+)
+from robot.perception import Localization, PerceptionError, find_red_dot
+from robot.planning import ResolvedRate, arm_chain
+
+from ._catalog import Task
+from ._context import TaskContext
+from ._params import Params
+from .detect_objects import DetectObjectsParams
+from .detect_objects import build as build_detect
+from .skills import controller_leaf, execute, hear_drill_speed_skill, move_joints_skill, plan_to
+from .skills._audio import WINDOW_S
+
+DRILL, LUMBER = "drill", "lumber"
+DRILL_BODIES = (DRILL, "drill_trigger", "drill_chuck")  # what the planner ignores once held
+DOT_SITE = "lumber_dot_site"
+HOLE_DEPTH_M = 0.02  # the judge: the hole at least this deep ...
+ON_DOT_M = 0.01  # ... entering within this of the dot's centre
+# The drill's geometry in its own frame (robot/assets/fixtures/drill.xml): what the robot is
+# told, as it is told the object models.
+BACK_X_M = -0.0175  # the flat back (battery, grip, housing) the palm lies on
+APPROACH_Z_M = 0.11  # palm centre height over the drill's base for the approach
+BATTERY_TOP_Z_M = 0.06
+BIT_TIP_M = np.array([0.19, 0.0, 0.192])
+# The hand (arms_robot.xml): finger 2's axis lies 0.025 m below the palm centre, radius 9.5 mm.
+F2_BELOW_PALM_M = 0.025 + 0.0095
+STANDOFF_M = 0.14  # the pre-capture pose: the palm this far behind the grip (open fingertips clear)
+GUARD_M = 0.03  # the approach slows this far short of the perceived grip
+LIFT_M = 0.12
+HOVER_M = 0.03  # the bit tip this far above the dot before the press
+WITHDRAW_M = 0.10  # the withdrawal lifts the hand this far over the hover pose
+DOWN_BELOW_M = 0.015  # the put-down lowers the drill to this far above its place, then guards
+HELD_N = 4.0  # a held drill weighs ~9 N on the wrist: less than this is a dropped one
+OPEN = HandCommand(np.zeros(3), 0.0)
+MOVE_TIMEOUT_S = 8.0
+CAPTURE_TIMEOUT_S = 20.0
+DRILL_TIMEOUT_S = 25.0
+SETTLE_S = 0.35  # after a squeeze step: the finger's servo and the motor's spin-up
+UPRIGHT_COS = float(np.cos(np.deg2rad(25.0)))
+
+
+class DrillHoleParams(Params):
+    localize: Literal["perception", "ground_truth"] = Field(
+        "perception",
+        description="where the drill's pose and the red dot come from (ground_truth: tests)",
+    )
+    depth_m: float = Field(
+        0.023,
+        ge=0.02,
+        le=0.04,
+        description="how far the hand feeds the bit past its first touch [m] (2 cm + margin for "
+        "the grasp's and the wood's give)",
+    )
+    press_force_N: float = Field(
+        25.0, ge=15.0, le=40.0, description="axial push while drilling [N]"
+    )
+    squeeze_step_rad: float = Field(
+        0.05, ge=0.01, le=0.15, description="finger 1's pull on the trigger per step [rad]"
+    )
+    max_squeezes: int = Field(
+        20, ge=1, le=30, description="trigger steps tried before no_high_speed"
+    )
+    listen_s: float = Field(
+        WINDOW_S, ge=WINDOW_S, le=2.0, description="listening window after each squeeze [s]"
+    )
+
+
+def _rr(ctx: TaskContext) -> ResolvedRate:
+    return ResolvedRate(arm_chain(ctx.world))
+
+
+def capture_rotation(approach_world: np.ndarray) -> np.ndarray:
+    """The tool rotation for the capture: z (out of the palm) along the approach, y up (finger
+    1 above finger 2), x = y × z."""
+    z = np.array([approach_world[0], approach_world[1], 0.0])
+    z /= np.linalg.norm(z)
+    y = np.array([0.0, 0.0, 1.0])
+    x = np.cross(y, z)
+    return np.column_stack([x, y, z])
+
+
+def drill_rotation(R_capture: np.ndarray) -> np.ndarray:
+    """The captured hand turned a quarter about its x: the palm (and the bit) points down."""
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]])
+    return R_capture @ Rx
+
+
+def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
+    world, bb = ctx.world, ctx.blackboard
+    run: dict[str, object] = {}
+
+    def check_request() -> bool:
+        if DRILL not in world.objects or DRILL not in world.fixtures:
+            return ctx.fail("not_found", f"scene {world.scene!r} has no drill")
+        run["t0_s"] = world.now()
+        run["start_pos"] = world.object_pose(DRILL)[0]
+        return True
+
+    # -- perception ---------------------------------------------------------------------------
+    def drill_truth() -> bool:
+        with ctx.phase("perception"):
+            pos, quat = world.object_pose(DRILL)
+            bb["localizations"] = {
+                DRILL: Localization(
+                    DRILL, make_transform(quat_wxyz_to_matrix(quat), pos), 1.0, 1.0, 0.0
+                )
+            }
+        return True
+
+    if p.localize == "perception":
+        find_drill: Node = build_detect(
+            DetectObjectsParams.model_construct(survey=True, objects=[DRILL], tolerance_m=0.2),
+            ctx,
+        )
+    else:
+        find_drill = Behavior(drill_truth, name=f"localize({DRILL})")
+
+    def find_dot() -> bool:
+        with ctx.phase("perception"):
+            if p.localize == "ground_truth":
+                bb["dot_world"] = world.site_pose(DOT_SITE)[:3, 3].copy()
+                return True
+            if not world.gl_available:
+                return ctx.fail("not_found", "the red dot needs the RGB camera (no GL rendering)")
+            cam = "head_rgb"
+            assert world.cameras is not None
+            try:
+                dot = find_red_dot(
+                    world.render_rgb(cam),
+                    world.depth_image(cam),
+                    world.cameras.intrinsics(cam),
+                    world.T_world_camera(cam),
+                )
+            except PerceptionError as exc:
+                return ctx.fail("not_found", f"red dot: {exc}")
+            bb["dot_world"] = np.asarray(dot.point_world_m, dtype=float)
+        ctx.result["dot_error_mm"] = float(
+            np.linalg.norm(bb["dot_world"] - world.site_pose(DOT_SITE)[:3, 3]) * 1e3
+        )
+        return True
+
+    # -- the capture ----------------------------------------------------------------------------
+    def plan_capture() -> bool:
+        with ctx.phase("planning"):
+            locs = bb.get("localizations", {})
+            if DRILL not in locs:
+                return ctx.fail("not_found", "the drill was not localised")
+            T = np.asarray(locs[DRILL].T_world_object, dtype=float)
+            if T[2, 2] < UPRIGHT_COS:
+                return ctx.fail("not_found", "the drill was localised lying down")
+            a = T[:3, 0].copy()
+            a[2] = 0.0
+            a /= np.linalg.norm(a)
+            R = capture_rotation(a)
+            p_back = T[:3, :3] @ np.array([BACK_X_M, 0.0, APPROACH_Z_M]) + T[:3, 3]
+            pre = make_transform(R, p_back - STANDOFF_M * a)
+            touch = make_transform(R, p_back + 0.01 * a)
+            if natural_ik(world, pre) is None or natural_ik(world, touch) is None:
+                return ctx.fail("unreachable", f"no arm pose behind the drill's grip at {p_back}")
+            bb["drill_pose"], bb["approach"], bb["R_capture"], bb["pre_capture"] = T, a, R, pre
+            bb["grasp_pose"] = touch.tolist()  # the console draws it as the target pose
+        return True
+
+    def make_capture() -> DrillCapture:
+        return DrillCapture(
+            _rr(ctx),
+            np.asarray(bb["approach"]),
+            max_approach_m=STANDOFF_M + 0.04,
+            fast_for_m=STANDOFF_M - GUARD_M,
+        )
+
+    def captured(prim: DrillCapture) -> bool:
+        assert prim.shaft_contact_m is not None and prim.base_contact_z_m is not None
+        # The bit's tip in the tool frame, from the two felt contacts: the palm is on the
+        # drill's back (tool z = drill x), finger 2 on the battery (tool y = drill z).
+        palm_z_drill = BATTERY_TOP_Z_M + F2_BELOW_PALM_M
+        tip_tool = np.array([0.0, BIT_TIP_M[2] - palm_z_drill, BIT_TIP_M[0] - BACK_X_M])
+        run["squeeze"] = TriggerSqueeze(prim.hold_targets, step_rad=p.squeeze_step_rad)
+        bb["tip_tool"] = tip_tool
+        ctx.result.update(
+            capture_fingers_rad=np.round(prim.prox_at_contact, 3).tolist(),
+            shaft_contact_m=np.round(prim.shaft_contact_m, 4).tolist(),
+            base_contact_z_m=round(prim.base_contact_z_m, 4),
+        )
+        run["put_down_z"] = float(world.state().T_world_ee[2, 3])
+        run["put_down_xy"] = world.state().T_world_ee[:2, 3].copy()
+        return True
+
+    def hold() -> HandCommand:
+        sq = run["squeeze"]
+        assert isinstance(sq, TriggerSqueeze)
+        return HandCommand(sq.targets.copy(), 0.0)
+
+    def lift() -> LinearMove:
+        p0 = world.state().T_world_ee[:3, 3]
+        return LinearMove(_rr(ctx), p0 + np.array([0.0, 0.0, LIFT_M]), hand=hold(), speed_m_s=0.06)
+
+    def check_held() -> bool:
+        # What the wrist feels: a held drill's weight (the hand alone reads its own).
+        f_now = float(-(world.state().T_world_ee[:3, :3] @ world.state().ft_force_N)[2])
+        ctx.result["held_load_N"] = f_now - float(run.get("free_load_N", 0.0))
+        if ctx.result["held_load_N"] < HELD_N:
+            return ctx.fail("dropped", f"the wrist feels {ctx.result['held_load_N']:.1f} N")
+        return True
+
+    def free_load() -> bool:
+        s = world.state()
+        run["free_load_N"] = float(-(s.T_world_ee[:3, :3] @ s.ft_force_N)[2])
+        return True
+
+    def hover_pose() -> np.ndarray:
+        R = drill_rotation(np.asarray(bb["R_capture"]))
+        dot = np.asarray(bb["dot_world"])
+        tip = dot + np.array([0.0, 0.0, HOVER_M])
+        return make_transform(R, tip - R @ np.asarray(bb["tip_tool"]))
+
+    def plan_hover() -> bool:
+        T = hover_pose()
+        if natural_ik(world, T) is None:
+            return ctx.fail("unreachable", f"no arm pose holds the bit over the dot at {T[:3, 3]}")
+        bb["hover"] = T
+        return True
+
+    # -- the trigger ----------------------------------------------------------------------------
+    def squeeze() -> Generator[None, None, bool]:
+        sq = run["squeeze"]
+        assert isinstance(sq, TriggerSqueeze)
+        if not sq.squeeze():
+            return ctx.fail("no_high_speed", "finger 1 is at its limit and the drill is not high")
+        world.set_hand(list(sq.targets), 0.0)
+        ctx.result["squeezes"] = sq.steps
+        t_end = world.now() + SETTLE_S
+        while world.now() < t_end:
+            yield
+        return True
+
+    def no_high_speed() -> bool:
+        heard = ctx.result.get("heard_band", "nothing")
+        return ctx.fail(
+            "no_high_speed",
+            f"the drill still sounded {heard} after {p.max_squeezes} trigger steps",
+        )
+
+    def heard_high() -> bool:
+        waited = sum(ctx.timings[k]["wall_s"] for k in ("perception", "planning"))
+        ctx.result["t_high_speed_s"] = world.now() - float(run["t0_s"]) + waited  # type: ignore[arg-type]
+        return True
+
+    # -- drilling -------------------------------------------------------------------------------
+    def make_drill() -> DrillPress:
+        return DrillPress(
+            _rr(ctx),
+            hold(),
+            p.depth_m,
+            p.press_force_N,
+            max_distance_m=HOVER_M + 0.03,
+        )
+
+    def drilled(prim: DrillPress) -> bool:
+        ctx.result.update(
+            felt_depth_mm=prim.advance_m * 1e3,
+            peak_press_N=prim.peak_force_N,
+            bit_contact_z_m=prim.contact_z_m,
+        )
+        return True
+
+    def withdraw() -> LinearMove:
+        # Straight up, the bit clear above the block before any sideways move (the planner
+        # does not see the held drill).
+        up = np.asarray(bb["hover"])[:3, 3] + np.array([0.0, 0.0, WITHDRAW_M])
+        return LinearMove(_rr(ctx), up, hand=hold(), speed_m_s=0.05)
+
+    def release_trigger() -> Generator[None, None, bool]:
+        sq = run["squeeze"]
+        assert isinstance(sq, TriggerSqueeze)
+        world.set_hand(list(sq.release()), 0.0)
+        t_end = world.now() + 0.5
+        while world.now() < t_end:
+            yield
+        return True
+
+    # -- putting it down ------------------------------------------------------------------------
+    def above_place() -> np.ndarray:
+        xy = np.asarray(run["put_down_xy"])
+        z = float(run["put_down_z"]) + LIFT_M  # type: ignore[arg-type]
+        return make_transform(np.asarray(bb["R_capture"]), np.array([xy[0], xy[1], z]))
+
+    def lower() -> LinearMove:
+        xy = np.asarray(run["put_down_xy"])
+        z = float(run["put_down_z"]) + DOWN_BELOW_M  # type: ignore[arg-type]
+        return LinearMove(_rr(ctx), np.array([xy[0], xy[1], z]), hand=hold(), speed_m_s=0.06)
+
+    def set_down() -> CompliantPress:
+        # A guarded touch-down: down until the table takes the drill, then a light press held.
+        return CompliantPress(
+            _rr(ctx), hold(), 4.0, contact_N=2.5, max_distance_m=0.05, max_stroke_m=0.02
+        )
+
+    def open_hand() -> Generator[None, None, bool]:
+        world.set_hand([0.0, 0.0, 0.0], 0.0)
+        t_end = world.now() + 0.8
+        while world.now() < t_end:
+            yield
+        return True
+
+    def back_off() -> LinearMove:
+        p0 = world.state().T_world_ee[:3, 3]
+        a = np.asarray(bb["approach"])
+        return LinearMove(_rr(ctx), p0 - 0.08 * a + np.array([0.0, 0.0, 0.05]), hand=OPEN)
+
+    # -- judge -------------------------------------------------------------------------------------
+    def judge() -> bool:
+        st = world.fixture_state(DRILL)
+        dot = np.asarray(st["dot_world_m"])
+        entry = st["entry_xy_m"]
+        off = float("inf") if entry is None else float(np.linalg.norm(np.asarray(entry) - dot[:2]))
+        pos, quat = world.object_pose(DRILL)
+        upright = quat_wxyz_to_matrix(quat)[2, 2] > UPRIGHT_COS
+        on_table = world.surface().contains_xy(pos[:2]) and pos[2] > world.table_height_m() - 0.01
+        ctx.result.update(
+            hole_depth_mm=st["hole_depth_m"] * 1e3,
+            entry_to_dot_mm=off * 1e3 if np.isfinite(off) else None,
+            stalled=st["stalled"],
+            max_bit_force_N=st["max_bit_force_N"],
+            drill_upright=bool(upright),
+        )
+        if st["stalled"]:
+            return ctx.fail("stalled", "the bit bound in its hole and the drill stalled")
+        if entry is None or off > ON_DOT_M:
+            return ctx.fail("off_dot", f"the hole's entry is {off * 1e3:.0f} mm from the dot")
+        if st["hole_depth_m"] < HOLE_DEPTH_M:
+            return ctx.fail("shallow", f"the hole is {st['hole_depth_m'] * 1e3:.1f} mm deep")
+        if not (upright and on_table):
+            return ctx.fail("dropped", "the drill was not put back standing on the table")
+        return True
+
+    def wait(s: float, name: str) -> Behavior:
+        def run_wait() -> Generator[None, None, bool]:
+            t_end = world.now() + s
+            while world.now() < t_end:
+                yield
+            return True
+
+        return Behavior(run_wait, name=name)
+
+    def move(name: str, make, timeout: float = MOVE_TIMEOUT_S) -> Behavior:  # type: ignore[no-untyped-def]
+        return controller_leaf(ctx, name, make, timeout)
+
+    def set_open() -> bool:
+        world.set_hand([0.0, 0.0, 0.0], 0.0)
+        return True
+
+    ready = move_joints_skill(ctx, world.home_configuration(), name="move_to_ready")
+    approach = plan_to(
+        ctx, lambda: np.asarray(bb["pre_capture"]), "capture_plan"
+    ) & execute(
+        ctx, "capture_plan", name="approach"
+    )
+    capture = controller_leaf(
+        ctx, "capture", make_capture, CAPTURE_TIMEOUT_S, phase="grasp", on_done=captured
+    )
+    transfer = (
+        Behavior(plan_hover, name="plan_over_dot")
+        & plan_to(ctx, lambda: np.asarray(bb["hover"]), "hover_plan", ignore=DRILL_BODIES)
+        & execute(ctx, "hover_plan", name="over_dot")
+    )
+    hear = hear_drill_speed_skill(ctx, p.listen_s, expect="high")
+    squeeze_until_high = (
+        Loop(
+            Behavior(squeeze, name="squeeze_trigger") & hear,
+            max_attempts=p.max_squeezes,
+            name="squeeze_until_high",
+        )
+        & Behavior(heard_high, name="heard_high")
+    ) | Behavior(no_high_speed, name="no_high_speed")
+    drill = controller_leaf(
+        ctx, "drill", make_drill, DRILL_TIMEOUT_S, phase="grasp", on_done=drilled
+    )
+    put_down = (
+        plan_to(ctx, above_place, "place_plan", ignore=DRILL_BODIES)
+        & execute(ctx, "place_plan", name="over_place")
+        & move("lower", lower)
+        & controller_leaf(ctx, "set_down", set_down, MOVE_TIMEOUT_S, phase="grasp")
+        & Behavior(open_hand, name="open_hand")
+        & move("back_off", back_off)
+    )
+    return (
+        Behavior(check_request, name="check_request")
+        & (
+            Announce(
+                Loop(find_drill, max_attempts=3) & Behavior(find_dot, name="find_red_dot"),
+                "Search for the drill and the red dot",
+            )
+            * (ready * Behavior(set_open, name="open_hand"))
+        )
+        & Behavior(free_load, name="free_load")
+        & Behavior(plan_capture, name="plan_capture")
+        & Announce(approach, "Caution, moving arm")
+        & Announce(capture, "Capturing the drill")
+        & Announce(
+            move("lift", lift) & wait(0.3, "steady") & Behavior(check_held, name="check_held"),
+            "Lifting the drill",
+        )
+        & Announce(transfer, "Bringing the drill over the red dot")
+        & Announce(squeeze_until_high, "Squeezing the trigger")
+        & Announce(drill, "Drilling")
+        & Announce(
+            move("withdraw", withdraw) & Behavior(release_trigger, name="release_trigger"),
+            "Withdrawing the bit",
+        )
+        & Announce(put_down, "Putting the drill down")
+        & Behavior(judge, name="judge")
+    )
+
+
+TASK = Task(
+    "drill_hole",
+    "Drill a hole",
+    "ARM-S Table I: capture the drill by guarded moves (touch the shaft, touch the base, "
+    "capture the shaft), squeeze the trigger until the drill sounds high speed, drill 2 cm "
+    "into the lumber at the red dot, withdraw, put the drill down; judged on ground truth.",
+    DrillHoleParams,
+    build,
+    requires=frozenset({"arm", "hand", "neck", "depth_camera", "microphones"}),
+    fixtures=frozenset({DRILL}),
+)
