@@ -59,6 +59,7 @@ from pydantic import Field
 from behaviors import Announce, Behavior, Loop, Node
 from robot import make_transform, quat_wxyz_to_matrix
 from robot.manipulation import (
+    SENSOR_TO_TOOL_M,
     CompliantPress,
     DrillCapture,
     DrillPress,
@@ -315,16 +316,23 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
 
     # -- drilling -------------------------------------------------------------------------------
     def make_drill() -> DrillPress:
+        tip = np.asarray(bb["tip_tool"])
         return DrillPress(
             _rr(ctx),
             hold(),
             p.depth_m,
             p.press_force_N,
             max_distance_m=HOVER_M + 0.03,
+            tip_sensor_z_m=float(tip[2]) + SENSOR_TO_TOOL_M,
+            target_xy_m=np.asarray(bb["dot_world"])[:2],
+            tip_prior_y_m=float(tip[1]),
         )
 
     def drilled(prim: DrillPress) -> bool:
         ctx.result.update(
+            felt_tip_xy_mm=None
+            if prim.tip_xy_sensor_m is None
+            else np.round(prim.tip_xy_sensor_m * 1e3, 1).tolist(),
             felt_depth_mm=prim.advance_m * 1e3,
             peak_press_N=prim.peak_force_N,
             bit_contact_z_m=prim.contact_z_m,
@@ -418,9 +426,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         return True
 
     ready = move_joints_skill(ctx, world.home_configuration(), name="move_to_ready")
-    approach = plan_to(
-        ctx, lambda: np.asarray(bb["pre_capture"]), "capture_plan"
-    ) & execute(
+    approach = plan_to(ctx, lambda: np.asarray(bb["pre_capture"]), "capture_plan") & execute(
         ctx, "capture_plan", name="approach"
     )
     capture = controller_leaf(

@@ -14,7 +14,7 @@ into pre-grasp and grasp tool poses; `grasp_candidates` ranks them by how the ar
 """
 
 from ._candidates import grasp_candidates, natural_ik, reachable_above, unreachable_objects
-from ._capture import DrillCapture, DrillPress, TriggerSqueeze
+from ._capture import SENSOR_TO_TOOL_M, DrillCapture, DrillPress, TriggerSqueeze
 from ._compliant import (
     PROX_CLOSED_RAD,
     PROX_OPEN_RAD,
@@ -43,6 +43,7 @@ __all__ = [
     "FINGER_REACH_M",
     "PROX_CLOSED_RAD",
     "PROX_OPEN_RAD",
+    "SENSOR_TO_TOOL_M",
     "STRATEGIES",
     "Command",
     "CompliantGrasp",

@@ -35,6 +35,7 @@ F1, F2, F3 = 0, 1, 2  # HandCommand.prox_rad order
 BASELINE_TICKS = 6
 FORCE_ALPHA = 0.4  # low-pass weight of the newest F/T sample
 HOLD_GAIN_1_S = 3.0  # position hold across the motion (see DrillCapture._move)
+SENSOR_TO_TOOL_M = 0.0975  # the F/T sensor's origin lies this far behind the tool frame (ee_site)
 
 
 class DrillCapture(_Primitive):
@@ -303,11 +304,16 @@ class DrillPress(_Primitive):
     """Press a held drill's bit down into the work and feed it `depth_m` past the first touch.
 
     "descend" at `speed_m_s` until the vertical F/T force rises `contact_N` above the baseline
-    (the bit touched: `contact_z_m`); then "feed": the push is regulated to `press_N` by an
-    admittance law, and the tool's advance below the contact (`advance_m`, the robot's own
-    measure of the hole: its kinematics, not the wood's state) is tracked. Done at
-    `depth_m`. The tool's horizontal position is held where it touched (a bit moved sideways
-    in its hole binds).
+    (the bit touched). With `tip_sensor_z_m` and `target_xy_m` given, a "locate" follows: the
+    push is held at `locate_N` (below what cuts) while the F/T wrench is averaged; the torque
+    of the contact force says where the tip really is in the hand's xy (``tau = r x f`` about
+    the sensor, the tip `tip_sensor_z_m` along the sensor's z: the grasp may have turned the
+    drill a few degrees; `tip_prior_y_m` keeps a y known better otherwise), the hand lifts
+    `relift_m`, shifts so the tip is over the target,
+    and descends again. Then "feed": the push is regulated to `press_N` by an admittance law,
+    and the tool's advance below the (last) contact (`advance_m`: the robot's own measure of
+    the hole, by its kinematics) is tracked; done at `depth_m`. The horizontal position is held
+    where it touched (a bit moved sideways in its hole binds).
 
     Failures: ``no_contact`` (lowered `max_distance_m` without touching); ``stalled`` (pressing
     at the set force without advancing `stall_m` for `stall_s`: the bit does not cut).
@@ -330,6 +336,12 @@ class DrillPress(_Primitive):
         stall_s: float = 3.0,
         tick_s: float = 0.02,
         k_xy_1_s: float = 3.0,
+        tip_sensor_z_m: float | None = None,
+        target_xy_m: FloatArray | None = None,
+        locate_N: float = 10.0,
+        locate_ticks: int = 20,
+        relift_m: float = 0.004,
+        tip_prior_y_m: float | None = None,
     ) -> None:
         super().__init__(rr)
         for name, v in (("depth_m", depth_m), ("press_N", press_N)):
@@ -343,15 +355,26 @@ class DrillPress(_Primitive):
         self.ramp_N_s, self.tick_s = ramp_N_s, tick_s
         self.stall_m, self.stall_ticks = stall_m, max(1, round(stall_s / tick_s))
         self.k_xy = k_xy_1_s
+        self.tip_z = tip_sensor_z_m
+        self.target_xy = None if target_xy_m is None else np.asarray(target_xy_m, float)[:2]
+        self.locate_N, self.locate_ticks, self.relift_m = locate_N, locate_ticks, relift_m
+        self.locating = self.tip_z is not None and self.target_xy is not None
+        self.tip_prior_y = tip_prior_y_m
         self.phase = "descend"
         self.contact_z_m: float | None = None
         self.contact_xy_m: FloatArray | None = None
+        self.tip_xy_sensor_m: FloatArray | None = None  # where the touch said the tip is
+        self.shift_m: FloatArray | None = None
         self.advance_m = 0.0
         self.peak_force_N = 0.0
         self.set_force_N = 0.0
         self._bias: list[float] = []
+        self._w0: list[FloatArray] = []
+        self._w: list[FloatArray] = []
         self._best = 0.0
         self._since_best = 0
+        self._goal: FloatArray | None = None
+        self._z_start = 0.0
 
     @property
     def force_N(self) -> float:
@@ -360,6 +383,15 @@ class DrillPress(_Primitive):
     def status(self) -> str:
         return f"{self.phase}: {self.force_N:.1f} N, advanced {self.advance_m * 1e3:.1f} mm"
 
+    @staticmethod
+    def _wrench(state: RobotState) -> FloatArray:
+        return np.concatenate(
+            [np.asarray(state.ft_force_N, float), np.asarray(state.ft_torque_Nm, float)]
+        )
+
+    def _hold_xy(self, T: FloatArray, xy: FloatArray) -> FloatArray:
+        return np.array([*(self.k_xy * (xy - T[:2, 3])), 0.0])
+
     def step(self, state: RobotState) -> Command:
         T = self._begin(state)
         assert self._T0 is not None
@@ -367,21 +399,35 @@ class DrillPress(_Primitive):
         if self.ticks <= BASELINE_TICKS:
             if self.ticks >= 3:
                 self._bias.append(self.f_up_N)
+                self._w0.append(self._wrench(state))
+            self._z_start = z
             return Command(np.zeros(7), self.hand)
         f = self.force_N
         self.peak_force_N = max(self.peak_force_N, f)
         if self.phase == "descend":
             if f > self.contact_N:
-                self.phase, self.contact_z_m = "feed", z
-                self.contact_xy_m = T[:2, 3].copy()
+                self.contact_z_m, self.contact_xy_m = z, T[:2, 3].copy()
+                self.phase = "locate" if self.locating else "feed"
                 self.set_force_N = f
-            elif self._T0[2, 3] - z > self.max_distance_m:
+            elif self._z_start - z > self.max_distance_m:
                 return self._fail(
-                    "no_contact", f"lowered {self._T0[2, 3] - z:.3f} m without the bit touching"
+                    "no_contact", f"lowered {self._z_start - z:.3f} m without the bit touching"
                 )
             else:
                 return Command(self._qd(state, T, self.speed_m_s * DOWN), self.hand)
         assert self.contact_z_m is not None and self.contact_xy_m is not None
+        if self.phase == "locate":
+            return self._locate(state, T, f)
+        if self.phase == "shift":
+            assert self._goal is not None
+            e = self._goal - T[:3, 3]
+            if float(np.linalg.norm(e)) < 5e-4:
+                self.locating = False
+                self.phase, self._z_start = "descend", z
+                return Command(np.zeros(7), self.hand)
+            v = 2.0 * e
+            v *= min(1.0, 0.01 / max(float(np.linalg.norm(v)), 1e-9))
+            return Command(self._qd(state, T, v), self.hand)
         self.advance_m = max(self.advance_m, self.contact_z_m - z)
         if self.advance_m >= self.depth_m:
             self.done = True
@@ -397,5 +443,35 @@ class DrillPress(_Primitive):
                 )
         self.set_force_N = min(self.press_N, self.set_force_N + self.ramp_N_s * self.tick_s)
         vz = float(np.clip(self.admittance * (self.set_force_N - f), -self.max_feed, self.max_feed))
-        v = np.array([*(self.k_xy * (self.contact_xy_m - T[:2, 3])), 0.0]) + vz * DOWN
+        v = self._hold_xy(T, self.contact_xy_m) + vz * DOWN
+        return Command(self._qd(state, T, v), self.hand)
+
+    def _locate(self, state: RobotState, T: FloatArray, f: float) -> Command:
+        """Hold a light push, average the wrench, then shift the tip over the target."""
+        assert self.contact_xy_m is not None and self.tip_z is not None
+        assert self.target_xy is not None
+        self._w.append(self._wrench(state) - np.mean(self._w0, axis=0))
+        if len(self._w) >= self.locate_ticks:
+            w = np.mean(self._w[len(self._w) // 2 :], axis=0)  # past the touch transient
+            F, tau = w[:3], w[3:]
+            if abs(F[2]) > 1.0:
+                # tau = r x F about the sensor, r = (x, y, tip_z): solve for the tip's x, y.
+                rz = self.tip_z
+                x = (rz * F[0] - tau[1]) / F[2]
+                y = (tau[0] + rz * F[1]) / F[2]
+                if self.tip_prior_y is not None:
+                    # Along y (the drill's long axis) a few tenths of a degree of tilt in the
+                    # grasp move its heavy body's moment more than the push does: the touch
+                    # that found the battery knows y better; the twist shows in x.
+                    y = self.tip_prior_y
+                self.tip_xy_sensor_m = np.array([x, y])
+                tip_world = T[:3, :3] @ np.array([x, y, rz - SENSOR_TO_TOOL_M]) + T[:3, 3]
+                self.shift_m = self.target_xy - tip_world[:2]
+            else:
+                self.shift_m = np.zeros(2)
+            self._goal = T[:3, 3] + np.array([*self.shift_m, self.relift_m])
+            self.phase = "shift"
+            return Command(np.zeros(7), self.hand)
+        vz = float(np.clip(self.admittance * (self.locate_N - f), -self.max_feed, self.max_feed))
+        v = self._hold_xy(T, self.contact_xy_m) + vz * DOWN
         return Command(self._qd(state, T, v), self.hand)
