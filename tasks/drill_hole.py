@@ -33,16 +33,17 @@ on the grip's back, finger 2 on the battery) and the drill's model.
 
 Where things are: the drill from `detect_objects` (depth) or its true pose
 (`localize="ground_truth"`); the red dot from `robot.perception.find_red_dot` on the head
-camera's RGB and depth (needs GL rendering), or the dot's true site (`ground_truth`).
+camera's RGB and depth, the neck first aimed at the (fixed) lumber block (needs GL
+rendering), or the dot's true site (`find_dot="ground_truth"`, for tests without GL).
 
 Judged on ground truth (the drill fixture's state): success is a hole ≥ `HOLE_DEPTH_M` deep
 whose entry lies within `ON_DOT_M` of the dot's centre, the drill not stalled, and the drill
 put back standing on the table. Failure reasons: ``not_found`` (no drill or dot in the scene,
 or not localised), ``unreachable`` (no arm pose for the capture or over the dot),
 ``planning_failed`` / ``collision`` ... (the planner's own), ``capture_failed`` (a Fig. 8 step
-found no grip, no base, or closed on nothing), ``dropped`` (the drill left the hand, or was
-not put down standing on the table), ``no_high_speed`` (never heard high),
-``no_contact`` (the bit touched nothing where the dot should be), ``stalled`` (the bit stopped
+found no grip, no base, or closed on nothing), ``dropped`` (the drill left the hand, the
+put-down found no table under it, or it was not put down standing on the table),
+``no_high_speed`` (never heard high), ``no_contact`` (the bit touched nothing where the dot should be), ``stalled`` (the bit stopped
 cutting: it bound in its hole, or did not bite), ``off_dot`` (the hole's entry is more than
 1 cm from the dot), ``shallow`` (the hole is less than 2 cm deep), ``timeout``, ``estop``,
 ``invalid_target``.
@@ -57,9 +58,10 @@ import numpy as np
 from pydantic import Field
 
 from behaviors import Announce, Behavior, Loop, Node
-from robot import make_transform, quat_wxyz_to_matrix
+from robot import Intrinsics, RobotState, make_transform, quat_wxyz_to_matrix
 from robot.manipulation import (
     SENSOR_TO_TOOL_M,
+    Command,
     CompliantPress,
     DrillCapture,
     DrillPress,
@@ -76,12 +78,20 @@ from ._context import TaskContext
 from ._params import Params
 from .detect_objects import DetectObjectsParams
 from .detect_objects import build as build_detect
-from .skills import controller_leaf, execute, hear_drill_speed_skill, move_joints_skill, plan_to
+from .skills import (
+    controller_leaf,
+    execute,
+    hear_drill_speed_skill,
+    look_at_skill,
+    move_joints_skill,
+    plan_to,
+)
 from .skills._audio import WINDOW_S
 
 DRILL, LUMBER = "drill", "lumber"
 DRILL_BODIES = (DRILL, "drill_trigger", "drill_chuck")  # what the planner ignores once held
 DOT_SITE = "lumber_dot_site"
+LUMBER_HALF_HEIGHT_M = 0.0445  # the block's top face over its frame (drill.xml)
 HOLE_DEPTH_M = 0.02  # the judge: the hole at least this deep ...
 ON_DOT_M = 0.01  # ... entering within this of the dot's centre
 # The drill's geometry in its own frame (robot/assets/fixtures/drill.xml): what the robot is
@@ -105,12 +115,18 @@ CAPTURE_TIMEOUT_S = 20.0
 DRILL_TIMEOUT_S = 25.0
 SETTLE_S = 0.35  # after a squeeze step: the finger's servo and the motor's spin-up
 UPRIGHT_COS = float(np.cos(np.deg2rad(25.0)))
+BLOCK_ROI_M = 0.11  # the red dot is looked for this close (xy) to the block's top centre ...
+BLOCK_TOP_TOL_M = 0.015  # ... and at its top's height
 
 
 class DrillHoleParams(Params):
     localize: Literal["perception", "ground_truth"] = Field(
-        "perception",
-        description="where the drill's pose and the red dot come from (ground_truth: tests)",
+        "perception", description="where the drill's pose comes from (ground_truth: tests)"
+    )
+    find_dot: Literal["camera", "ground_truth"] = Field(
+        "camera",
+        description="where the red dot comes from: the head camera's RGB + depth (needs GL "
+        "rendering), or its true site (tests without GL)",
     )
     depth_m: float = Field(
         0.023,
@@ -131,6 +147,47 @@ class DrillHoleParams(Params):
     listen_s: float = Field(
         WINDOW_S, ge=WINDOW_S, le=2.0, description="listening window after each squeeze [s]"
     )
+
+
+def on_block(
+    rgb: np.ndarray, depth: np.ndarray, K: Intrinsics, T_world_cam: np.ndarray, top_m: np.ndarray
+) -> np.ndarray:
+    """The image with everything but the block's top face greyed out (other red things in the
+    scene, the flashlight's button, are not the dot): pixels whose depth point lies within
+    `BLOCK_ROI_M` of the top's centre in xy and `BLOCK_TOP_TOL_M` of its height."""
+    v, u = np.mgrid[0 : K.height, 0 : K.width]
+    z = np.asarray(depth, dtype=float)
+    p_cam = np.stack([(u - K.cx) / K.f_px * z, -(v - K.cy) / K.f_px * z, -z], axis=-1)
+    p = p_cam @ T_world_cam[:3, :3].T + T_world_cam[:3, 3]
+    keep = np.all(np.abs(p[..., :2] - top_m[:2]) < BLOCK_ROI_M, axis=-1)
+    keep &= np.abs(p[..., 2] - top_m[2]) < BLOCK_TOP_TOL_M
+    out = np.asarray(rgb).copy()
+    out[~keep] = 128
+    return out
+
+
+class _Renamed:
+    """A primitive whose failures this task reports under one reason of its own list (the
+    primitive's own reason stays in the detail)."""
+
+    def __init__(self, prim: DrillCapture | CompliantPress, reason: str) -> None:
+        self.prim, self.reason = prim, reason
+        self.failed: str | None = None
+        self.detail = ""
+
+    @property
+    def done(self) -> bool:
+        return self.prim.done
+
+    def step(self, state: RobotState) -> Command:
+        cmd = self.prim.step(state)
+        if self.prim.failed:
+            self.failed = self.reason
+            self.detail = f"{self.prim.failed}: {self.prim.detail}"
+        return cmd
+
+    def status(self) -> str:
+        return self.prim.status()
 
 
 def _rr(ctx: TaskContext) -> ResolvedRate:
@@ -185,20 +242,17 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
 
     def find_dot() -> bool:
         with ctx.phase("perception"):
-            if p.localize == "ground_truth":
+            if p.find_dot == "ground_truth":
                 bb["dot_world"] = world.site_pose(DOT_SITE)[:3, 3].copy()
                 return True
             if not world.gl_available:
                 return ctx.fail("not_found", "the red dot needs the RGB camera (no GL rendering)")
             cam = "head_rgb"
             assert world.cameras is not None
+            rgb, depth = world.render_rgb(cam), world.depth_image(cam)
+            K, T_cam = world.cameras.intrinsics(cam), world.T_world_camera(cam)
             try:
-                dot = find_red_dot(
-                    world.render_rgb(cam),
-                    world.depth_image(cam),
-                    world.cameras.intrinsics(cam),
-                    world.T_world_camera(cam),
-                )
+                dot = find_red_dot(on_block(rgb, depth, K, T_cam, lumber_top), depth, K, T_cam)
             except PerceptionError as exc:
                 return ctx.fail("not_found", f"red dot: {exc}")
             bb["dot_world"] = np.asarray(dot.point_world_m, dtype=float)
@@ -229,15 +283,18 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             bb["grasp_pose"] = touch.tolist()  # the console draws it as the target pose
         return True
 
-    def make_capture() -> DrillCapture:
-        return DrillCapture(
+    def make_capture() -> _Renamed:
+        prim = DrillCapture(
             _rr(ctx),
             np.asarray(bb["approach"]),
             max_approach_m=STANDOFF_M + 0.04,
             fast_for_m=STANDOFF_M - GUARD_M,
         )
+        return _Renamed(prim, "capture_failed")
 
-    def captured(prim: DrillCapture) -> bool:
+    def captured(leaf: _Renamed) -> bool:
+        prim = leaf.prim
+        assert isinstance(prim, DrillCapture)
         assert prim.shaft_contact_m is not None and prim.base_contact_z_m is not None
         # The bit's tip in the tool frame, from the two felt contacts: the palm is on the
         # drill's back (tool z = drill x), finger 2 on the battery (tool y = drill z).
@@ -365,11 +422,12 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         z = float(run["put_down_z"]) + DOWN_BELOW_M  # type: ignore[arg-type]
         return LinearMove(_rr(ctx), np.array([xy[0], xy[1], z]), hand=hold(), speed_m_s=0.06)
 
-    def set_down() -> CompliantPress:
+    def set_down() -> _Renamed:
         # A guarded touch-down: down until the table takes the drill, then a light press held.
-        return CompliantPress(
+        prim = CompliantPress(
             _rr(ctx), hold(), 4.0, contact_N=2.5, max_distance_m=0.05, max_stroke_m=0.02
         )
+        return _Renamed(prim, "dropped")
 
     def open_hand() -> Generator[None, None, bool]:
         world.set_hand([0.0, 0.0, 0.0], 0.0)
@@ -425,6 +483,8 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         world.set_hand([0.0, 0.0, 0.0], 0.0)
         return True
 
+    # The block is a fixed part of the scene, as the table is: where to look is known.
+    lumber_top = world.body_pose(LUMBER)[:3, 3] if LUMBER in world.body_names() else np.zeros(3)
     ready = move_joints_skill(ctx, world.home_configuration(), name="move_to_ready")
     approach = plan_to(ctx, lambda: np.asarray(bb["pre_capture"]), "capture_plan") & execute(
         ctx, "capture_plan", name="approach"
@@ -461,7 +521,9 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         Behavior(check_request, name="check_request")
         & (
             Announce(
-                Loop(find_drill, max_attempts=3) & Behavior(find_dot, name="find_red_dot"),
+                Loop(find_drill, max_attempts=3)
+                & look_at_skill(ctx, lumber_top, camera="head_rgb", name="look_at_lumber")
+                & Behavior(find_dot, name="find_red_dot"),
                 "Search for the drill and the red dot",
             )
             * (ready * Behavior(set_open, name="open_hand"))

@@ -30,6 +30,7 @@ def test_every_task_is_listed_once_in_the_catalog_module() -> None:
         "track_hand",
         "staple",
         "flashlight_on",
+        "drill_hole",
         "hang_up_phone",
         "cluster_grasp",
         "navigate_to",

@@ -1,0 +1,80 @@
+"""`drill_hole` end to end: the Fig. 8 capture, the trigger squeezed until it sounds high, the
+hole at the red dot, the drill put back; and a drill that never sounds high is never pressed.
+
+GL-free worlds: the drill is localised by depth perception; the red dot (an RGB cue) is given
+by its site (`find_dot="ground_truth"`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+
+from robot import World
+from robot.audio import band_rpm_range
+from robot.fixtures._drill import TOUCH_N
+from tasks import CATALOG, execute_in_world
+
+FAILURES = {
+    "not_found",
+    "unreachable",
+    "planning_failed",
+    "goal_in_collision",
+    "start_in_collision",
+    "collision",
+    "capture_failed",
+    "dropped",
+    "no_high_speed",
+    "no_contact",
+    "stalled",
+    "off_dot",
+    "shallow",
+    "timeout",
+    "estop",
+    "invalid_target",
+}
+PARAMS = {"find_dot": "ground_truth"}
+SEED = 1  # a layout whose drill the arm reaches from behind its grip
+
+
+def test_ideal_trial_drills_the_hole_at_the_dot() -> None:
+    world = World("manip", seed=SEED, realism="ideal", use_gl=False)
+    out = execute_in_world(world, "drill_hole", PARAMS, max_sim_s=90.0)
+    assert out.error is None
+    assert out.success, (out.failure_reason, out.result.get("failure_detail"))
+    st = world.fixture_state("drill")
+    assert st["hole_depth_m"] >= 0.02 and not st["stalled"]
+    assert out.result["heard_band"] == "high" and out.result["squeezes"] >= 2  # stepwise
+    assert out.result["entry_to_dot_mm"] < 10.0
+    assert st["band"] == "off"  # the trigger was let go
+    assert set(out.timings) >= {"perception", "planning", "motion", "grasp"}
+
+
+def test_realistic_trial_is_judged() -> None:
+    world = World("manip", seed=SEED, realism="realistic", use_gl=False)
+    out = execute_in_world(world, "drill_hole", PARAMS, max_sim_s=90.0)
+    assert out.error is None
+    assert out.success or out.failure_reason in FAILURES, out.failure_reason
+
+
+def test_drill_that_only_reaches_medium_is_never_pressed() -> None:
+    world = World("manip", seed=SEED, realism="ideal", use_gl=False)
+    assert world.audio is not None and world.audio.drill is not None
+    src = world.audio.drill
+    # This drill's full trigger gives a medium speed: the classifier will never hear "high".
+    top_of_medium = band_rpm_range("medium")[1] - 100.0
+    src.params = dataclasses.replace(src.params, max_rpm=top_of_medium)
+    out = execute_in_world(world, "drill_hole", PARAMS, max_sim_s=90.0)
+    assert out.error is None
+    assert out.failure_reason == "no_high_speed", out.result.get("failure_detail")
+    assert out.result["heard_band"] == "medium"
+    st = world.fixture_state("drill")
+    assert st["max_bit_force_N"] < TOUCH_N and st["hole_depth_m"] == 0.0  # never pressed
+
+
+def test_bad_params_are_rejected() -> None:
+    with pytest.raises(Exception, match="press_force_N"):
+        CATALOG.get("drill_hole").parse({"press_force_N": 500.0})
+    with pytest.raises(Exception, match="find_dot"):
+        CATALOG.get("drill_hole").parse({"find_dot": "guess"})
