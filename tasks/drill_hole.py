@@ -38,15 +38,21 @@ rendering), or the dot's true site (`find_dot="ground_truth"`, for tests without
 
 Judged on ground truth (the drill fixture's state): success is a hole ≥ `HOLE_DEPTH_M` deep
 whose entry lies within `ON_DOT_M` of the dot's centre, the drill not stalled, and the drill
-put back standing on the table. Failure reasons: ``not_found`` (no drill or dot in the scene,
-or not localised), ``unreachable`` (no arm pose for the capture or over the dot),
-``planning_failed`` / ``collision`` ... (the planner's own), ``capture_failed`` (a Fig. 8 step
-found no grip, no base, or closed on nothing), ``dropped`` (the drill left the hand, the
-put-down found no table under it, or it was not put down standing on the table),
-``no_high_speed`` (never heard high), ``no_contact`` (the bit touched nothing where the dot should be), ``stalled`` (the bit stopped
-cutting: it bound in its hole, or did not bite), ``off_dot`` (the hole's entry is more than
-1 cm from the dot), ``shallow`` (the hole is less than 2 cm deep), ``timeout``, ``estop``,
-``invalid_target``.
+put back standing on the table. Failure reasons:
+
+- ``not_found``: no drill or dot in the scene, or not localised;
+- ``unreachable``: no arm pose for the capture or over the dot;
+- ``planning_failed``, ``goal_in_collision``, ``start_in_collision``, ``collision`` ...: the
+  planner's own;
+- ``capture_failed``: a Fig. 8 step found no grip, no base, or closed on nothing;
+- ``dropped``: the drill left the hand, the put-down found no table under it, or it was not
+  put back standing on the table;
+- ``no_high_speed``: the drill was never heard at high speed (the bit is then never pressed);
+- ``no_contact``: the bit touched nothing where the dot should be;
+- ``stalled``: the bit stopped cutting (it bound in its hole, or did not bite);
+- ``off_dot``: the hole's entry is more than 1 cm from the dot's centre;
+- ``shallow``: the hole is less than 2 cm deep;
+- ``timeout``, ``estop``, ``invalid_target``.
 """
 
 from __future__ import annotations
