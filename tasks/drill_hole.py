@@ -57,7 +57,7 @@ put back standing on the table. Failure reasons:
 
 from __future__ import annotations
 
-from collections.abc import Generator
+from collections.abc import Callable, Generator
 from typing import Literal
 
 import numpy as np
@@ -112,6 +112,7 @@ STANDOFF_M = 0.14  # the pre-capture pose: the palm this far behind the grip (op
 GUARD_M = 0.03  # the approach slows this far short of the perceived grip
 LIFT_M = 0.12
 HOVER_M = 0.03  # the bit tip this far above the dot before the press
+NEAR_M = 0.01  # a planned move ending this close to its goal (a loaded arm's sag) arrived
 WITHDRAW_M = 0.10  # the withdrawal lifts the hand this far over the hover pose
 DOWN_BELOW_M = 0.015  # the put-down lowers the drill to this far above its place, then guards
 HELD_N = 4.0  # a held drill weighs ~9 N on the wrist: less than this is a dropped one
@@ -135,11 +136,11 @@ class DrillHoleParams(Params):
         "rendering), or its true site (tests without GL)",
     )
     depth_m: float = Field(
-        0.023,
+        0.028,
         ge=0.02,
         le=0.04,
         description="how far the hand feeds the bit past its first touch [m] (2 cm + margin for "
-        "the grasp's and the wood's give)",
+        "the grasp's give under the push: 3-5 mm measured)",
     )
     press_force_N: float = Field(
         25.0, ge=15.0, le=40.0, description="axial push while drilling [N]"
@@ -485,6 +486,22 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
     def move(name: str, make, timeout: float = MOVE_TIMEOUT_S) -> Behavior:  # type: ignore[no-untyped-def]
         return controller_leaf(ctx, name, make, timeout)
 
+    def near(target: Callable[[], np.ndarray], name: str) -> Behavior:
+        """After a planned move that did not settle on its goal: the arm carrying the drill
+        sags a fraction of a degree under the load, which the next guarded or straight-line
+        move takes up; within `NEAR_M` of the goal tool position counts as arrived."""
+
+        def check() -> bool:
+            if world.estopped:
+                return False
+            err = float(np.linalg.norm(world.state().T_world_ee[:3, 3] - target()[:3, 3]))
+            if err > NEAR_M:
+                return False
+            ctx.failure_reason, ctx.failure_detail = None, ""
+            return True
+
+        return Behavior(check, name=name)
+
     def set_open() -> bool:
         world.set_hand([0.0, 0.0, 0.0], 0.0)
         return True
@@ -498,10 +515,14 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
     capture = controller_leaf(
         ctx, "capture", make_capture, CAPTURE_TIMEOUT_S, phase="grasp", on_done=captured
     )
+
+    def hover_target() -> np.ndarray:
+        return np.asarray(bb["hover"])
+
     transfer = (
         Behavior(plan_hover, name="plan_over_dot")
         & plan_to(ctx, lambda: np.asarray(bb["hover"]), "hover_plan", ignore=DRILL_BODIES)
-        & execute(ctx, "hover_plan", name="over_dot")
+        & (execute(ctx, "hover_plan", name="over_dot") | near(hover_target, "near_dot"))
     )
     hear = hear_drill_speed_skill(ctx, p.listen_s, expect="high")
     squeeze_until_high = (
@@ -517,7 +538,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
     )
     put_down = (
         plan_to(ctx, above_place, "place_plan", ignore=DRILL_BODIES)
-        & execute(ctx, "place_plan", name="over_place")
+        & (execute(ctx, "place_plan", name="over_place") | near(above_place, "near_place"))
         & move("lower", lower)
         & controller_leaf(ctx, "set_down", set_down, MOVE_TIMEOUT_S, phase="grasp")
         & Behavior(open_hand, name="open_hand")
