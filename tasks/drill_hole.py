@@ -5,8 +5,8 @@ red dot, withdraw, put the drill back down.
 Tree::
 
     check_request
-    & (Announce(find_drill & find_dot, "Search for the drill and the red dot")
-       * (move_to_ready * open_hand))
+    & (Announce(find_drill, "Search for the drill") * (move_to_ready * open_hand))
+    & Announce(look_at(lumber) & find_red_dot, "Looking for the red dot")
     & plan_capture & Announce(plan_to(pre-capture) & execute, "Caution, moving arm")
     & Announce(capture, "Capturing the drill")           touch shaft, touch base, capture shaft
     & Announce(lift & check_held, "Lifting the drill")
@@ -122,8 +122,10 @@ CAPTURE_TIMEOUT_S = 20.0
 DRILL_TIMEOUT_S = 25.0
 SETTLE_S = 0.35  # after a squeeze step: the finger's servo and the motor's spin-up
 UPRIGHT_COS = float(np.cos(np.deg2rad(25.0)))
-BLOCK_ROI_M = 0.11  # the red dot is looked for this close (xy) to the block's top centre ...
-BLOCK_TOP_TOL_M = 0.015  # ... and at its top's height
+BLOCK_ROI_M = np.array(
+    [0.11, 0.055]
+)  # the red dot is looked for this close (xy) to the block's top centre ...
+BLOCK_TOP_TOL_M = 0.06  # ... and at its top's height
 
 
 class DrillHoleParams(Params):
@@ -168,6 +170,7 @@ def on_block(
     p = p_cam @ T_world_cam[:3, :3].T + T_world_cam[:3, 3]
     keep = np.all(np.abs(p[..., :2] - top_m[:2]) < BLOCK_ROI_M, axis=-1)
     keep &= np.abs(p[..., 2] - top_m[2]) < BLOCK_TOP_TOL_M
+    keep |= ~np.isfinite(z)  # no depth: not known to be elsewhere (the detector needs depth)
     out = np.asarray(rgb).copy()
     out[~keep] = 128
     return out
@@ -330,7 +333,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
     def check_held() -> bool:
         # What the wrist feels: a held drill's weight (the hand alone reads its own).
         f_now = float(-(world.state().T_world_ee[:3, :3] @ world.state().ft_force_N)[2])
-        ctx.result["held_load_N"] = f_now - float(run.get("free_load_N", 0.0))
+        ctx.result["held_load_N"] = f_now - float(run.get("free_load_N", 0.0))  # type: ignore[arg-type]
         if ctx.result["held_load_N"] < HELD_N:
             return ctx.fail("dropped", f"the wrist feels {ctx.result['held_load_N']:.1f} N")
         return True
@@ -548,12 +551,16 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         Behavior(check_request, name="check_request")
         & (
             Announce(
-                Loop(find_drill, max_attempts=3)
-                & look_at_skill(ctx, lumber_top, camera="head_rgb", name="look_at_lumber")
-                & Behavior(find_dot, name="find_red_dot"),
-                "Search for the drill and the red dot",
+                Loop(find_drill, max_attempts=3),
+                "Search for the drill",
             )
             * (ready * Behavior(set_open, name="open_hand"))
+        )
+        # The arm at its ready pose, out of the view: the head looks at the block.
+        & Announce(
+            look_at_skill(ctx, lumber_top, camera="head_rgb", name="look_at_lumber")
+            & Behavior(find_dot, name="find_red_dot"),
+            "Looking for the red dot",
         )
         & Behavior(free_load, name="free_load")
         & Behavior(plan_capture, name="plan_capture")

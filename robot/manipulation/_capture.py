@@ -43,7 +43,8 @@ class DrillCapture(_Primitive):
 
     `approach_world` is the horizontal unit vector from the palm toward the grip (the drill's
     forward axis); the first `fast_for_m` of the approach (clear of the grip whatever the
-    perception error) go at `fast_m_s`, the rest at `speed_m_s`. `bottom_close_rad` is finger 2's wrap around the grip for the base touch,
+    perception error) go at `fast_m_s`, the rest at `speed_m_s`. `bottom_close_rad` is finger
+    2's curl over the battery for the base touch,
     `capture_rad` the targets the fingers close toward (they stop on contact: a finger whose
     angle stops advancing or whose pad feels > 1 N); finger 1's is short of the trigger's
     travel (it would stall only once the trigger bottoms out): it rests at the trigger and
@@ -212,8 +213,8 @@ class DrillCapture(_Primitive):
                 return self._fail(
                     "no_base", f"lowered {travelled:.3f} m without finger 2 landing on the base"
                 )
-            v = 0.5 * self.speed_m_s * DOWN
-            return Command(self._move(state, T, v), self._hand(self._target))
+            v_down = 0.5 * self.speed_m_s * DOWN
+            return Command(self._move(state, T, v_down), self._hand(self._target))
         if self.phase == "press_back":
             # Back onto the grip (finger 2 slides on the battery's top), then the capture.
             if self.push_back_N - self._push0 > self.contact_N:
