@@ -49,7 +49,7 @@ put back standing on the table. Failure reasons:
   put back standing on the table;
 - ``no_high_speed``: the drill was never heard at high speed (the bit is then never pressed);
 - ``no_contact``: the bit touched nothing where the dot should be;
-- ``stalled``: the bit stopped cutting (it bound in its hole, or did not bite);
+- ``stalled``: the bit stopped cutting before 2 cm (it bound in its hole, or did not bite);
 - ``off_dot``: the hole's entry is more than 1 cm from the dot's centre;
 - ``shallow``: the hole is less than 2 cm deep;
 - ``timeout``, ``estop``, ``invalid_target``.
@@ -118,7 +118,7 @@ DOWN_BELOW_M = 0.015  # the put-down lowers the drill to this far above its plac
 HELD_N = 4.0  # a held drill weighs ~9 N on the wrist: less than this is a dropped one
 OPEN = HandCommand(np.zeros(3), 0.0)
 MOVE_TIMEOUT_S = 8.0
-CAPTURE_TIMEOUT_S = 20.0
+CAPTURE_TIMEOUT_S = 35.0
 DRILL_TIMEOUT_S = 25.0
 SETTLE_S = 0.35  # after a squeeze step: the finger's servo and the motor's spin-up
 UPRIGHT_COS = float(np.cos(np.deg2rad(25.0)))
@@ -467,12 +467,13 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             max_bit_force_N=st["max_bit_force_N"],
             drill_upright=bool(upright),
         )
-        if st["stalled"]:
-            return ctx.fail("stalled", "the bit bound in its hole and the drill stalled")
         if entry is None or off > ON_DOT_M:
             return ctx.fail("off_dot", f"the hole's entry is {off * 1e3:.0f} mm from the dot")
         if st["hole_depth_m"] < HOLE_DEPTH_M:
-            return ctx.fail("shallow", f"the hole is {st['hole_depth_m'] * 1e3:.1f} mm deep")
+            depth_mm = st["hole_depth_m"] * 1e3
+            if st["stalled"]:  # a bit that binds once the hole is deep enough spoils nothing
+                return ctx.fail("stalled", f"the bit bound in its hole at {depth_mm:.1f} mm")
+            return ctx.fail("shallow", f"the hole is {depth_mm:.1f} mm deep")
         if not (upright and on_table):
             return ctx.fail("dropped", "the drill was not put back standing on the table")
         return True

@@ -310,7 +310,8 @@ class DrillPress(_Primitive):
     of the contact force says where the tip really is in the hand's xy (``tau = r x f`` about
     the sensor, the tip `tip_sensor_z_m` along the sensor's z: the grasp may have turned the
     drill a few degrees; `tip_prior_y_m` keeps a y known better otherwise), the hand lifts
-    `relift_m`, shifts so the tip is over the target,
+    `relift_m`, shifts so the tip is over the target (`locate_rounds` touches in all: the
+    second measures the twist the first shift left),
     and descends again. Then "feed": the push is regulated to `press_N` by an admittance law,
     and the tool's advance below the (last) contact (`advance_m`: the robot's own measure of
     the hole, by its kinematics) is tracked; done at `depth_m`. The horizontal position is held
@@ -343,6 +344,7 @@ class DrillPress(_Primitive):
         locate_ticks: int = 20,
         relift_m: float = 0.004,
         tip_prior_y_m: float | None = None,
+        locate_rounds: int = 2,
     ) -> None:
         super().__init__(rr)
         for name, v in (("depth_m", depth_m), ("press_N", press_N)):
@@ -361,6 +363,7 @@ class DrillPress(_Primitive):
         self.locate_N, self.locate_ticks, self.relift_m = locate_N, locate_ticks, relift_m
         self.locating = self.tip_z is not None and self.target_xy is not None
         self.tip_prior_y = tip_prior_y_m
+        self._rounds_left = locate_rounds
         self.phase = "descend"
         self.contact_z_m: float | None = None
         self.contact_xy_m: FloatArray | None = None
@@ -423,7 +426,9 @@ class DrillPress(_Primitive):
             assert self._goal is not None
             e = self._goal - T[:3, 3]
             if float(np.linalg.norm(e)) < 5e-4:
-                self.locating = False
+                self._rounds_left -= 1
+                self.locating = self._rounds_left > 0
+                self._w = []
                 self.phase, self._z_start = "descend", z
                 return Command(np.zeros(7), self.hand)
             v = 2.0 * e
