@@ -16,8 +16,7 @@ import pytest
 import robot
 from robot import World
 from robot.audio import AudioScene, speed_band
-from robot.fixtures import Drill
-from robot.fixtures._drill import CUT_THRESHOLD_N, FACE_STIFFNESS_N_M
+from robot.fixtures import CUT_THRESHOLD_N, FACE_STIFFNESS_N_M, Drill
 from robot.scenes import MANIP
 
 FRAGMENTS = Path(robot.__file__).parent / "assets" / "fixtures"

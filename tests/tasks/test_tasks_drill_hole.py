@@ -13,7 +13,7 @@ import pytest
 
 from robot import World
 from robot.audio import band_rpm_range
-from robot.fixtures._drill import TOUCH_N
+from robot.fixtures import TOUCH_N
 from tasks import CATALOG, execute_in_world
 
 FAILURES = {
