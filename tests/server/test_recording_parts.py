@@ -143,5 +143,5 @@ def test_recorded_state_carries_the_fixtures_as_the_console_gets_them(tmp_path: 
     assert rec.stop(10.0)
     (state,) = read_recording(tmp_path / "3.mcap").on(event_topic("state"))
     fixtures = state.json()["data"]["fixtures"]
-    assert sorted(fixtures) == ["flashlight", "phone", "stapler"]
+    assert sorted(fixtures) == ["drill", "flashlight", "phone", "stapler"]
     assert fixtures["stapler"] == world.fixture_state("stapler")

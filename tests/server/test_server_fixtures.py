@@ -17,7 +17,7 @@ def test_manip_state_has_the_three_fixtures(api_factory: Callable[..., Api]) -> 
     r = api.client.get("/api/robot", headers=api.viewer)
     assert r.status_code == 200, r.text
     fixtures = r.json()["fixtures"]
-    assert set(fixtures) == {"stapler", "flashlight", "phone"}
+    assert set(fixtures) == {"stapler", "flashlight", "phone", "drill"}
     assert set(fixtures["stapler"]) >= STAPLER_KEYS
     assert set(fixtures["flashlight"]) >= FLASHLIGHT_KEYS
     assert set(fixtures["phone"]) >= PHONE_KEYS
