@@ -32,7 +32,7 @@ def test_manip_state_has_the_three_fixtures(api_factory: Callable[..., Api]) -> 
             if msg["type"] == "state":
                 break
         assert msg["type"] == "state"
-        assert set(msg["data"]["fixtures"]) == {"stapler", "flashlight", "phone"}
+        assert set(msg["data"]["fixtures"]) == {"stapler", "flashlight", "phone", "drill"}
         assert set(msg["data"]["fixtures"]["flashlight"]) >= FLASHLIGHT_KEYS
 
 
