@@ -53,4 +53,6 @@
   <!-- door: the door in its frame beside the table (fixed) and its key on the table -->
   <include file="fixtures/door.xml"/>
   <include file="fixtures/key.xml"/>
+  <!-- drill + lumber (branch drill) -->
+  <include file="fixtures/drill.xml"/>
 </mujoco>

@@ -5,11 +5,13 @@ from __future__ import annotations
 from .._assets import ASSETS_DIR
 from .._spec import ReachPoint, SceneSpec
 from ..fixtures import (
+    DRILL_GRIP_OBJ_M,
     FLASHLIGHT_BUTTON_OBJ_M,
     KEY_GRIP_KEY_M,
     PHONE_SLOT_OBJ_M,
     STAPLER_PAD_OBJ_M,
     Door,
+    Drill,
     FixtureSpec,
     Flashlight,
     Phone,
@@ -26,13 +28,23 @@ FLASHLIGHT_BUTTON_REACH_M = 0.75
 PHONE_SLOT_REACH_M = 0.74
 # The key is taken across its bow by a top grasp like any small object on the table.
 DOOR_KEY_REACH_M = 0.75
+# The drill is captured by its grip from behind, the palm 9 cm above the table (branch drill).
+DRILL_GRIP_REACH_M = 0.70
 
 MANIP = SceneSpec(
     name="manip",
     mjcf=ASSETS_DIR / "scene_manip.xml",
     robot=ARMS,
     surfaces=("table_top",),
-    objects=("stapler", "stapler_sheets", "flashlight", "phone", "phone_handset", "door_key"),
+    objects=(
+        "stapler",
+        "stapler_sheets",
+        "flashlight",
+        "phone",
+        "phone_handset",
+        "door_key",
+        "drill",
+    ),
     fixtures=(
         FixtureSpec("stapler", make=Stapler, carried=("stapler_sheets",)),
         FixtureSpec("flashlight", make=Flashlight),
@@ -40,14 +52,17 @@ MANIP = SceneSpec(
         # The door stands in a fixed frame beside the table (a keep-out for the layout), its
         # key on the table; the scene's door starts unlocked (Door.set_locked for unlock_door).
         FixtureSpec("door", make=Door),
+        FixtureSpec("drill", make=Drill),
+        FixtureSpec("lumber"),
     ),
     description="ARM-S Table I manipulation: table, stapler and sheets, flashlight, phone, "
-    "door (lever, latch, lock) and key",
+    "door (lever, latch, lock) and key, drill and lumber",
     reach_m=0.80,
     reach_points=(
         ReachPoint("stapler", STAPLER_PAD_OBJ_M, reach_m=STAPLER_PAD_REACH_M),
         ReachPoint("flashlight", FLASHLIGHT_BUTTON_OBJ_M, reach_m=FLASHLIGHT_BUTTON_REACH_M),
         ReachPoint("phone", PHONE_SLOT_OBJ_M, reach_m=PHONE_SLOT_REACH_M),
         ReachPoint("door_key", KEY_GRIP_KEY_M[:2], reach_m=DOOR_KEY_REACH_M),
+        ReachPoint("drill", DRILL_GRIP_OBJ_M, reach_m=DRILL_GRIP_REACH_M),
     ),
 )

@@ -546,7 +546,9 @@ def test_objects_rest_stably_with_the_robot_held_at_home(scene: SceneSpec) -> No
         tilt = np.degrees(np.arccos(np.clip((np.trace(R0[i].T @ R) - 1) / 2, -1, 1)))
         assert drift < 1e-3 and tilt < 0.5, (o, drift, tilt)
         floor = o in {f.name for f in scene.floor_objects}  # pallets stand on the floor
-        assert d.xpos[bodies[i]][2] > (-1e-3 if floor else top), o
+        # An origin on the object's base (the drill stands on its battery) rests a contact's
+        # penetration (µm) below the top: 1 mm tells sinking from resting.
+        assert d.xpos[bodies[i]][2] > (-1e-3 if floor else top - 1e-3), o
 
 
 def _surface_top_m(m: mujoco.MjModel, d: mujoco.MjData, scene: SceneSpec) -> float:
@@ -575,7 +577,7 @@ def test_pushed_objects_come_to_rest_on_the_surface(scene: SceneSpec) -> None:
             mujoco.mj_step(m, d)
         speed = np.linalg.norm(d.qvel[v : v + 3])
         assert speed < 1e-3, f"{o} still moves at {speed:.2e} m/s"
-        assert d.xpos[b][2] > _surface_top_m(m, d, scene), f"{o} left the surface"
+        assert d.xpos[b][2] > _surface_top_m(m, d, scene) - 1e-3, f"{o} left the surface"
 
 
 def test_cameras_see_the_work_surface_at_home(scene: SceneSpec) -> None:

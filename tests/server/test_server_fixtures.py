@@ -18,7 +18,7 @@ def test_manip_state_has_the_four_fixtures(api_factory: Callable[..., Api]) -> N
     r = api.client.get("/api/robot", headers=api.viewer)
     assert r.status_code == 200, r.text
     fixtures = r.json()["fixtures"]
-    assert set(fixtures) == {"stapler", "flashlight", "phone", "door"}
+    assert set(fixtures) == {"stapler", "flashlight", "phone", "door", "drill"}
     assert set(fixtures["stapler"]) >= STAPLER_KEYS
     assert set(fixtures["flashlight"]) >= FLASHLIGHT_KEYS
     assert set(fixtures["phone"]) >= PHONE_KEYS
@@ -34,7 +34,7 @@ def test_manip_state_has_the_four_fixtures(api_factory: Callable[..., Api]) -> N
             if msg["type"] == "state":
                 break
         assert msg["type"] == "state"
-        assert set(msg["data"]["fixtures"]) == {"stapler", "flashlight", "phone", "door"}
+        assert set(msg["data"]["fixtures"]) == {"stapler", "flashlight", "phone", "door", "drill"}
         assert set(msg["data"]["fixtures"]["flashlight"]) >= FLASHLIGHT_KEYS
 
 
