@@ -6,7 +6,8 @@ the support, the hand compliant to their force), `CompliantGrasp` (fingers close
 tips keep touching the support; per-finger stop on contact, then a torque-limited squeeze),
 `CompliantRelease` (guarded lowering until the support takes the object, then a gentle
 opening), `CompliantPress` (a guarded descent onto a fixture's pad, then a force-controlled
-press), `LinearMove`.
+press), `LinearMove`; `FaceTouch` (guarded touches that fix a face's depth and tilt) and
+`CompliantInsert` (peg-in-hole: guarded approach, spiral search, compliant push to depth).
 `STRATEGIES` holds one `GraspStrategy` per bench object; `grasp_frame` turns a localised pose
 into pre-grasp and grasp tool poses; `grasp_candidates` ranks them by how the arm reaches them
 (`natural_ik`: the shoulder-forward branch).
@@ -26,6 +27,7 @@ from ._compliant import (
     finger_pressure,
     tool_force_world,
 )
+from ._insert import CompliantInsert, FaceTouch, face_basis
 from ._press import CompliantPress
 from ._strategies import (
     FINGER_REACH_M,
@@ -44,13 +46,16 @@ __all__ = [
     "STRATEGIES",
     "Command",
     "CompliantGrasp",
+    "CompliantInsert",
     "CompliantPlacement",
     "CompliantPress",
     "CompliantRelease",
     "CompliantRetreat",
+    "FaceTouch",
     "GraspStrategy",
     "HandCommand",
     "LinearMove",
+    "face_basis",
     "finger_pressure",
     "grasp_candidates",
     "grasp_frame",
