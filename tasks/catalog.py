@@ -21,6 +21,7 @@ from . import (
     reach_envelope,
     staple,
     track_hand,
+    unlock_door,
 )
 from ._catalog import TaskCatalog
 
@@ -39,6 +40,7 @@ CATALOG = TaskCatalog(
         staple.TASK,
         flashlight_on.TASK,
         hang_up_phone.TASK,
+        unlock_door.TASK,
         cluster_grasp.TASK,
         navigate_to.TASK,
         dock_pallet.TASK,

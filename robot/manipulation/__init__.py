@@ -7,7 +7,8 @@ tips keep touching the support; per-finger stop on contact, then a torque-limite
 `CompliantRelease` (guarded lowering until the support takes the object, then a gentle
 opening), `CompliantPress` (a guarded descent onto a fixture's pad, then a force-controlled
 press), `LinearMove`; `FaceTouch` (guarded touches that fix a face's depth and tilt) and
-`CompliantInsert` (peg-in-hole: guarded approach, spiral search, compliant push to depth).
+`CompliantInsert` (peg-in-hole: guarded approach, spiral search, compliant push to depth),
+`CompliantTurn` (a held key turned about its hole's axis, soft sideways).
 `STRATEGIES` holds one `GraspStrategy` per bench object; `grasp_frame` turns a localised pose
 into pre-grasp and grasp tool poses; `grasp_candidates` ranks them by how the arm reaches them
 (`natural_ik`: the shoulder-forward branch).
@@ -27,7 +28,7 @@ from ._compliant import (
     finger_pressure,
     tool_force_world,
 )
-from ._insert import CompliantInsert, FaceTouch, face_basis
+from ._insert import CompliantInsert, CompliantTurn, FaceTouch, face_basis
 from ._press import CompliantPress
 from ._strategies import (
     FINGER_REACH_M,
@@ -51,6 +52,7 @@ __all__ = [
     "CompliantPress",
     "CompliantRelease",
     "CompliantRetreat",
+    "CompliantTurn",
     "FaceTouch",
     "GraspStrategy",
     "HandCommand",

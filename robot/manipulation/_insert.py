@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .._spatial import FloatArray
+from .._spatial import FloatArray, rotation_about_axis, rotation_log
 from .._state import RobotState
 from ..grasping import compliance_matrix
 from ..planning import ResolvedRate
@@ -103,9 +103,14 @@ class _TipPrimitive(_Primitive):
         f = self.force_on_tip_N
         return float(np.linalg.norm(f - (f @ self.axis) * self.axis))
 
-    def _tip_qd(self, state: RobotState, T: FloatArray, v_tip: FloatArray) -> FloatArray:
-        """Joint velocities moving the tip at `v_tip` while the orientation is held."""
+    def _tip_qd(
+        self, state: RobotState, T: FloatArray, v_tip: FloatArray, w: FloatArray | None = None
+    ) -> FloatArray:
+        """Joint velocities moving the tip at `v_tip` while the tool turns at `w` (None: its
+        start orientation held)."""
         twist = self._twist(T, np.zeros(3))
+        if w is not None:
+            twist[3:] = w
         w = twist[3:]
         r = T[:3, :3] @ self.tip_tool
         # v_tool = v_tip - w × r: the tip, not the tool origin, moves at v_tip.
@@ -115,9 +120,12 @@ class _TipPrimitive(_Primitive):
         twist[:3] = np.asarray(v_tip, dtype=float) - wxr
         return self.rr.joint_velocity(np.asarray(state.q_arm_rad), twist)
 
-    def _soft(self, state: RobotState, T: FloatArray, scale: float) -> FloatArray | None:
-        """The servo's stiffness scale softening the tip's motion in the face plane to `scale`
-        (None: stiff)."""
+    def _soft(
+        self, state: RobotState, T: FloatArray, scale: float, tilt: bool = False
+    ) -> FloatArray | None:
+        """The servo's stiffness scale softening the tip's motion in the face plane (and with
+        `tilt` the tool's rotations about the two face-plane axes: a remote centre of
+        compliance at the tip) to `scale` (None: stiff)."""
         if scale >= 1.0:
             return None
         _, J = self.rr.chain.ee_jacobian(np.asarray(state.q_arm_rad, dtype=float))
@@ -125,12 +133,29 @@ class _TipPrimitive(_Primitive):
         r = T[:3, :3] @ self.tip_tool
         skew = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
         J_tip = Jv - skew @ Jw  # the tip point's velocity Jacobian
-        return compliance_matrix(self.uv @ J_tip, scale)
+        rows = self.uv @ J_tip
+        if tilt:
+            rows = np.vstack([rows, self.uv @ Jw])
+        return compliance_matrix(rows, scale)
+
+    def _unwind_tilt(self, state: RobotState, T: FloatArray, gain_1_s: float) -> FloatArray:
+        """An angular velocity bringing the reference's tilt (about the face-plane axes) back
+        onto the tool's, and holding the roll about the axis at the start's."""
+        assert self._T0 is not None
+        T_ref = self.rr.chain.ee_pose(np.asarray(state.q_arm_des_rad, dtype=float))[0]
+        e = np.asarray(rotation_log(T[:3, :3] @ T_ref[:3, :3].T), dtype=float)
+        roll = float(np.asarray(rotation_log(self._T0[:3, :3] @ T[:3, :3].T)) @ self.axis)
+        return gain_1_s * (e - (e @ self.axis) * self.axis) + self.k_rot_1_s * roll * self.axis
 
     def _cmd(
-        self, state: RobotState, T: FloatArray, v_tip: FloatArray, scale: float = 1.0
+        self,
+        state: RobotState,
+        T: FloatArray,
+        v_tip: FloatArray,
+        scale: float = 1.0,
+        w: FloatArray | None = None,
     ) -> Command:
-        return Command(self._tip_qd(state, T, v_tip), self.hand, self._soft(state, T, scale))
+        return Command(self._tip_qd(state, T, v_tip, w), self.hand, self._soft(state, T, scale))
 
     def _unwind(self, state: RobotState, T: FloatArray, gain_1_s: float) -> FloatArray:
         """A lateral tip velocity that brings the servo's reference back onto where the tip is
@@ -267,7 +292,8 @@ class CompliantInsert(_TipPrimitive):
         landed.
       "insert": push at `insert_N` with the tip soft sideways (`insert_scale` of the servo's
         stiffness), no lateral command, so the hole's walls centre it; done at `depth_m` past
-        the face (within `depth_tol_m`).
+        the face (within `depth_tol_m`), or stalled deeper than `bottom_m` (the stroke's
+        stop, e.g. a key's shoulder on the face).
 
     Failures: ``no_contact`` (`max_approach_m` past the expected face with neither contact nor
     a known face), ``not_inserted`` (the spiral reached `search_radius_m`, or — without search —
@@ -293,7 +319,7 @@ class CompliantInsert(_TipPrimitive):
         max_approach_m: float = 0.03,
         contact_N: float = 2.5,
         push_N: float = 2.0,
-        insert_N: float = 8.0,
+        insert_N: float = 5.0,
         max_force_N: float = 40.0,
         max_lateral_N: float = 30.0,
         admittance_m_s_N: float = 0.002,
@@ -305,13 +331,16 @@ class CompliantInsert(_TipPrimitive):
         pause_m: float = 0.0006,
         pause_s: float = 0.4,
         rim_N: float = 10.0,
+        unwind_above_N: float = 3.0,
         drop_m: float = 0.002,
         insert_scale: float = 0.15,
         depth_tol_m: float = 0.001,
-        stall_s: float = 1.0,
+        bottom_m: float | None = None,
+        stall_s: float = 2.0,
         tick_s: float = 0.02,
     ) -> None:
         super().__init__(rr, hand, axis_world, tip_tool_m, u_hint)
+        self.bottom_m = bottom_m
         for name, v in (
             ("depth_m", depth_m),
             ("contact_N", contact_N),
@@ -341,7 +370,7 @@ class CompliantInsert(_TipPrimitive):
         self.search_radius_m, self.pitch = search_radius_m, search_pitch_m
         self.search_speed, self.search_gain_1_s = search_speed_m_s, search_gain_1_s
         self.pause_m, self.pause_ticks = pause_m, max(1, round(pause_s / tick_s))
-        self.rim_N = rim_N
+        self.rim_N, self.unwind_above_N = rim_N, unwind_above_N
         self.drop_m, self.insert_scale, self.depth_tol = drop_m, insert_scale, depth_tol_m
         self.stall_ticks = max(1, round(stall_s / tick_s))
         self.tick_s = tick_s
@@ -352,6 +381,8 @@ class CompliantInsert(_TipPrimitive):
         self.depth_reached_m = 0.0
         self.peak_axial_N = 0.0
         self._theta = 0.0
+        self._recent: list[float] = []  # the last `drop_window` sinks while searching
+        self.drop_window = max(2, round(0.6 / tick_s))
         self._paused = 0
         self._set_N = 0.0
         self._best_s = -np.inf
@@ -435,6 +466,11 @@ class CompliantInsert(_TipPrimitive):
         self, state: RobotState, T: FloatArray, s: float, sink: float, uv: FloatArray
     ) -> Command:
         v_ax = self._axial_v(self.push_N) * self.axis
+        # A drop is a quick sink, measured from the lowest of the last ~0.6 s: a held key
+        # creeps back in the fingers under the push (a millimetre in ten seconds), which a
+        # sink measured from the first contact took for the drop.
+        self._recent = (self._recent + [sink])[-self.drop_window :]
+        sink = sink - min(self._recent)
         if sink > self.drop_m:
             self.engaged_uv = uv.copy()
             self.phase, self._best_s, self._since_best = "insert", s, 0
@@ -472,11 +508,14 @@ class CompliantInsert(_TipPrimitive):
         if sink >= self.depth_m - self.depth_tol:
             self.done = True
             return Command(np.zeros(7), self.hand, self._soft(state, T, self.insert_scale))
-        if s > self._best_s + 3e-4:
+        if s > self._best_s + 1e-3:
             self._best_s, self._since_best = s, 0
         else:
             self._since_best += 1
         if self._since_best >= self.stall_ticks:
+            if self.bottom_m is not None and sink >= self.bottom_m:
+                self.done = True  # stopped by what ends the stroke (a key's shoulder)
+                return Command(np.zeros(7), self.hand, self._soft(state, T, self.insert_scale))
             if sink < self.drop_m:
                 return self._fail(
                     "not_inserted",
@@ -486,5 +525,108 @@ class CompliantInsert(_TipPrimitive):
                 "jammed",
                 f"stuck {sink * 1e3:.1f} mm in of {self.depth_m * 1e3:.0f} at {self.axial_N:.0f} N",
             )
-        v = self._axial_v(self.insert_N) * self.axis + self._unwind(state, T, 10.0)
+        v = self._axial_v(self.insert_N) * self.axis
+        if self.lateral_N > self.unwind_above_N:
+            # The walls press on the tip: let the reference follow it until they don't (always
+            # following let a key that pivots in the fingers walk the hand away sideways).
+            v = v + self._unwind(state, T, 10.0)
         return self._cmd(state, T, v, self.insert_scale)
+
+
+class CompliantTurn(_TipPrimitive):
+    """Turn the held tip about the hole's axis (a key in its cylinder) by `angle_rad`.
+
+    The tool turns about `axis_world` through the tip (right-handed: positive turns
+    counter-clockwise looking down the axis from its tip), at `speed_rad_s` slowing over the
+    last `slow_rad`; the tip is held where it started but soft sideways (`scale` of the
+    servo's stiffness, the reference brought back onto it), so the cylinder's bore, not the
+    arm, sets the key's axis; a light push of `hold_N` along the axis keeps it seated. The
+    angle turned is measured on the tool's orientation (forward kinematics). Done at
+    `angle_rad` (within `tol_rad`), or stalled past `stop_rad` (the mechanism's end stop).
+    ``not_turned``: no `stall_rad` of progress for `stall_s`
+    (the cylinder holds: the key is not in to depth, or the wrong way). ``force_limit``: the
+    tip pushed sideways with more than `max_lateral_N`.
+    """
+
+    def __init__(
+        self,
+        rr: ResolvedRate,
+        hand: HandCommand | None,
+        *,
+        axis_world: FloatArray,
+        tip_tool_m: FloatArray,
+        angle_rad: float,
+        speed_rad_s: float = 0.5,
+        slow_rad: float = 0.3,
+        hold_N: float = 2.0,
+        admittance_m_s_N: float = 0.002,
+        scale: float = 0.3,
+        tol_rad: float = 0.02,
+        stall_rad: float = 0.02,
+        stall_s: float = 1.5,
+        max_lateral_N: float = 40.0,
+        stop_rad: float | None = None,
+        tick_s: float = 0.02,
+    ) -> None:
+        super().__init__(rr, hand, axis_world, tip_tool_m)
+        self.stop_rad = stop_rad
+        if not (np.isfinite(angle_rad) and 0.0 < abs(angle_rad) <= np.pi):
+            raise ValueError(f"angle_rad must be in (0, pi] in size, got {angle_rad}")
+        if not 0.0 < scale <= 1.0:
+            raise ValueError(f"scale must be in (0, 1], got {scale}")
+        self.angle_rad, self.speed, self.slow_rad = float(angle_rad), speed_rad_s, slow_rad
+        self.hold_N, self.admittance, self.scale = hold_N, admittance_m_s_N, scale
+        self.tol_rad, self.stall_rad = tol_rad, stall_rad
+        self.stall_ticks = max(1, round(stall_s / tick_s))
+        self.max_lateral_N = max_lateral_N
+        self.turned_rad = 0.0
+        self._R0: FloatArray | None = None
+        self._best = 0.0
+        self._since_best = 0
+
+    def status(self) -> str:
+        return (
+            f"turned {np.degrees(self.turned_rad):.0f} of {np.degrees(self.angle_rad):.0f} deg, "
+            f"{self.lateral_N:.1f} N sideways"
+        )
+
+    def step(self, state: RobotState) -> Command:
+        T, _p = self._sense(state)
+        if self._R0 is None:
+            self._R0 = T[:3, :3].copy()
+        sign = 1.0 if self.angle_rad > 0 else -1.0
+        rot = _rotvec(T[:3, :3] @ self._R0.T)
+        self.turned_rad = float(rot @ self.axis)
+        left = abs(self.angle_rad) - sign * self.turned_rad
+        if left <= self.tol_rad:
+            self.done = True
+            return Command(np.zeros(7), self.hand, self._soft(state, T, self.scale))
+        if self.ticks > BASELINE_TO and self.lateral_N > self.max_lateral_N:
+            return self._fail("force_limit", f"{self.lateral_N:.0f} N sideways while turning")
+        if sign * self.turned_rad > self._best + self.stall_rad:
+            self._best, self._since_best = sign * self.turned_rad, 0
+        else:
+            self._since_best += 1
+        if self._since_best >= self.stall_ticks:
+            if self.stop_rad is not None and sign * self.turned_rad >= self.stop_rad:
+                self.done = True  # the mechanism's end stop
+                return Command(np.zeros(7), self.hand, self._soft(state, T, self.scale))
+            return self._fail(
+                "not_turned", f"stuck at {np.degrees(self.turned_rad):.0f} deg: the cylinder holds"
+            )
+        omega = sign * min(self.speed, self.speed * max(left, 0.05) / self.slow_rad)
+        # The turn about the axis, and the tool's other two rotations held at the start's.
+        R_goal = _axis_rotation(self.axis, self.turned_rad) @ self._R0
+        w_hold = self.k_rot_1_s * _rotvec(R_goal @ T[:3, :3].T)
+        w = omega * self.axis + (w_hold - (w_hold @ self.axis) * self.axis)
+        push = self.admittance * (self.hold_N - self.axial_N)
+        v = float(np.clip(push, -0.01, 0.01)) * self.axis + self._unwind(state, T, 10.0)
+        return self._cmd(state, T, v, self.scale, w)
+
+
+def _rotvec(R: FloatArray) -> FloatArray:
+    return np.asarray(rotation_log(R), dtype=float)
+
+
+def _axis_rotation(axis: FloatArray, angle_rad: float) -> FloatArray:
+    return np.asarray(rotation_about_axis(axis, angle_rad), dtype=float)

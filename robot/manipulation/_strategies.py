@@ -124,6 +124,17 @@ STRATEGIES: dict[str, GraspStrategy] = {
             release_sink_m=0.02,
             note="top handle: tips land on the housing, hook under the bar",
         ),
+        GraspStrategy(
+            "door_key",
+            hand_yaw_obj_rad=np.pi / 2,
+            # The blade's side is fixed (tool +y): the turn in the lock is reachable with the
+            # palm up under the lock, which takes the blade on that side (tasks/unlock_door.py).
+            flip_ok=False,
+            # A pinch, not a squeeze: curling on toward a full close tucked the tips under
+            # the 25 mm bow and rolled the key (as the handset's grip did).
+            prox_max_rad=(1.2, 1.2, 1.2),
+            note="pinch across the bow's 40 mm width (finger 3 against 1-2), tips on the table",
+        ),
     )
 }
 
