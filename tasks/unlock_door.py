@@ -467,10 +467,12 @@ def _insertion_branch(
 
 def _regrasp_branch(world: World, T_slot: np.ndarray) -> dict[str, Any] | None:
     """The regrasp facing the door (tool z along the slot's axis through the key, tool x
-    along the slot's width: the pinch across the bow's 40 mm width) and an arm configuration
+    across the slot: finger 3 against fingers 1-2 across the bow's 25 mm thickness, 1 and 2
+    then either side of its middle; across the 40 mm width they passed either side of the
+    25 mm bow and closed on nothing) and an arm configuration
     from which the approach, and the 95 deg turn about the axis after it, stay solvable."""
     axis = -T_slot[:3, 1]
-    x = T_slot[:3, 0]
+    x = T_slot[:3, 2]
     R = np.column_stack([x, np.cross(axis, x), axis])
     out_m = REGRASP_TIPS_OUT_M + FINGER_REACH_M  # the palm's face out of the plug's face
     o_grasp = T_slot[:3, 3] - out_m * axis

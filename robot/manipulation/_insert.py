@@ -469,7 +469,7 @@ class CompliantInsert(_TipPrimitive):
         # A drop is a quick sink, measured from the lowest of the last ~0.6 s: a held key
         # creeps back in the fingers under the push (a millimetre in ten seconds), which a
         # sink measured from the first contact took for the drop.
-        self._recent = (self._recent + [sink])[-self.drop_window :]
+        self._recent = [*self._recent, sink][-self.drop_window :]
         sink = sink - min(self._recent)
         if sink > self.drop_m:
             self.engaged_uv = uv.copy()
