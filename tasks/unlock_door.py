@@ -21,7 +21,10 @@ fixed body), the slot's mouth and orientation on the closed leaf are the door mo
    insertion and turn stroke by IK before moving (`unreachable` if no branch makes it);
 2. two guarded touches of the plug's face with the blade's tip, 12 mm either side of the
    slot (`FaceTouch`): the face's depth and its tilt about the vertical, measured with the
-   same kinematics that then inserts, so the key's unknown offset along the blade cancels;
+   same kinematics that then inserts, so the key's unknown offset along the blade cancels.
+   No face where the tip should meet it means the key is held the other way round (its bow
+   is nearly symmetric end to end, and ICP at times turns it by pi): the carry, the touches
+   and the insertion are tried once more with the key turned in the hand;
 3. compliant insertion with search (`CompliantInsert`): onto the face, a spiral under 2 N
    until the tip drops into the slot, then pushed to full depth (the shoulder on the plug)
    with the wrist soft sideways;
@@ -35,9 +38,11 @@ Tree::
     & (Announce(Loop(find, 3), "Search for the key") * move_to_ready)
     & plan_grasp & Announce(open_hand & approach, "Caution, moving arm")
     & Announce(grasp | no_grasp, "Grasping the key")
-    & plan_unlock & Announce(plan_carry & carry, "Caution, moving arm") & key_in_hand
-    & Announce(touch & insert, "Inserting the key")
-    & Announce(turn, "Turning the key")
+    & (to_lock | (flip_key & to_lock))
+    ...  to_lock = plan_unlock & Announce(plan_carry & carry & come_in, "Caution, moving arm")
+    ...            & key_in_hand & Announce(touch & insert, "Inserting the key")
+    & let_go & back_off & Announce(plan_regrasp & to_bow & reach_bow, "Caution, moving arm")
+    & Announce(close_on_bow & turn, "Turning the key")
     & Announce(let_go & back_off, "Releasing the key") & judge
 
 Judged on ground truth: the deadbolt withdrawn (the cylinder turned past 85 deg). Failure
@@ -105,7 +110,10 @@ KEY = "door_key"
 SCENE = "manip"
 REQUIRES = frozenset({"arm", "hand", "neck", "depth_camera"})
 
-STANDOFF_M = 0.03  # the blade's tip this far before the plug's face after the carry
+STANDOFF_M = 0.03  # the blade's tip this far before the plug's face before the touches
+# The carry is planned to CARRY_BACK_M further out, then a straight move comes in: a carry
+# planned to the standoff swept the hand into the door's lever (the planner ignores the key).
+CARRY_BACK_M = 0.10
 TOUCH_OFFSET_M = 0.012  # the touches, either side of the slot across its narrow side
 TURN_RAD = np.deg2rad(95.0)  # asked of the turn; the cylinder stops it at 90
 TURN_STOP_RAD = np.deg2rad(86.0)  # a turn stalled past this is the cylinder's stop
@@ -118,7 +126,7 @@ REGRASP_TIPS_OUT_M = 0.015
 REGRASP_APPROACH_M = 0.05
 DROPPED_M = 0.03  # the hand-key distance growing this much in the carry: slipped
 GRASP_FAILURES = {"empty", "slipped", "mislocalized", "no_contact"}
-TOUCH_TIMEOUT_S = 15.0
+TOUCH_TIMEOUT_S = 25.0
 INSERT_TIMEOUT_S = 30.0
 TURN_TIMEOUT_S = 15.0
 
@@ -197,7 +205,8 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         with ctx.phase("planning"):
             T_slot = _slot_pose(world)
             axis = -T_slot[:3, 1]  # into the door
-            T_tool_key = _key_in_hand(world, g, ctx.blackboard["object_pose"])
+            flip = bool(plan.get("flip", False))
+            T_tool_key = _key_in_hand(world, g, ctx.blackboard["object_pose"], flip)
             tip_tool = T_tool_key[:3, :3] @ np.asarray(KEY_TIP_KEY_M) + T_tool_key[:3, 3]
             mouth = T_slot[:3, 3]
             found = _insertion_branch(world, T_slot, T_tool_key, tip_tool)
@@ -210,12 +219,19 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             plan.update(
                 T_slot=T_slot, axis=axis, tip_tool=tip_tool, mouth=mouth, T_tool_key=T_tool_key
             )
-            plan["hold_m"] = float(
-                np.linalg.norm(world.object_pose(KEY)[0] - world.true_ee_pose()[:3, 3])
-            )
+            if not flip:  # measured in the grasp, not after a first try at the lock
+                plan["hold_m"] = float(
+                    np.linalg.norm(world.object_pose(KEY)[0] - world.true_ee_pose()[:3, 3])
+                )
             ctx.result["key_in_hand_mm"] = np.round(T_tool_key[:3, 3] * 1e3, 1).tolist()
             ctx.blackboard["place_pose"] = found["T_pre"].tolist()
         return True
+
+    def come_in() -> Behavior:
+        def make() -> LinearMove:
+            return LinearMove(g.rr(), plan["T_pre"][:3, 3], speed_m_s=0.06, hand=hand_hold)
+
+        return controller_leaf(ctx, "come_in", make, 6.0)
 
     def key_in_hand() -> bool:
         d = float(np.linalg.norm(world.object_pose(KEY)[0] - world.true_ee_pose()[:3, 3]))
@@ -368,7 +384,29 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         return True
 
     ready = move_joints_skill(ctx, world.home_configuration(), name="move_to_ready")
-    carry = plan_to(ctx, lambda: plan["q_pre"], "carry_plan", ignore=(KEY,), name="plan_carry")
+
+    def flip_key() -> bool:
+        """A touch that found no face where the blade's tip should meet it: the key is held
+        the other way round (its bow is nearly symmetric: localisation may turn it by pi)."""
+        if ctx.failure_reason != "no_face_contact" or plan.get("flip"):
+            return False
+        plan["flip"] = True
+        ctx.result["key_flipped"] = True
+        ctx.failure_reason = ctx.failure_detail = None
+        return True
+
+    def to_lock() -> Node:
+        carry = plan_to(ctx, lambda: plan["q_pre"], "carry_plan", ignore=(KEY,), name="plan_carry")
+        return (
+            Behavior(plan_unlock, name="plan_unlock")
+            & Announce(
+                carry & execute(ctx, "carry_plan", name="carry") & come_in(),
+                "Caution, moving arm",
+            )
+            & Behavior(key_in_hand, name="key_in_hand")
+            & Announce(touch() & insert(), "Inserting the key")
+        )
+
     to_bow = plan_to(
         ctx, lambda: plan["q_regrasp"], "regrasp_plan", ignore=(KEY,), name="plan_regrasp"
     )
@@ -380,10 +418,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             Behavior(open_hand, name="open_hand") & approach(g, "planned"), "Caution, moving arm"
         )
         & Announce(grasp_phases(g) | Behavior(no_grasp, name="no_grasp"), "Grasping the key")
-        & Behavior(plan_unlock, name="plan_unlock")
-        & Announce(carry & execute(ctx, "carry_plan", name="carry"), "Caution, moving arm")
-        & Behavior(key_in_hand, name="key_in_hand")
-        & Announce(touch() & insert(), "Inserting the key")
+        & (to_lock() | (Behavior(flip_key, name="flip_key") & to_lock()))
         & Behavior(let_go, name="let_go")
         & back_off(LET_GO_BACK_M, "back_off")
         & Announce(
@@ -406,7 +441,9 @@ def _rename(ctx: TaskContext, names: dict[str, str]) -> bool:
     return False
 
 
-def _key_in_hand(world: World, g: GraspRun, T_world_key_loc: np.ndarray) -> np.ndarray:
+def _key_in_hand(
+    world: World, g: GraspRun, T_world_key_loc: np.ndarray, flip: bool = False
+) -> np.ndarray:
     """T_tool_key: the localised key against the tool where the fingers closed (the lift was
     straight up, orientation held), corrected by the fingers: its centre where they pinch
     (tool x), its flat sides against them (the blade along tool +y, the key upright)."""
@@ -416,8 +453,10 @@ def _key_in_hand(world: World, g: GraspRun, T_world_key_loc: np.ndarray) -> np.n
     T = np.linalg.inv(T_close) @ np.asarray(T_world_key_loc, dtype=float)
     st = world.state()
     T[0, 3] = pinch_centre_x_m(st.q_hand_rad, st.joint_names["gripper"])
-    # key x along tool +y, key z against tool z (key up, palm down)
-    T[:3, :3] = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    # key x along tool +y, key z against tool z (key up, palm down); `flip`: the blade the
+    # other way (the bow is nearly symmetric end to end: ICP took it turned by pi at times)
+    s = -1.0 if flip else 1.0
+    T[:3, :3] = np.column_stack([[0.0, s, 0.0], [s, 0.0, 0.0], [0.0, 0.0, -1.0]])
     return T
 
 
@@ -446,8 +485,9 @@ def _ik_stroke(world: World, poses: list[np.ndarray], tries: int = 6) -> np.ndar
 def _insertion_branch(
     world: World, T_slot: np.ndarray, T_tool_key: np.ndarray, tip_tool: np.ndarray
 ) -> dict[str, Any] | None:
-    """The key-carrying pose before the slot and an arm configuration from which the stroke
-    3 cm in to full depth stays solvable, or None. The blade's width goes along the slot's
+    """The key-carrying pose before the slot (`T_pre`), the carry's end further out
+    (`T_far`) and an arm configuration there from which the stroke in to full depth stays
+    solvable, or None. The blade's width goes along the slot's
     width either way round (the key's flat face then faces along the door: the palm sideways)."""
     axis = -T_slot[:3, 1]
     width = T_slot[:3, 0]
@@ -455,13 +495,15 @@ def _insertion_branch(
     for sign in (1.0, -1.0):
         y = sign * width
         R = np.column_stack([axis, y, np.cross(axis, y)]) @ T_tool_key[:3, :3].T
+        far = -STANDOFF_M - CARRY_BACK_M
         poses = [
             make_transform(R, mouth + s_m * axis - R @ tip_tool)
-            for s_m in np.linspace(-STANDOFF_M, KEY_FULL_DEPTH_M, 8)
+            for s_m in [far, *np.linspace(-STANDOFF_M - 0.05, KEY_FULL_DEPTH_M, 10)]
         ]
         q = _ik_stroke(world, poses)
         if q is not None:
-            return {"q_pre": q, "T_pre": poses[0]}
+            T_pre = make_transform(R, mouth - STANDOFF_M * axis - R @ tip_tool)
+            return {"q_pre": q, "T_far": poses[0], "T_pre": T_pre}
     return None
 
 

@@ -31,6 +31,7 @@ def test_every_task_is_listed_once_in_the_catalog_module() -> None:
         "staple",
         "flashlight_on",
         "hang_up_phone",
+        "unlock_door",
         "cluster_grasp",
         "navigate_to",
         "dock_pallet",
