@@ -206,7 +206,11 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             T_slot = _slot_pose(world)
             axis = -T_slot[:3, 1]  # into the door
             flip = bool(plan.get("flip", False))
-            T_tool_key = _key_in_hand(world, g, ctx.blackboard["object_pose"], flip)
+            if "T_tool_key_lift" not in plan:  # where the fingers have it, from the lift
+                plan["T_tool_key_lift"] = _key_in_hand(world, g, ctx.blackboard["object_pose"])
+            T_tool_key = np.array(plan["T_tool_key_lift"])
+            if flip:
+                T_tool_key[:3, :3] = T_tool_key[:3, :3] @ np.diag([-1.0, -1.0, 1.0])
             tip_tool = T_tool_key[:3, :3] @ np.asarray(KEY_TIP_KEY_M) + T_tool_key[:3, 3]
             mouth = T_slot[:3, 3]
             found = _insertion_branch(world, T_slot, T_tool_key, tip_tool)
@@ -250,7 +254,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         plan["tip_tool"] = T_tk[:3, :3] @ np.asarray(KEY_TIP_KEY_M) + T_tk[:3, 3]
         return np.asarray(plan["tip_tool"])
 
-    def touch() -> Behavior:
+    def touch() -> Node:
         def make() -> FaceTouch:
             refresh_tip()
             return FaceTouch(
@@ -266,7 +270,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         def touched(t: FaceTouch) -> bool:
             plan["face_s_m"] = t.face_s_m
             n = t.normal_world
-            ctx.result["face_tilt_deg"] = float(np.degrees(np.arccos(min(1.0, -n @ t.axis))))
+            ctx.result["face_tilt_deg"] = float(np.degrees(np.arccos(min(1.0, float(-n @ t.axis)))))
             ctx.result["face_depth_error_mm"] = float(
                 (t.face_s_m - plan["mouth"] @ plan["axis"]) * 1e3
             )
@@ -316,7 +320,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
 
         return controller_leaf(ctx, "reach_bow", make, 6.0)
 
-    def regrasp_close() -> Behavior:
+    def regrasp_close() -> Node:
         def make() -> CompliantGrasp:
             st = g.strategy
             return CompliantGrasp(
@@ -441,9 +445,7 @@ def _rename(ctx: TaskContext, names: dict[str, str]) -> bool:
     return False
 
 
-def _key_in_hand(
-    world: World, g: GraspRun, T_world_key_loc: np.ndarray, flip: bool = False
-) -> np.ndarray:
+def _key_in_hand(world: World, g: GraspRun, T_world_key_loc: np.ndarray) -> np.ndarray:
     """T_tool_key: the localised key against the tool where the fingers closed (the lift was
     straight up, orientation held), corrected by the fingers: its centre where they pinch
     (tool x), its flat sides against them (the blade along tool +y, the key upright)."""
@@ -453,10 +455,8 @@ def _key_in_hand(
     T = np.linalg.inv(T_close) @ np.asarray(T_world_key_loc, dtype=float)
     st = world.state()
     T[0, 3] = pinch_centre_x_m(st.q_hand_rad, st.joint_names["gripper"])
-    # key x along tool +y, key z against tool z (key up, palm down); `flip`: the blade the
-    # other way (the bow is nearly symmetric end to end: ICP took it turned by pi at times)
-    s = -1.0 if flip else 1.0
-    T[:3, :3] = np.column_stack([[0.0, s, 0.0], [s, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    # key x along tool +y, key z against tool z (key up, palm down)
+    T[:3, :3] = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
     return T
 
 

@@ -207,6 +207,7 @@ class FaceTouch(_TipPrimitive):
         self._i = 0
         self._p0: FloatArray | None = None
         self._touch_ticks = 0
+        self._move_best, self._move_stall = np.inf, 0
 
     def status(self) -> str:
         return f"touch {self._i + 1}/{len(self.offsets)}: {self.phase}, {self.axial_N:.1f} N"
@@ -237,7 +238,15 @@ class FaceTouch(_TipPrimitive):
         goal = p0 + self.offsets[self._i] @ self.uv
         if self.phase == "move":  # at the start depth, over to the touch point
             e = goal - p
-            if np.linalg.norm(e) < 1e-3:
+            err = float(np.linalg.norm(e))
+            self._move_best, self._move_stall = (
+                (err, 0)
+                if err < self._move_best - 2e-4
+                else (self._move_best, self._move_stall + 1)
+            )
+            # There, or no longer getting closer within 5 mm (a wrist near a limit): touch here.
+            if err < 1e-3 or (err < 5e-3 and self._move_stall > 25):
+                self._move_best, self._move_stall = np.inf, 0
                 self.phase, self._touch_ticks = "touch", 0
                 self._rebase()
                 return Command(np.zeros(7), self.hand)
