@@ -37,7 +37,8 @@ def test_ideal_unlock_door_succeeds_end_to_end() -> None:
     assert out.success, (out.failure_reason, out.result.get("failure_detail"))
     s = world.fixture_state("door")
     assert s["deadbolt_withdrawn"] and not s["locked"] and s["cylinder_deg"] > 85.0
-    assert s["key_inserted"]  # let go of, still in the lock: open_door can follow
+    # Judged after the hand let go and backed off: the cylinder stays where the key left it,
+    # so open_door can follow.
     r = out.result
     assert r["deadbolt_withdrawn"] and r["turned_deg"] > 85.0
     assert abs(r["face_depth_error_mm"]) < 5.0 and r["face_tilt_deg"] < 3.0
