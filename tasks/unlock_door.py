@@ -73,7 +73,6 @@ from pydantic import Field
 
 from behaviors import Announce, Behavior, Loop, Node
 from robot import World, make_transform, quat_wxyz_to_matrix, solve_ik
-from robot._spatial import rotation_about_axis
 from robot.fixtures import (
     KEY_FULL_DEPTH_M,
     KEY_TIP_KEY_M,
@@ -435,6 +434,13 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         )
         & Behavior(judge, name="judge")
     )
+
+
+def rotation_about_axis(axis: np.ndarray, angle_rad: float) -> np.ndarray:
+    """Rodrigues' formula: the rotation of `angle_rad` about the unit `axis`."""
+    k = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + np.sin(angle_rad) * K + (1.0 - np.cos(angle_rad)) * (K @ K)
 
 
 def _rename(ctx: TaskContext, names: dict[str, str]) -> bool:
