@@ -42,7 +42,7 @@ Tree::
     ...  to_lock = plan_unlock & Announce(plan_carry & carry & come_in, "Caution, moving arm")
     ...            & key_in_hand & Announce(touch & insert, "Inserting the key")
     & let_go & back_off & Announce(plan_regrasp & to_bow & reach_bow, "Caution, moving arm")
-    & Announce(close_on_bow & turn, "Turning the key")
+    & Announce(close_on_bow & seat & turn, "Turning the key")
     & Announce(let_go & back_off, "Releasing the key") & judge
 
 Judged on ground truth: the deadbolt withdrawn (the cylinder turned past 85 deg). Failure
@@ -126,7 +126,8 @@ REGRASP_APPROACH_M = 0.05
 DROPPED_M = 0.03  # the hand-key distance growing this much in the carry: slipped
 GRASP_FAILURES = {"empty", "slipped", "mislocalized", "no_contact"}
 TOUCH_TIMEOUT_S = 25.0
-INSERT_TIMEOUT_S = 30.0
+SEAT_M = 0.004  # the seating push goes at most this much further in
+INSERT_TIMEOUT_S = 60.0  # the spiral alone takes ~35 s to its 8 mm radius
 TURN_TIMEOUT_S = 15.0
 
 
@@ -333,6 +334,36 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         leaf = controller_leaf(ctx, "close_on_bow", make, 6.0, phase="grasp")
         return leaf | Behavior(lambda: _rename(ctx, {"empty": "no_grasp"}), name="no_regrasp")
 
+    def seat() -> Behavior:
+        """Push the key home with the bow in the door-facing pinch: the first pinch let the
+        key creep back in the fingers under the insertion's push, a few millimetres short of
+        the depth the cylinder needs (its tip then turned the hand, not the cylinder)."""
+
+        def make() -> CompliantInsert:
+            T = world.state().T_world_ee
+            tip_world = plan["mouth"] + KEY_FULL_DEPTH_M * plan["axis"]
+            tip_tool = T[:3, :3].T @ (tip_world - T[:3, 3])
+            s_now = float((T[:3, :3] @ tip_tool + T[:3, 3]) @ plan["axis"])
+            return CompliantInsert(
+                g.rr(),
+                None,  # the fingers keep the grip the close left
+                axis_world=plan["axis"],
+                entry_world=tip_world,
+                tip_tool_m=tip_tool,
+                depth_m=3.0 * SEAT_M,  # from 2 SEAT_M "in" now: SEAT_M further
+                face_s_m=s_now - 2.0 * SEAT_M,  # "in the hole" from the start
+                search=False,
+                drop_m=SEAT_M,
+                bottom_m=0.0,  # any stall is the shoulder on the plug: seated
+                stall_s=0.6,
+            )
+
+        def seated(c: CompliantInsert) -> bool:
+            ctx.result["seat_push_mm"] = float(c.depth_reached_m * 1e3 - 2.0 * SEAT_M * 1e3)
+            return True
+
+        return controller_leaf(ctx, "seat_key", make, 8.0, phase="grasp", on_done=seated)
+
     def turn() -> Behavior:
         def make() -> CompliantTurn:
             # About +y of the door (counter-clockwise facing it) = about -axis, through the
@@ -428,7 +459,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             to_bow & execute(ctx, "regrasp_plan", name="to_bow") & regrasp_approach(),
             "Caution, moving arm",
         )
-        & Announce(regrasp_close() & turn(), "Turning the key")
+        & Announce(regrasp_close() & seat() & turn(), "Turning the key")
         & Announce(
             Behavior(let_go, name="let_go") & back_off(BACK_OFF_M, "retreat"), "Releasing the key"
         )
