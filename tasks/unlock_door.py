@@ -117,7 +117,10 @@ TOUCH_OFFSET_M = 0.012  # the touches, either side of the slot across its narrow
 TURN_RAD = np.deg2rad(95.0)  # asked of the turn; the cylinder stops it at 90
 TURN_STOP_RAD = np.deg2rad(86.0)  # a turn stalled past this is the cylinder's stop
 BACK_OFF_M = 0.08
-LET_GO_BACK_M = 0.05  # after inserting: the hand backs off this far before the regrasp
+# After inserting, the hand backs off this far (the open fingers clear of the bow, which
+# stands 6 cm out of the plug) before the regrasp, planned with the key as an obstacle: a
+# regrasp planned through it knocked the key half out of the lock.
+LET_GO_BACK_M = 0.10
 # The regrasp facing the door: the fingertips this far out of the plug's face, closing on
 # the bow's 40 mm width (the palm then this far plus the open fingers' reach out), from a
 # start REGRASP_APPROACH_M further out.
@@ -292,7 +295,10 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
                 axis_world=plan["axis"],
                 entry_world=plan["mouth"],
                 tip_tool_m=plan["tip_tool"],
-                depth_m=KEY_FULL_DEPTH_M,
+                # Past full depth: the shoulder on the plug ends the stroke (`bottom_m`), and
+                # the key creeping back in the fingers left it 1.5 mm short of what the
+                # cylinder needs when the push stopped at the nominal depth.
+                depth_m=KEY_FULL_DEPTH_M + 0.003,
                 face_s_m=plan["face_s_m"],
                 u_hint=plan["T_slot"][:3, 2],
                 search=p.search,
@@ -389,7 +395,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
     def let_go() -> Generator[None, None, bool]:
         h = g.hand_open
         world.set_hand(list(h.prox_rad), h.spread_rad, h.torque_scale)
-        t_end = world.now() + 0.6
+        t_end = world.now() + 1.0  # fully open before the hand moves off the key
         while world.now() < t_end:
             yield
         return True
@@ -398,7 +404,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         def make() -> LinearMove:
             p0 = world.state().T_world_ee[:3, 3]
             return LinearMove(
-                g.rr(), p0 - distance_m * plan["axis"], speed_m_s=0.08, hand=g.hand_open
+                g.rr(), p0 - distance_m * plan["axis"], speed_m_s=0.04, hand=g.hand_open
             )
 
         return controller_leaf(ctx, name, make, 6.0)
@@ -441,9 +447,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             & Announce(touch() & insert(), "Inserting the key")
         )
 
-    to_bow = plan_to(
-        ctx, lambda: plan["q_regrasp"], "regrasp_plan", ignore=(KEY,), name="plan_regrasp"
-    )
+    to_bow = plan_to(ctx, lambda: plan["q_regrasp"], "regrasp_plan", name="plan_regrasp")
     return (
         Behavior(check_request, name="check_request")
         & (Announce(Loop(find(), max_attempts=3), "Search for the key") * ready)
