@@ -118,8 +118,9 @@ TURN_RAD = np.deg2rad(95.0)  # asked of the turn; the cylinder stops it at 90
 TURN_STOP_RAD = np.deg2rad(86.0)  # a turn stalled past this is the cylinder's stop
 BACK_OFF_M = 0.08
 # After inserting, the hand backs off this far (the open fingers clear of the bow, which
-# stands 6 cm out of the plug) before the regrasp, planned with the key as an obstacle: a
-# regrasp planned through it knocked the key half out of the lock.
+# stands 6 cm out of the plug) before the regrasp: from 5 cm out the regrasp swept the fingers
+# through the bow and knocked the key half out. (Planned with the key as an obstacle, one
+# bench trial hung in the planner's worker: the key is ignored, as in the carry.)
 LET_GO_BACK_M = 0.10
 # The regrasp facing the door: the fingertips this far out of the plug's face, closing on
 # the bow's 40 mm width (the palm then this far plus the open fingers' reach out), from a
@@ -447,7 +448,9 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             & Announce(touch() & insert(), "Inserting the key")
         )
 
-    to_bow = plan_to(ctx, lambda: plan["q_regrasp"], "regrasp_plan", name="plan_regrasp")
+    to_bow = plan_to(
+        ctx, lambda: plan["q_regrasp"], "regrasp_plan", ignore=(KEY,), name="plan_regrasp"
+    )
     return (
         Behavior(check_request, name="check_request")
         & (Announce(Loop(find(), max_attempts=3), "Search for the key") * ready)
