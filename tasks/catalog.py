@@ -24,6 +24,7 @@ from . import (
     reach_envelope,
     staple,
     track_hand,
+    unlock_door,
 )
 from ._catalog import TaskCatalog
 
@@ -44,6 +45,7 @@ CATALOG = TaskCatalog(
         drill_hole.TASK,
         hang_up_phone.TASK,
         open_door.TASK,
+        unlock_door.TASK,
         cluster_grasp.TASK,
         navigate_to.TASK,
         dock_pallet.TASK,
