@@ -12,8 +12,9 @@ import pytest
 from robot import World
 from robot.safety import SafetyConfig
 
-NEAR = [-0.5, -2.8, 0.0]  # the arm's base ~1.3 m from person_b, its tool 0.7 m
+NEAR = [-0.1, -2.8, 0.0]  # the arm's base ~1.3 m from person_b, its tool 0.7 m
 FAR = [-2.2, -2.8, 0.0]  # ~3 m from anyone
+ARM_MOUNT_X_M = 0.15  # the arm's base ahead of the AGV's origin (apple_robot.xml)
 
 
 def swing(world: World, delta_rad: float) -> tuple[np.ndarray, float]:
@@ -79,7 +80,7 @@ def test_camera_tracks_limit_the_arm_until_they_expire(world: World) -> None:
     world.teleport_base(FAR)
     world.run_for(cfg.clear_time_s + 0.6)
     assert not world.safety_status().arm.active
-    arm_xy = FAR[0] + 0.55, FAR[1]
+    arm_xy = FAR[0] + ARM_MOUNT_X_M, FAR[1]
     world.set_person_tracks([[arm_xy[0] + 1.0, arm_xy[1] + 0.5]])  # 1.1 m from the arm
     world.run_for(0.2)
     assert world.safety_status().arm.active
@@ -97,7 +98,7 @@ def test_velocity_commands_are_scaled_too(world: World) -> None:
     world.run_for(cfg.clear_time_s + 0.6)
     qd = np.zeros(7)
     qd[0] = 0.8 * v_max[0]
-    arm_xy = FAR[0] + 0.55, FAR[1]
+    arm_xy = FAR[0] + ARM_MOUNT_X_M, FAR[1]
     peak = 0.0
     for k in range(70):  # the track refreshed each tick as a camera would
         world.set_person_tracks([[arm_xy[0] + 1.0, arm_xy[1]]])
@@ -114,7 +115,7 @@ def _push_into_person(cfg: SafetyConfig) -> tuple[float, float]:
     """The arm, 0.13 m from person_b's chest, commanded to lean 0.7 rad into them: the peak
     and the final (quasi-static) contact force between arm and person [N]."""
     w = World("warehouse", seed=0, realism="ideal", use_gl=False, safety=cfg)
-    w.teleport_base([0.15, -2.8, 0.0])
+    w.teleport_base([0.55 - ARM_MOUNT_X_M, -2.8, 0.0])
     w.run_for(0.6)
     assert w.safety_status().arm.active
     goal = w.home_configuration()

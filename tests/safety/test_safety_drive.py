@@ -18,9 +18,9 @@ START = [-2.2, -2.8, 0.0]  # 2.4 m of free floor between the vehicle and the per
 
 def gap_m(world: World) -> float:
     """Free floor between the person and the vehicle's front: the chassis, or the arm where
-    it reaches out farther (at home its tool is 1.21 m ahead of the base, the chassis 0.82)."""
+    it reaches out farther (at home its tool is 0.81 m ahead of the base, the chassis 0.27)."""
     front = world.safety.contour_now.x_front_m
-    assert front > 1.1  # the arm's reach counts
+    assert front > 0.7  # the arm's reach counts
     return PERSON_X_M - (world.true_base_pose()[0] + front)
 
 
