@@ -50,6 +50,13 @@ class SafetyScanners:
         self._self_geom = model.body_rootid[model.geom_bodyid] == root
         # The robot's own geoms (arm, gripper, forks): the contour grows to hold them.
         self._robot_geoms = np.nonzero(self._self_geom)[0]
+        # Bodies that can be the vehicle's load: the roots of free bodies (a pallet, goods).
+        # People are mocap bodies, never load, even when they touch the vehicle.
+        self._geom_root = model.body_rootid[model.geom_bodyid]
+        free = np.zeros(model.nbody, dtype=bool)
+        for j in np.nonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_FREE)[0]:
+            free[model.jnt_bodyid[j]] = True
+        self._free_root = free
         self.mounts = mounts
         half = math.radians(cfg.scanner_fov_deg) / 2.0
         fan = np.linspace(-half, half, cfg.scanner_rays)
@@ -75,6 +82,7 @@ class SafetyScanners:
         c, s = math.cos(yaw), math.sin(yaw)
         hits: list[FloatArray] = []
         origins = []
+        own = self._self_geom | self._load_geoms(data)
         per = self._n // len(self.mounts)
         for i, m in enumerate(self.mounts):
             ox = base[0] + c * m.x_m - s * m.y_m
@@ -99,11 +107,32 @@ class SafetyScanners:
                 self._range,
             )
             ok = (geomid >= 0) & (dist <= self._range)
-            ok[ok] &= ~self._self_geom[geomid[ok]]
+            ok[ok] &= ~own[geomid[ok]]
             hits.append(
                 np.column_stack([ox + dist[ok] * np.cos(a[ok]), oy + dist[ok] * np.sin(a[ok])])
             )
         return np.vstack(hits), base, np.array(origins)
+
+    def _load_geoms(self, data: mujoco.MjData) -> np.ndarray:
+        """Geoms of the vehicle's load: free bodies in contact with the robot (the pallet on
+        the forks sticks out of the chassis outline and, lifted, stands in the scanners'
+        plane). A real truck's scanners are mounted or muted so their own load never trips
+        them; without this the pallet read as a person beside the arm."""
+        mask = np.zeros(len(self._self_geom), dtype=bool)
+        n = data.ncon
+        if n == 0:
+            return mask
+        g = data.contact.geom[:n]
+        own = self._self_geom[g]
+        touching = own[:, 0] ^ own[:, 1]
+        if not touching.any():
+            return mask
+        other = np.where(own[:, 0], g[:, 1], g[:, 0])[touching]
+        roots = np.unique(self._geom_root[other])
+        roots = roots[self._free_root[roots]]
+        if len(roots):
+            mask = np.isin(self._geom_root, roots)
+        return mask
 
     def robot_extent(
         self, data: mujoco.MjData, model: mujoco.MjModel, base: FloatArray
