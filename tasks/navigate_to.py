@@ -37,6 +37,12 @@ from .skills import safety_hold
 # reads it; entries are replaced, never mutated).
 NAV_STATUS_KEY = "nav_status"
 
+MAX_REPLANS = 2  # re-plans from where the base is, once it fell off its reference
+# A goal this close to the believed start (a fraction of the tolerances) needs no route: a
+# forklift cannot turn on the spot, and a manoeuvre to shift it by millimetres is the route
+# most likely to end further off than it started.
+AT_GOAL_FRACTION = 0.5
+
 ZoneName = Literal["loading", "pickup", "target"]  # the warehouse's zones (SceneSpec.zones)
 
 
@@ -81,10 +87,18 @@ def localise_skill(ctx: TaskContext, nav: Navigator, seconds: float = 0.5) -> Be
 def drive_skill(
     ctx: TaskContext, nav: Navigator, name: str = "drive", safety_timeout_s: float = STOP_TIMEOUT_S
 ) -> Behavior:
-    """Track the blackboard's `reference` until done (holding through protective stops)."""
+    """Track the blackboard's `reference` until done (holding through protective stops); no
+    reference (None) means the base stands at its goal already. A base that falls 0.5 m off
+    its reference (braked by a protective stop in a turn, pushed) re-plans from where it is
+    to the reference's end, up to `MAX_REPLANS` times, before it fails `lost`."""
 
     def run() -> Generator[None, None, bool]:
-        nav.follow(ctx.blackboard["reference"])
+        ref = ctx.blackboard["reference"]
+        if ref is None:
+            return True
+        goal = ref.poses[-1].copy()
+        replans = 0
+        nav.follow(ref)
         pause = SafetyPause(ctx.world, nav, safety_timeout_s)
         try:
             with ctx.phase("motion"):
@@ -99,6 +113,17 @@ def drive_skill(
                         yield
                         continue
                     status = nav.track()
+                    if status == "lost" and replans < MAX_REPLANS:
+                        replans += 1
+                        ctx.result["replans"] = replans
+                        try:
+                            nav.follow(nav.plan(goal))
+                        except NavigationError as exc:
+                            return ctx.fail(
+                                "lost", f"{name}: off the reference by 0.5 m, re-plan failed: {exc}"
+                            )
+                        yield
+                        continue
                     if status == "lost":
                         return ctx.fail("lost", f"{name}: the base left its reference by 0.5 m")
                     if status == "done":
@@ -124,6 +149,15 @@ def build(p: NavigateToParams, ctx: TaskContext) -> Node:
         with ctx.phase("planning"):
             try:
                 nav.check_goal(goal)
+                here = nav.pose
+                d_m = float(math.hypot(*(here[:2] - goal[:2])))
+                d_yaw = abs((here[2] - goal[2] + math.pi) % (2 * math.pi) - math.pi)
+                if (
+                    d_m <= AT_GOAL_FRACTION * p.tolerance_m
+                    and math.degrees(d_yaw) <= AT_GOAL_FRACTION * p.tolerance_deg
+                ):
+                    ctx.blackboard["reference"] = None  # there already
+                    return True
                 ctx.blackboard["reference"] = nav.plan(goal)
             except NoPathError as exc:
                 return ctx.fail("no_path", str(exc))

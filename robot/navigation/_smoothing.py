@@ -260,6 +260,34 @@ def blend_ends(
     return LatticePath(p, path.directions, path.cost, path.expansions, path.planning_s)
 
 
+KINK_FACTOR = 1.5  # a heading change this much over the turning limit per step is a kink
+
+
+def _drivable(
+    pts: FloatArray,
+    direction: float,
+    start: FloatArray,
+    end: FloatArray,
+    params: ForkliftParams,
+    config: SmoothingConfig,
+) -> bool:
+    """Whether optimised points are a path the forklift can drive: no step turns the heading
+    (including onto the fixed start and end headings) faster than KINK_FACTOR × its
+    curvature limit, and no two points bunch to under a fifth of the point spacing."""
+    ds = np.hypot(*np.diff(pts, axis=0).T)
+    if np.any(ds < 0.2 * config.step_m):
+        return False
+    chord = np.arctan2(*np.diff(pts, axis=0)[:, ::-1].T)
+    if direction < 0:
+        chord = chord + math.pi
+    yaw = np.unwrap(np.concatenate([[start[2]], chord, [end[2]]]))
+    # Between consecutive chords the heading turns over about one step; the first and last
+    # chord meet the fixed headings over half a step.
+    arc = np.concatenate([[ds[0] / 2], (ds[1:] + ds[:-1]) / 2, [ds[-1] / 2]])
+    turn = np.abs(np.diff(yaw))
+    return bool(np.all(turn <= KINK_FACTOR * params.curvature_max_1_m * arc + 1e-6))
+
+
 def optimise_path(
     path: LatticePath,
     start: FloatArray,
@@ -286,6 +314,12 @@ def optimise_path(
             pts[0], pts[-1] = s_pose[:2], e_pose[:2]
         else:
             pts = smooth_segment(poses[:, :2], s_pose, e_pose, direction, grid, fp, params, config)
+            if not _drivable(pts, direction, s_pose, e_pose, params, config):
+                # The optimiser can bunch points into a kink where the segment is at the
+                # turning limit (its curvature rows, linearised, then fight the fixed ends):
+                # the lattice's own primitives are drivable, so keep them.
+                pts = _resample(poses[:, :2], config.step_m)
+                pts[0], pts[-1] = s_pose[:2], e_pose[:2]
         v, k, s = speed_profile(pts, direction, params, config)
         yaw = _headings(pts, direction)
         yaw[0], yaw[-1] = s_pose[2], e_pose[2]

@@ -21,11 +21,20 @@ import numpy as np
 
 from .._spatial import FloatArray
 from ..navigation._smoothing import Reference
+from ._fields import points_in_polygon
 
 LAG_M = 0.2  # re-time once the vehicle is this far from where its reference is now
 SEARCH_WINDOW_S = 4.0  # the nearest sample is sought within this of the reference's clock
 STOP_TIMEOUT_S = 60.0
 RESUME_ACCEL_M_S2 = 0.64  # the reference's own acceleration (80 % of the drive's)
+# Slowing near mapped structure (`slow_near_structure`): the bare stopping path is checked
+# for the reference speed times this factor plus a margin (the MPC's command leads the
+# reference a little), at speeds in these steps, never below the floor.
+STRUCTURE_SPEED_FACTOR = 1.25
+STRUCTURE_MARGIN_M = 0.03
+STRUCTURE_SPEED_STEP_M_S = 0.05
+STRUCTURE_FLOOR_M_S = 0.08
+STRUCTURE_STEP_M = 0.03  # map outline sampling (finer than the scanners' beam spacing there)
 
 
 def resume_reference(
@@ -57,22 +66,142 @@ def resume_reference(
     if len(curv) < len(poses):
         curv = np.resize(curv, len(poses))
         steer = np.resize(steer, len(poses))
-    ds = np.hypot(*np.diff(poses[:, :2], axis=0).T)
     vmag = np.abs(v_old).astype(float)
     if speed_cap_m_s is not None:
         vmag = np.minimum(vmag, speed_cap_m_s)
     vmag[0] = min(abs(float(speed_m_s)), vmag[0]) if vmag[0] > 0 else 0.0
+    old_dt = np.diff(ref.t_s[k : k + len(poses)]) if k + len(poses) <= len(ref.t_s) else None
+    return _retimed(poses, v_old, vmag, curv, steer, old_dt, accel_m_s2)
+
+
+def _retimed(
+    poses: FloatArray,
+    v_old: FloatArray,
+    vmag: FloatArray,
+    curv: FloatArray,
+    steer: FloatArray,
+    old_dt: FloatArray | None,
+    accel_m_s2: float,
+) -> Reference:
+    """A reference along `poses` at speeds under `vmag` (signs from `v_old`), changing at
+    most at `accel_m_s2`, never faster in time than the old sample spacing `old_dt`."""
+    vmag = np.array(vmag, dtype=float)
+    ds = np.hypot(*np.diff(poses[:, :2], axis=0).T)
     for i in range(1, len(vmag)):
         vmag[i] = min(vmag[i], math.sqrt(vmag[i - 1] ** 2 + 2 * accel_m_s2 * ds[i - 1]))
     for i in range(len(vmag) - 2, -1, -1):
         vmag[i] = min(vmag[i], math.sqrt(vmag[i + 1] ** 2 + 2 * accel_m_s2 * ds[i]))
-    old_dt = np.diff(ref.t_s[k : k + len(poses)]) if k + len(poses) <= len(ref.t_s) else None
     pair = vmag[1:] + vmag[:-1]
     dt = 2.0 * ds / np.maximum(pair, 1e-3)
     if old_dt is not None and len(old_dt) == len(dt):
         dt = np.where(pair < 1e-6, old_dt, np.maximum(dt, old_dt))
     t_new = np.concatenate([[0.0], np.cumsum(dt)])
     return Reference(t_new, poses, np.sign(v_old) * vmag, curv, steer)
+
+
+def _map_outline(boxes: FloatArray, step_m: float = STRUCTURE_STEP_M) -> FloatArray:
+    """Points (N×2, world) along the outlines of the mapped footprints (cx, cy, hx, hy, yaw):
+    what the scanners' beams return from racks and walls."""
+    out = []
+    for cx, cy, hx, hy, yaw in boxes:
+        n_x = max(math.ceil(2 * hx / step_m), 1) + 1
+        n_y = max(math.ceil(2 * hy / step_m), 1) + 1
+        xs, ys = np.linspace(-hx, hx, n_x), np.linspace(-hy, hy, n_y)
+        local = np.vstack(
+            [
+                np.column_stack([xs, np.full(n_x, -hy)]),
+                np.column_stack([xs, np.full(n_x, hy)]),
+                np.column_stack([np.full(n_y, -hx), ys]),
+                np.column_stack([np.full(n_y, hx), ys]),
+            ]
+        )
+        c, s = math.cos(yaw), math.sin(yaw)
+        out.append(local @ np.array([[c, s], [-s, c]]) + (cx, cy))
+    return np.vstack(out) if out else np.zeros((0, 2))
+
+
+def _structure_cap(
+    layer: Any,
+    pts_w: FloatArray,
+    reach_m: float,
+    pose: FloatArray,
+    v: float,
+    steer: float,
+    candidates: FloatArray,
+) -> float | None:
+    """The highest candidate speed under |v| whose bare stopping path from `pose` (driving
+    in v's direction at `steer`) holds none of the map points; None when |v| itself does."""
+    if abs(v) <= STRUCTURE_FLOOR_M_S:
+        return None
+    d = pts_w - pose[:2]
+    near = np.abs(d).max(axis=1) <= reach_m
+    if not near.any():
+        return None
+    c, s = math.cos(pose[2]), math.sin(pose[2])
+    d = d[near]
+    pts_b = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+    direction = 1 if v > 0 else -1
+    k = math.tan(steer) / layer._wheelbase
+    cfg = layer.config
+    for cand in [abs(v), *candidates[candidates < abs(v)][::-1]]:
+        cand = max(float(cand), STRUCTURE_FLOOR_M_S)
+        length = cfg.stopping_distance_m(cand * STRUCTURE_SPEED_FACTOR) + STRUCTURE_MARGIN_M
+        field = layer._field(layer.contour, length, 0.0, direction, k)
+        if not points_in_polygon(pts_b, field).any():
+            return None if cand >= abs(v) else cand
+        if cand <= STRUCTURE_FLOOR_M_S:
+            return cand
+    return STRUCTURE_FLOOR_M_S
+
+
+def slow_near_structure(
+    ref: Reference, layer: Any, accel_m_s2: float = RESUME_ACCEL_M_S2
+) -> Reference:
+    """`ref` re-timed so that at each sample the safety layer's bare stopping path (the
+    field mapped racks and walls count in, `SafetyLayer`) for a little more than the
+    reference's speed holds no mapped structure: the planner routes a few centimetres past
+    racks, and a vehicle reversing at full speed towards a rack corner it will turn away
+    from would still (rightly) trip a protective stop. Speeds only go down, never below
+    `STRUCTURE_FLOOR_M_S` (whose stopping distance is within the planner's clearance)."""
+    cfg = layer.config
+    pts_w = _map_outline(layer._boxes)
+    if len(pts_w) == 0 or len(ref.t_s) < 2:
+        return ref
+    vmag = np.abs(ref.speed_m_s).astype(float)
+    caps = vmag.copy()
+    candidates = np.arange(
+        0.0, float(vmag.max()) + STRUCTURE_SPEED_STEP_M_S, STRUCTURE_SPEED_STEP_M_S
+    )
+    reach = cfg.stopping_distance_m(float(vmag.max()) * STRUCTURE_SPEED_FACTOR) + 2.0 * max(
+        abs(layer.contour.x_rear_m), abs(layer.contour.x_front_m), layer.contour.half_width_m
+    )
+    # Between samples (0.1-0.3 m apart) the reference is interpolated: each segment is
+    # checked at points STRUCTURE_STEP_M apart and its cap bounds both its ends.
+    yaw = np.unwrap(ref.poses[:, 2])
+    for i in range(len(ref.t_s) - 1):
+        v0, v1 = float(ref.speed_m_s[i]), float(ref.speed_m_s[i + 1])
+        if max(abs(v0), abs(v1)) <= STRUCTURE_FLOOR_M_S:
+            continue
+        seg = float(np.hypot(*(ref.poses[i + 1, :2] - ref.poses[i, :2])))
+        for f in np.linspace(0.0, 1.0, max(math.ceil(seg / STRUCTURE_STEP_M), 1) + 1):
+            pose = (1 - f) * ref.poses[i] + f * ref.poses[i + 1]
+            pose[2] = (1 - f) * yaw[i] + f * yaw[i + 1]
+            v = (1 - f) * v0 + f * v1
+            steer = (1 - f) * float(ref.steer_rad[i]) + f * float(ref.steer_rad[i + 1])
+            cap = _structure_cap(layer, pts_w, reach, pose, v, steer, candidates)
+            if cap is not None:
+                caps[i], caps[i + 1] = min(caps[i], cap), min(caps[i + 1], cap)
+    if np.all(caps >= vmag - 1e-9):
+        return ref
+    return _retimed(
+        ref.poses,
+        ref.speed_m_s,
+        caps,
+        ref.curvature_1_m,
+        ref.steer_rad,
+        np.diff(ref.t_s),
+        accel_m_s2,
+    )
 
 
 class SafetyPause:
@@ -89,9 +218,20 @@ class SafetyPause:
         self.holds = 0  # protective stops this loop waited out
         self.retimed = 0
 
+    def _follow(self, ref: Reference) -> None:
+        """Track `ref`, slowed where the safety layer's stopping path would meet racks."""
+        layer = getattr(self.world, "safety", None)
+        if layer is not None:
+            ref = slow_near_structure(ref, layer)
+        nav = self.nav
+        nav.follow(ref, nav.mpc.config if nav.mpc is not None else None)
+
     def _adopt(self, now: float) -> None:
         ref = self.nav.reference
         if ref is not self._ref:
+            if ref is not None and getattr(self.world, "safety", None) is not None:
+                self._follow(ref)  # a route the navigation just planned
+                ref = self.nav.reference
             self._ref, self._t0 = ref, now
 
     def _retime(self, now: float, t_ref: float, cap: float | None) -> None:
@@ -99,8 +239,7 @@ class SafetyPause:
         if self._ref is None:
             return
         odo = self.world.read_sensor("odometry")
-        new = resume_reference(self._ref, t_ref, nav.pose, odo.speed_m_s, cap)
-        nav.follow(new, nav.mpc.config if nav.mpc is not None else None)
+        self._follow(resume_reference(self._ref, t_ref, nav.pose, odo.speed_m_s, cap))
         self._ref, self._t0, self._cap = nav.reference, now, cap
         self.retimed += 1
 

@@ -253,7 +253,11 @@ PALLET_SPREAD_M = 0.3
 PALLET_SPREAD_YAW_RAD = math.radians(10.0)
 WAREHOUSE_ZONES: tuple[Zone, ...] = (
     Zone("loading", (0.0, 0.0, 0.0), (0.5, 0.5)),
-    Zone("pickup", (-9.6, -1.4, 0.0), (0.9, 2.6)),
+    # The pickup zone's pose is where the forklift stands to dock (forks towards the pallets,
+    # 1.4 m from them; the pallets themselves are not on the map, so a goal among them
+    # would drive into them, and at their centre the fork tips touched the west wall);
+    # the area spans the pallets and that standing place.
+    Zone("pickup", (-7.5, -1.4, 0.0), (2.9, 2.6)),
     Zone("target", (0.5, -3.5, 0.0), (1.0, 1.0)),
 )
 
