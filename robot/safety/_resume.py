@@ -20,6 +20,7 @@ from typing import Any, Literal
 import numpy as np
 
 from .._spatial import FloatArray
+from ..navigation._errors import NavigationError
 from ..navigation._smoothing import Reference
 from ._fields import points_in_polygon
 
@@ -217,6 +218,7 @@ class SafetyPause:
         self._cap: float | None = None
         self.holds = 0  # protective stops this loop waited out
         self.retimed = 0
+        self.replanned = 0  # routes planned afresh on resuming off the route
 
     def _follow(self, ref: Reference) -> None:
         """Track `ref`, slowed where the safety layer's stopping path would meet racks."""
@@ -239,7 +241,18 @@ class SafetyPause:
         if self._ref is None:
             return
         odo = self.world.read_sensor("odometry")
-        self._follow(resume_reference(self._ref, t_ref, nav.pose, odo.speed_m_s, cap))
+        pose = nav.pose
+        new = resume_reference(self._ref, t_ref, pose, odo.speed_m_s, cap)
+        if float(np.hypot(*(new.poses[0, :2] - pose[:2]))) > LAG_M:
+            # Off the route itself, not only behind it in time (a stop braked it out of a
+            # turn, or it drifted past a cusp): re-timing cannot bring it back; a route from
+            # where it stands to the same end can.
+            try:
+                new = nav.plan(self._ref.poses[-1])
+                self.replanned += 1
+            except NavigationError:
+                pass  # keep the re-timed rest: the MPC tracks back or reports lost
+        self._follow(new)
         self._ref, self._t0, self._cap = nav.reference, now, cap
         self.retimed += 1
 
