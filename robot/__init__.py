@@ -12,7 +12,7 @@ import os
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 from ._control import ArmLimits, ArmMode, Gains, JointLimits, RobotController, limit_torques
-from ._errors import ConfigurationError, LimitError, RobotError, UnknownNameError
+from ._errors import ConfigurationError, LimitError, PhysicsError, RobotError, UnknownNameError
 from ._geometry import GeomSpec, scene_geoms
 from ._gripper import BarrettHand, BeltGripper, Gripper, GripperState, ParallelGripper
 from ._ik import IKResult, pose_error, solve_ik
@@ -99,6 +99,7 @@ __all__ = [
     "Pacer",
     "ParallelGripper",
     "Phone",
+    "PhysicsError",
     "ReachPoint",
     "Realism",
     "RobotController",

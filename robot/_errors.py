@@ -1,4 +1,5 @@
-"""The one exception family of the robot package: every bad input raises a RobotError."""
+"""The robot package's exceptions: every bad input raises a RobotError; a physics blow-up raises
+a PhysicsError (a bug in a model or a controller, never bad input nor a task failure)."""
 
 from __future__ import annotations
 
@@ -28,3 +29,10 @@ class LimitError(RobotError):
 
 class ConfigurationError(RobotError):
     """An inconsistent world configuration (timing, realism, seeds)."""
+
+
+class PhysicsError(RuntimeError):
+    """MuJoCo hit a NaN, Inf or huge value (its warning counters: `mjWARN_BADQACC`, `BADQPOS`,
+    `BADQVEL`) and reset the state to the keyframe-less default: the episode's physics is gone.
+    Raised loudly by `World.step` instead of letting a reset scene (items back where the model
+    put them) pass for a task outcome."""

@@ -18,7 +18,13 @@ import numpy as np
 from numpy.typing import NDArray
 
 from ._control import JointLimits, RobotController
-from ._errors import ConfigurationError, LimitError, RobotError, UnknownNameError
+from ._errors import (
+    ConfigurationError,
+    LimitError,
+    PhysicsError,
+    RobotError,
+    UnknownNameError,
+)
 from ._geometry import GeomSpec, drawn_geom_ids, scene_geoms
 from ._gripper import BarrettHand, Gripper, make_gripper
 from ._kinematics import RobotModel
@@ -51,6 +57,13 @@ from .scenes import scene_spec as _scene_spec
 
 # Frame rates of simulated time a streaming consumer sees (the SR4000-like ToF runs at 20 Hz).
 CAMERA_RATE_HZ = {"rgb": 15.0, "depth": 20.0}
+# The warnings MuJoCo raises before it auto-resets a diverged state (NaN, Inf or > 1e10).
+_DIVERGENCE_WARNINGS = (
+    int(mujoco.mjtWarning.mjWARN_BADQACC),
+    int(mujoco.mjtWarning.mjWARN_BADQPOS),
+    int(mujoco.mjtWarning.mjWARN_BADQVEL),
+)
+_DIVERGENCE_NAMES = ("BADQACC", "BADQPOS", "BADQVEL")
 
 
 @dataclass(frozen=True)
@@ -268,6 +281,11 @@ class World:
                 np.arange(len(qadr))[base.start :] if robot.base is not None else np.arange(0)
             )
             self._estop = False
+            # MuJoCo's bad-value warning counts seen so far, and the divergence message once
+            # one fired (step() raises PhysicsError from then on). Zero, not the current
+            # counts: a blow-up while the scene settled in this build raises at the first step.
+            self._warn_counts: tuple[int, ...] = (0,) * len(_DIVERGENCE_WARNINGS)
+            self._diverged: str | None = None
             self.cameras = CameraRig(model, robot.cameras, use_gl=self._use_gl)
             self._use_gl = self.cameras.use_gl
             for cam in robot.cameras:
@@ -473,9 +491,12 @@ class World:
         return float(self._d.time)
 
     def step(self, n_control: int = 1) -> None:
-        """Advance n control periods of physics and control."""
+        """Advance n control periods of physics and control. Raises PhysicsError when MuJoCo
+        met a NaN/Inf/huge value (and reset its state), in this call or any earlier one."""
         m, d, ctrl = self._m, self._d, self.controller
         with self.lock:
+            if self._diverged is not None:
+                raise PhysicsError(self._diverged)
             for _ in range(n_control):
                 drive, safety = self.base_drive, self.safety
                 if safety is not None:
@@ -512,7 +533,31 @@ class World:
                             fixture_step(m, d)
                 else:
                     mujoco.mj_step(m, d, self._substeps)
+                self._check_physics()
             self._latest = None
+
+    def _check_physics(self) -> None:
+        """Raise if MuJoCo's bad-value warnings fired since the last check: its auto-reset put
+        every body back to the model's default pose, so carrying on would judge a scene the
+        episode never produced. The error stays latched: every later step raises again."""
+        d = self._d
+        counts = tuple(int(d.warning[i].number) for i in _DIVERGENCE_WARNINGS)
+        if counts == self._warn_counts:
+            return
+        self._warn_counts = counts
+        if self._diverged is None:
+            names = [n for n, c in zip(_DIVERGENCE_NAMES, counts, strict=True) if c]
+            info = [int(d.warning[i].lastinfo) for i in _DIVERGENCE_WARNINGS]
+            dof = max(info)
+            where = ""
+            if 0 <= dof < self._m.nv:
+                body = self._m.body(int(self._m.dof_bodyid[dof])).name
+                where = f" (dof {dof}, body {body!r})"
+            self._diverged = (
+                f"physics diverged at t={d.time:.3f} s: MuJoCo {', '.join(names)}{where}; "
+                "it reset the state to the model's defaults"
+            )
+        raise PhysicsError(self._diverged)
 
     def run_for(self, seconds: float) -> None:
         """Advance simulated time by `seconds` (rounded to whole control periods)."""

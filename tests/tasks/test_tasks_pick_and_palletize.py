@@ -1,12 +1,14 @@
 """`pick_and_palletize` (APPLE Fig. 7): one ideal run with two items, end to end, judged on
-ground truth; bounded params; the task refuses a scene without the hall's pallets."""
+ground truth; bounded params; the task refuses a scene without the hall's pallets; a physics
+blow-up (MuJoCo's NaN auto-reset) is an error, never a task outcome such as `dropped`."""
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from pydantic import ValidationError
 
-from robot import BENCH, World
+from robot import BENCH, PhysicsError, World
 from robot.scenes import warehouse_scene
 from tasks import CATALOG, TaskError, TaskOutcome, execute_in_world
 
@@ -59,3 +61,25 @@ def test_a_scene_without_the_halls_pallets_is_refused() -> None:
     world = World(warehouse_scene("coke", "rect", 0), seed=0, realism="ideal", use_gl=False)
     with pytest.raises(TaskError, match="pallet 'pallet_a' is not in scene"):
         execute_in_world(world, "pick_and_palletize", {"items": 1})
+
+
+def test_a_physics_blow_up_is_an_error_not_a_dropped_item() -> None:
+    world = World("warehouse", seed=SEED, realism="ideal", use_gl=False)
+    body = world.mj_model.body("coke_03")
+    dof = int(world.mj_model.jnt_dofadr[body.jntadr[0]]) + 5  # its spin about its own axis
+
+    def blow_up(ex: object, ctx: object) -> None:
+        # MuJoCo diverges on demand only through its state: a NaN velocity makes its next
+        # step warn BADQACC/BADQVEL and reset every body (the cans back on the platform).
+        if world.now() > 0.5:
+            world._d.qvel[dof] = np.nan
+
+    out = execute_in_world(world, "pick_and_palletize", {"items": 1}, on_tick=blow_up)
+    assert not out.success and out.failure_reason == "error"
+    assert out.error is not None and out.error["type"] == "PhysicsError", out.error
+    assert "physics diverged" in out.error["message"] and "coke_03" in out.error["message"]
+    # Latched: the reset state is not an episode to carry on with.
+    with pytest.raises(PhysicsError, match="physics diverged"):
+        world.step()
+    world.reset()  # a new episode starts clean
+    world.step()
