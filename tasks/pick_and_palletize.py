@@ -24,7 +24,8 @@
 Constraint sets switch per phase as Fig. 7 has them: grasp (cluster envelope), extraction
 (palm above a plane), transfer (palm in a vertical cylinder over the slot's centre, in a height
 band, wrap axis vertical), placement (soft vertical impedance, orientation held). Slots: three
-rows of four on the pallet's near half (tasks.skills.pallet_slots), filled nearest row first.
+rows of four on the pallet's near half, each on a deck board (tasks.skills.pallet_slots, in the
+pallet's frame, placed where the fork camera sees the lifted pallet), filled nearest row first.
 
 Result: `t_drive_s` (localise, to the pickup zone, to the loading zone), `t_dock_s`,
 `t_sense_s` (sensing pose and detection, all items), `t_pick_s` (one per item: approach to
@@ -63,7 +64,6 @@ from .navigate_to import drive_skill, localise_skill
 from .skills import (
     CLEARANCE_M,
     MAX_ITEMS,
-    PALLET_CENTRE_X_M,
     TRANSFER_LIFT_M,
     GraspSettings,
     PhaseClock,
@@ -80,11 +80,13 @@ from .skills import (
     linear_move_skill,
     move_joints_skill,
     nav_step_skill,
+    pallet_on_forks,
     pallet_slots,
     place_skill,
     plan_route_skill,
     reach_over_pallet_skill,
     sense_cluster_skill,
+    slot_in_base,
     transfer_envelope,
 )
 
@@ -132,7 +134,8 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
     goods = [n for n in w.objects if n not in {o.name for o in w.scene_spec.floor_objects}]
     slots = pallet_slots(p.items)
     truth: dict[str, Any] = {}
-    state: dict[str, Any] = {"item": -1, "placed": []}
+    # The pallet on the forks (base frame x, y, yaw), measured once it is lifted.
+    state: dict[str, Any] = {"item": -1, "placed": [], "pallet_base": None}
     envs: dict[str, Any] = {}
     settings = GraspSettings(wrist_stiffness=p.wrist_stiffness)
 
@@ -152,11 +155,22 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
             return ctx.fail("not_docked", f"the pallet rose {rise * 100:.1f} cm only")
         return True
 
+    def measure_load() -> bool:
+        # Slots are on deck boards in the pallet's frame: where the docking really left the
+        # pallet on the forks (centimetres off the nominal pose) decides where they are.
+        det = pallet_on_forks(ctx)
+        if det is None or not det.usable:
+            seen = "nothing" if det is None else f"fitness {det.fitness:.2f}, {det.n_points} pts"
+            return ctx.fail("not_found", f"the pallet on the forks is not seen ({seen})")
+        state["pallet_base"] = det.pose
+        ctx.result["pallet_on_forks"] = [round(float(v), 4) for v in det.pose]
+        return True
+
     def begin_item() -> bool:
         state["item"] += 1
         k = state["item"]
         envs.clear()
-        ctx.blackboard["slot"] = base_to_world_xy(ctx, slots[k])
+        ctx.blackboard["slot"] = base_to_world_xy(ctx, slot_in_base(slots[k], state["pallet_base"]))
         ctx.blackboard["item_index"] = k
         return True
 
@@ -294,7 +308,8 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         & Announce(
             nav_step_skill(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior), nav)
             & nav_step_skill(ctx, "lift", "grasp", lambda: lift(nav, p.lift_m), nav)
-            & Behavior(check_docked, name="check_docked"),
+            & Behavior(check_docked, name="check_docked")
+            & Behavior(measure_load, name="measure_load"),
             "Picking up the pallet",
         )
         & clock.mark("drive")
@@ -348,9 +363,7 @@ def _judge(
             fallen.append(name)
         elif abs(pos[2] - h / 2 - deck_z) <= ON_DECK_TOL_M:
             on.append(name)
-    # Slots are base-frame points; docked, the pallet's axes are the base's and its centre
-    # PALLET_CENTRE_X_M behind the base origin: in the pallet's frame a slot is (x - that, y).
-    local_slots = [np.array([x - PALLET_CENTRE_X_M, y]) for x, y in placed_slots]
+    local_slots = [np.array(xy) for xy in placed_slots]  # pallet frame (tasks.skills)
     offsets = []
     for name in on:
         local = (R.T @ (w.object_pose(name)[0] - o))[:2]

@@ -8,7 +8,8 @@
   (the fork entry face at +x), y along the 1200 mm length, z up from the floor. Three bottom
   boards (22 mm) run along y, nine blocks (78 mm high; 100/145/100 mm in x, 145 mm in y) stand
   on them, three stringer boards (22 mm) run along x on the blocks, five deck boards (22 mm)
-  run along y on top. From the long side the fork pockets are 382.5 mm wide and 78 mm high
+  run along y on top: 145 mm at the edges and the centre, 100 mm between, 41 mm gaps (narrower
+  than any can's 53-66 mm diameter: a can never drops between two boards). From the long side the fork pockets are 382.5 mm wide and 78 mm high
   (z 22..100 mm), between the centre and outer block rows. Mass 25 kg.
   Pallet poses here are the nominal ones; the World draws each episode's (SceneSpec.floor_objects).
 -->
@@ -51,11 +52,11 @@
     <geom name="pallet_a_stringer_0" type="box" pos="0 0.5275 0.111" size="0.4 0.0725 0.011" rgba="0.8 0.65 0.45 1"/>
     <geom name="pallet_a_stringer_1" type="box" pos="0 0 0.111" size="0.4 0.0725 0.011" rgba="0.8 0.65 0.45 1"/>
     <geom name="pallet_a_stringer_2" type="box" pos="0 -0.5275 0.111" size="0.4 0.0725 0.011" rgba="0.8 0.65 0.45 1"/>
-    <geom name="pallet_a_deck_0" type="box" pos="0.34 0 0.133" size="0.06 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
-    <geom name="pallet_a_deck_1" type="box" pos="0.17 0 0.133" size="0.05 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
-    <geom name="pallet_a_deck_2" type="box" pos="0 0 0.133" size="0.06 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
-    <geom name="pallet_a_deck_3" type="box" pos="-0.17 0 0.133" size="0.05 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
-    <geom name="pallet_a_deck_4" type="box" pos="-0.34 0 0.133" size="0.06 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_a_deck_0" type="box" pos="0.3275 0 0.133" size="0.0725 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_a_deck_1" type="box" pos="0.16375 0 0.133" size="0.05 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_a_deck_2" type="box" pos="0 0 0.133" size="0.0725 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_a_deck_3" type="box" pos="-0.16375 0 0.133" size="0.05 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_a_deck_4" type="box" pos="-0.3275 0 0.133" size="0.0725 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
   </body>
   <body name="pallet_b" pos="-9.6 -2.8 0.0005">
     <freejoint name="pallet_b_joint"/>
@@ -75,10 +76,10 @@
     <geom name="pallet_b_stringer_0" type="box" pos="0 0.5275 0.111" size="0.4 0.0725 0.011" rgba="0.8 0.65 0.45 1"/>
     <geom name="pallet_b_stringer_1" type="box" pos="0 0 0.111" size="0.4 0.0725 0.011" rgba="0.8 0.65 0.45 1"/>
     <geom name="pallet_b_stringer_2" type="box" pos="0 -0.5275 0.111" size="0.4 0.0725 0.011" rgba="0.8 0.65 0.45 1"/>
-    <geom name="pallet_b_deck_0" type="box" pos="0.34 0 0.133" size="0.06 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
-    <geom name="pallet_b_deck_1" type="box" pos="0.17 0 0.133" size="0.05 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
-    <geom name="pallet_b_deck_2" type="box" pos="0 0 0.133" size="0.06 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
-    <geom name="pallet_b_deck_3" type="box" pos="-0.17 0 0.133" size="0.05 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
-    <geom name="pallet_b_deck_4" type="box" pos="-0.34 0 0.133" size="0.06 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_b_deck_0" type="box" pos="0.3275 0 0.133" size="0.0725 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_b_deck_1" type="box" pos="0.16375 0 0.133" size="0.05 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_b_deck_2" type="box" pos="0 0 0.133" size="0.0725 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_b_deck_3" type="box" pos="-0.16375 0 0.133" size="0.05 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
+    <geom name="pallet_b_deck_4" type="box" pos="-0.3275 0 0.133" size="0.0725 0.6 0.011" rgba="0.85 0.7 0.5 1"/>
   </body>
 </mujoco>

@@ -31,7 +31,13 @@ _BOXES: list[tuple[tuple[float, float, float], tuple[float, float, float]]] = (
     + [((0.0, y, 0.111), (0.4, 0.0725, 0.011)) for y in _YS]
     + [
         ((x, 0.0, 0.133), (hx, 0.6, 0.011))
-        for x, hx in ((0.34, 0.06), (0.17, 0.05), (0.0, 0.06), (-0.17, 0.05), (-0.34, 0.06))
+        for x, hx in (
+            (0.3275, 0.0725),
+            (0.16375, 0.05),
+            (0.0, 0.0725),
+            (-0.16375, 0.05),
+            (-0.3275, 0.0725),
+        )
     ]
 )
 PALLET_BOX_CENTRES = np.array([b[0] for b in _BOXES])
@@ -94,13 +100,21 @@ def detect_pallet(
     search_radius_m: float = 1.1,
     yaw_sweep_rad: float = math.radians(14.0),
     truncation_m: tuple[float, ...] = (0.08, 0.03, 0.015),
+    floor_z_m: float = 0.0,
+    shift_sweep_m: float = 0.3,
+    z_min_m: float = 0.03,
 ) -> PalletDetection | None:
     """Fit the pallet model to world-frame points (N×3) near `prior` (x, y, yaw); None when
-    too few points are there."""
+    too few points are there. `floor_z_m`: the height the pallet's bottom stands at (0 on the
+    floor; a lifted pallet's on the forks). `shift_sweep_m`: how far from the prior the coarse
+    start is searched (the deck boards repeat every 16 cm: a narrow search for a tight prior).
+    `z_min_m`: the lowest point height used over `floor_z_m` (above the floor; above the fork
+    tops, 0.1 m, for a pallet on the forks)."""
     prior = np.asarray(prior, dtype=float)
+    points = points - np.array([0.0, 0.0, floor_z_m])
     z = points[:, 2]
     near = np.hypot(points[:, 0] - prior[0], points[:, 1] - prior[1]) < search_radius_m
-    band = (z > 0.03) & (z < PALLET_HEIGHT_M + 0.03)
+    band = (z > z_min_m) & (z < PALLET_HEIGHT_M + 0.03)
     pts = points[near & band & np.all(np.isfinite(points), axis=1)]
     if len(pts) < 30:
         return None
@@ -109,12 +123,12 @@ def detect_pallet(
     # Start: the prior's position, the yaw (and a shift to the points' centre along the
     # entry face normal) that fits best in a coarse sweep.
     best, start = math.inf, prior
-    # A fine sweep on a subsample: the deck boards repeat every 17 cm, so a start more than
+    # A fine sweep on a subsample: the deck boards repeat every 16 cm, so a start more than
     # half that off along the depth can settle one board over.
     sub = pts[:: max(len(pts) // 300, 1)]
     for dyaw in np.linspace(-yaw_sweep_rad, yaw_sweep_rad, 8):
-        for dx in np.arange(-0.3, 0.301, 0.06):
-            for dy in np.arange(-0.3, 0.301, 0.1):
+        for dx in np.arange(-shift_sweep_m, shift_sweep_m + 1e-3, min(0.06, shift_sweep_m)):
+            for dy in np.arange(-shift_sweep_m, shift_sweep_m + 1e-3, min(0.1, shift_sweep_m)):
                 cand = prior + np.array([dx, dy, dyaw])
                 cost = float(np.mean(np.minimum(np.abs(pallet_sdf(_to_local(cand, sub))), 0.1)))
                 if cost < best:

@@ -35,7 +35,16 @@ from robot.grasping import (
     scene_from_world,
 )
 from robot.manipulation import Command
-from robot.navigation import DockOutcome, NavigationError, Navigator, NoPathError
+from robot.navigation import (
+    PALLET_HEIGHT_M,
+    DockOutcome,
+    NavigationError,
+    Navigator,
+    NoPathError,
+    PalletDetection,
+    detect_pallet,
+    fork_camera_points,
+)
 from robot.safety import SafetyPause
 
 from .._context import TaskContext
@@ -53,10 +62,14 @@ DECK_OVER_FORK_TOP_M = 0.022
 FORK_HALF_THICKNESS_M = 0.025
 FORKS_BODY = "agv_forks"
 ARM_BASE_BODY = "iiwa_base"
-# Twelve slots on the pallet's near half, three rows of four, 12 and 14 cm apart: an open
-# belt finger sweeps ~9 cm to the side of the item it lets go, so neighbours sit beyond that.
-# No slot straight behind the arm: j1 reaches +-170 deg, a slot at 180 deg is out of reach.
-SLOT_ROWS_X_M = (-0.32, -0.44, -0.56)
+# Twelve slots on the pallet's near half, in the PALLET's frame (x toward the entry face, the
+# robot), three rows of four, 15 and 14 cm apart: an open belt finger sweeps ~9 cm to the side
+# of the item it lets go, so neighbours sit beyond that. No slot straight behind the arm: j1
+# reaches +-170 deg, a slot at 180 deg is out of reach. Each row stands on one deck board, the
+# can's whole base on it (x 0.32 on the 145 mm edge board, 0.17 on the 100 mm one, 0.03 on
+# the centre one): a can straddling a board's edge or gap rests on two edges and tips or
+# walks off as the AGV drives (seen: cans spun up to 21 rad/s, slid off and were flung).
+SLOT_ROWS_X_M = (0.32, 0.17, 0.03)
 SLOT_COLS_Y_M = (0.22, -0.22, 0.36, -0.36)
 MAX_ITEMS = len(SLOT_ROWS_X_M) * len(SLOT_COLS_Y_M)
 AXIS_CONE_DEG = 12.0
@@ -74,10 +87,40 @@ HELD_BEHIND_PALM_M = 0.045
 
 
 def pallet_slots(n: int) -> list[tuple[float, float]]:
-    """The first `n` placement slots (base frame x, y [m]), nearest row first."""
+    """The first `n` placement slots (pallet frame x, y [m]), nearest row first."""
     if not 1 <= n <= MAX_ITEMS:
         raise ValueError(f"items must be 1..{MAX_ITEMS}, got {n}")
     return [(x, y) for x in SLOT_ROWS_X_M for y in SLOT_COLS_Y_M][:n]
+
+
+NOMINAL_PALLET_ON_FORKS = np.array([PALLET_CENTRE_X_M, 0.0, 0.0])
+FORK_POCKET_TOP_M = 0.1  # EUR pallet: the stringers' undersides, resting on the forks
+
+
+def slot_in_base(
+    slot_pallet: tuple[float, float], pallet_base: NDArray[np.float64]
+) -> tuple[float, float]:
+    """A pallet-frame slot in the base frame, the pallet at `pallet_base` (x, y, yaw)."""
+    c, s = math.cos(pallet_base[2]), math.sin(pallet_base[2])
+    x, y = slot_pallet
+    return (float(pallet_base[0] + c * x - s * y), float(pallet_base[1] + s * x + c * y))
+
+
+def pallet_on_forks(ctx: TaskContext) -> PalletDetection | None:
+    """The lifted pallet's pose in the base frame (x, y, yaw), seen by the fork camera: where
+    the docking really left it on the forks (centimetres off the nominal pose), so the slots
+    land on the deck boards the task means. None when the camera does not see it."""
+    # The camera on the mast sees the pallet's far half only (its view starts ~0.65 m behind
+    # the base): the boards repeat, so the search stays within docking errors (cm, degrees).
+    return detect_pallet(
+        fork_camera_points(ctx.world),
+        NOMINAL_PALLET_ON_FORKS,
+        search_radius_m=0.9,
+        yaw_sweep_rad=math.radians(3.0),
+        floor_z_m=deck_top_z(ctx) - PALLET_HEIGHT_M,
+        shift_sweep_m=0.06,
+        z_min_m=FORK_POCKET_TOP_M + 0.005,  # the fork tips beyond the pallet are no pallet
+    )
 
 
 def base_to_world_xy(ctx: TaskContext, xy_base: tuple[float, float]) -> NDArray[np.float64]:
