@@ -526,6 +526,7 @@ class World:
                         d.ctrl[self._gripper_act] = (
                             np.where(self._gripper_stops, 0.0, u) if self._estop else u
                         )
+                t_period_s = d.time  # a divergence's reset zeroes the clock: report this one
                 if self._fixture_steps:
                     for _ in range(self._substeps):
                         mujoco.mj_step(m, d)
@@ -533,10 +534,10 @@ class World:
                             fixture_step(m, d)
                 else:
                     mujoco.mj_step(m, d, self._substeps)
-                self._check_physics()
+                self._check_physics(t_period_s)
             self._latest = None
 
-    def _check_physics(self) -> None:
+    def _check_physics(self, t_s: float) -> None:
         """Raise if MuJoCo's bad-value warnings fired since the last check: its auto-reset put
         every body back to the model's default pose, so carrying on would judge a scene the
         episode never produced. The error stays latched: every later step raises again."""
@@ -554,7 +555,7 @@ class World:
                 body = self._m.body(int(self._m.dof_bodyid[dof])).name
                 where = f" (dof {dof}, body {body!r})"
             self._diverged = (
-                f"physics diverged at t={d.time:.3f} s: MuJoCo {', '.join(names)}{where}; "
+                f"physics diverged in the control period from t={t_s:.3f} s: MuJoCo {', '.join(names)}{where}; "
                 "it reset the state to the model's defaults"
             )
         raise PhysicsError(self._diverged)

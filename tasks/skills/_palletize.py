@@ -63,13 +63,13 @@ FORK_HALF_THICKNESS_M = 0.025
 FORKS_BODY = "agv_forks"
 ARM_BASE_BODY = "iiwa_base"
 # Twelve slots on the pallet's near half, in the PALLET's frame (x toward the entry face, the
-# robot), three rows of four, 15 and 14 cm apart: an open belt finger sweeps ~9 cm to the side
+# robot), three rows of four, 15 cm apart: an open belt finger sweeps ~9 cm to the side
 # of the item it lets go, so neighbours sit beyond that. No slot straight behind the arm: j1
 # reaches +-170 deg, a slot at 180 deg is out of reach. Each row stands on one deck board, the
-# can's whole base on it (x 0.32 on the 145 mm edge board, 0.17 on the 100 mm one, 0.03 on
+# can's whole base on it (x 0.32 on the 145 mm edge board, 0.17 on the 100 mm one, 0.02 on
 # the centre one): a can straddling a board's edge or gap rests on two edges and tips or
 # walks off as the AGV drives (seen: cans spun up to 21 rad/s, slid off and were flung).
-SLOT_ROWS_X_M = (0.32, 0.17, 0.03)
+SLOT_ROWS_X_M = (0.32, 0.17, 0.02)
 SLOT_COLS_Y_M = (0.22, -0.22, 0.36, -0.36)
 MAX_ITEMS = len(SLOT_ROWS_X_M) * len(SLOT_COLS_Y_M)
 AXIS_CONE_DEG = 12.0

@@ -1,6 +1,7 @@
 """`pick_and_palletize` (APPLE Fig. 7): one ideal run with two items, end to end, judged on
 ground truth; bounded params; the task refuses a scene without the hall's pallets; a physics
-blow-up (MuJoCo's NaN auto-reset) is an error, never a task outcome such as `dropped`."""
+blow-up (MuJoCo's NaN auto-reset) is an error, never a task outcome such as `dropped`; every
+slot stands on one deck board, and the fork camera measures where the pallet sits on the forks."""
 
 from __future__ import annotations
 
@@ -9,8 +10,10 @@ import pytest
 from pydantic import ValidationError
 
 from robot import BENCH, PhysicsError, World
-from robot.scenes import warehouse_scene
-from tasks import CATALOG, TaskError, TaskOutcome, execute_in_world
+from robot.navigation import insertion_pose, pallet_sdf
+from robot.scenes import PRODUCTS, warehouse_scene
+from tasks import CATALOG, TaskContext, TaskError, TaskOutcome, execute_in_world
+from tasks.skills import MAX_ITEMS, pallet_on_forks, pallet_slots
 
 SEED = 0  # the hall's pallets drawn from it; no walkers in the default warehouse
 
@@ -83,3 +86,32 @@ def test_a_physics_blow_up_is_an_error_not_a_dropped_item() -> None:
         world.step()
     world.reset()  # a new episode starts clean
     world.step()
+
+
+def test_every_slot_stands_on_one_deck_board() -> None:
+    # Points on the widest can's base rim (beer, 66 mm), just under the deck's top: inside a
+    # board everywhere (a can over a gap or an edge tips or walks off as the AGV drives).
+    # 1 cm to spare: the fork camera's measure of the pallet on the forks is that good.
+    r = max(p.diameter_m for p in PRODUCTS.values()) / 2 + 0.01
+    a = np.linspace(0.0, 2 * np.pi, 24, endpoint=False)
+    for x, y in pallet_slots(MAX_ITEMS):
+        rim = np.column_stack([x + r * np.cos(a), y + r * np.sin(a), np.full(a.size, 0.139)])
+        assert np.all(pallet_sdf(rim) <= 0.0), (x, y)
+
+
+@pytest.mark.parametrize("short_m", [0.0, 0.06])
+def test_the_fork_camera_sees_where_the_pallet_sits_on_the_forks(short_m: float) -> None:
+    world = World("warehouse", seed=SEED, realism="ideal", use_gl=False, safety=False)
+    T = world.body_pose("pallet_a")
+    pallet = np.array([T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])])
+    base = insertion_pose(pallet, gap_m=0.02 + short_m)  # docked short_m shallow
+    world.teleport_base([*base, 0.0])
+    world.set_fork_lift(0.12)
+    world.run_for(3.0)
+    det = pallet_on_forks(TaskContext(world))
+    assert det is not None and det.usable, det
+    x, y, yaw = world.true_base_pose()
+    d = world.body_pose("pallet_a")[:2, 3] - [x, y]
+    truth_x = np.cos(yaw) * d[0] + np.sin(yaw) * d[1]
+    assert abs(truth_x - (-0.64 - short_m)) < 0.01  # the pallet did sit that far out
+    assert abs(det.pose[0] - truth_x) < 0.01 and abs(det.pose[1]) < 0.01, det.pose
