@@ -555,8 +555,8 @@ class World:
                 body = self._m.body(int(self._m.dof_bodyid[dof])).name
                 where = f" (dof {dof}, body {body!r})"
             self._diverged = (
-                f"physics diverged in the control period from t={t_s:.3f} s: MuJoCo {', '.join(names)}{where}; "
-                "it reset the state to the model's defaults"
+                f"physics diverged in the control period from t={t_s:.3f} s: MuJoCo "
+                f"{', '.join(names)}{where}; it reset the state to the model's defaults"
             )
         raise PhysicsError(self._diverged)
 
