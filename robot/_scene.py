@@ -180,11 +180,14 @@ def _rot2(yaw: FloatArray) -> FloatArray:
 
 @dataclass(frozen=True)
 class _Reach:
-    """An object's reach point (body-relative, world-aligned at rest) and its largest
-    horizontal distance from the shoulder [m]."""
+    """An object's reach point (body-relative, world-aligned at rest), its largest horizontal
+    distance from the shoulder [m], and the yaw range of its x axis about the bearing from the
+    shoulder (None: any) with its x axis' yaw at rest [rad]."""
 
     xy_m: FloatArray
     reach_m: float
+    facing_rad: tuple[float, float] | None = None
+    yaw0_rad: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -227,7 +230,12 @@ def place_objects(
         if rp is not None:  # object frame -> body-relative, world-aligned at rest
             R0 = data.xmat[bid].reshape(3, 3)
             xy_m = (R0 @ np.array([*rp.point_obj_m, 0.0]))[:2]
-            reach = _Reach(xy_m, rp.reach_m if rp.reach_m is not None else scene.reach_m)
+            reach = _Reach(
+                xy_m,
+                rp.reach_m if rp.reach_m is not None else scene.reach_m,
+                rp.facing_rad,
+                float(np.arctan2(R0[1, 0], R0[0, 0])),
+            )
         nominal[name] = (
             data.xpos[bid].copy(),
             data.xquat[bid].copy(),
@@ -287,6 +295,12 @@ def _try_layout(
         half = fp.half_xy_m + PLACEMENT_MARGIN_M / 2
         before = rng.bit_generator.state
         yaw, xy = _draw_poses(rng, t_c, t_h, POSES_PER_OBJECT)
+        if reach is not None and reach.facing_rad is not None:
+            # The same uniform draw mapped into the facing range about the bearing.
+            lo, hi = reach.facing_rad
+            bearing = np.arctan2(xy[:, 1] - shoulder[1], xy[:, 0] - shoulder[0])
+            u = (yaw + np.pi) / (2.0 * np.pi)
+            yaw = bearing + lo + (hi - lo) * u - reach.yaw0_rad
         R = _rot2(yaw)
         c = xy + R @ fp.center_xy_m
         ok = np.all(np.abs(R) @ fp.half_xy_m <= t_h - np.abs(c - t_c), axis=1)

@@ -192,11 +192,26 @@ class ReachPoint:
     `point_obj_m`: (x, y) in the object's frame; `reach_m`: the largest horizontal distance
     from the shoulder it may be placed at (None: the scene's `reach_m`); smaller for a grasp
     high above the table, which the arm reaches less far out.
+
+    `facing_rad`: None lets layouts turn the object any way (yaw uniform in [-pi, pi)); a range
+    (lo, hi) lays it as a person sets a tool down for the robot: the object's x axis at lo..hi
+    [rad] (counter-clockwise) from the bearing of the object from the arm's shoulder, drawn
+    uniformly from the same seeded draw, so every other object's pose is unchanged.
     """
 
     object: str
     point_obj_m: tuple[float, float] = (0.0, 0.0)
     reach_m: float | None = None
+    facing_rad: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        if self.facing_rad is not None:
+            lo, hi = self.facing_rad
+            if not (-np.pi <= lo <= hi <= np.pi):
+                raise ConfigurationError(
+                    f"ReachPoint {self.object!r}: facing_rad must be (lo, hi) with "
+                    f"-pi <= lo <= hi <= pi, got {self.facing_rad}"
+                )
 
 
 @dataclass(frozen=True)

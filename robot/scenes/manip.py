@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from .._assets import ASSETS_DIR
 from .._spec import ReachPoint, SceneSpec
 from ..fixtures import (
@@ -26,6 +28,12 @@ FLASHLIGHT_BUTTON_REACH_M = 0.75
 PHONE_SLOT_REACH_M = 0.74
 # The drill is captured by its grip from behind, the palm 9 cm above the table (branch drill).
 DRILL_GRIP_REACH_M = 0.70
+# The drill is set down for the robot as a person hands a tool over (the paper's drill stood
+# grip toward the robot): its bit (x axis) 50-90 deg counter-clockwise of the line from the
+# shoulder, so the grip's back faces the arm's side. Measured (branch drillfix, capture and
+# over-the-dot poses by natural_ik, 25 table positions per 10 deg): every pose reachable for
+# |angle| in 50-90 deg, 0 % at 0 +- 10 deg, 12 % at 130 deg; a free yaw left ~30 % unreachable.
+DRILL_FACING_RAD = (math.radians(50.0), math.radians(90.0))
 
 MANIP = SceneSpec(
     name="manip",
@@ -48,6 +56,8 @@ MANIP = SceneSpec(
         ReachPoint("stapler", STAPLER_PAD_OBJ_M, reach_m=STAPLER_PAD_REACH_M),
         ReachPoint("flashlight", FLASHLIGHT_BUTTON_OBJ_M, reach_m=FLASHLIGHT_BUTTON_REACH_M),
         ReachPoint("phone", PHONE_SLOT_OBJ_M, reach_m=PHONE_SLOT_REACH_M),
-        ReachPoint("drill", DRILL_GRIP_OBJ_M, reach_m=DRILL_GRIP_REACH_M),
+        ReachPoint(
+            "drill", DRILL_GRIP_OBJ_M, reach_m=DRILL_GRIP_REACH_M, facing_rad=DRILL_FACING_RAD
+        ),
     ),
 )
