@@ -126,6 +126,17 @@ BLOCK_ROI_M = np.array(
     [0.11, 0.055]
 )  # the red dot is looked for this close (xy) to the block's top centre ...
 BLOCK_TOP_TOL_M = 0.06  # ... and at its top's height
+# Measuring the dot against the block's top face in the same image (block_top_centre):
+BLOCK_HALF_XY_M = np.array([0.10, 0.0445])  # the top face's half extents (drill.xml)
+BLOCK_SEARCH_M = 0.03  # the face is looked for this far beyond its known place (calibration)
+BLOCK_REFINE_M = 0.012  # ... and then this far beyond where the first look found it
+TOP_BAND_M = (
+    0.009  # points this close to the face's height (70th percentile) are the face (3 mm noise)
+)
+EDGE_BIN_M = 0.002  # the face's edges from its points' histogram (_face_edges)
+EDGE_PLATEAU_M = 0.03
+MIN_TOP_POINTS = 200
+TOP_PERCENTILE = 70.0  # the face's height: most points near the block are on its top
 
 
 class DrillHoleParams(Params):
@@ -174,6 +185,72 @@ def on_block(
     out = np.asarray(rgb).copy()
     out[~keep] = 128
     return out
+
+
+def block_top_centre(
+    depth: np.ndarray, K: Intrinsics, T_world_cam: np.ndarray, T_world_block: np.ndarray
+) -> np.ndarray:
+    """The block's top-face centre as the camera sees it, in the camera's *believed* world
+    frame (the same frame the dot is measured in, so the extrinsic error cancels in their
+    difference). The depth points near the block's known pose (`BLOCK_SEARCH_M` beyond its
+    top's half extents, above its mid-height) whose height lies within `TOP_BAND_M` of the
+    face's height (`TOP_PERCENTILE`) are the top face; its centre is the middle of their edges (`_face_edges`)
+    along the block's axes, found twice, the second time in a window
+    re-centred on the first (the error may shift the face past the first window). A vertical
+    side face seen at the edge adds points at the edge's xy only, not beyond it."""
+    v, u = np.mgrid[0 : K.height, 0 : K.width]
+    z = np.asarray(depth, dtype=float)
+    ok = np.isfinite(z) & (z > 0)
+    zc = z[ok]
+    p_cam = np.stack([(u[ok] - K.cx) / K.f_px * zc, -(v[ok] - K.cy) / K.f_px * zc, -zc], axis=-1)
+    p = p_cam @ T_world_cam[:3, :3].T + T_world_cam[:3, 3]
+    R_b, c_b = T_world_block[:3, :3], T_world_block[:3, 3]
+    local = (p - c_b) @ R_b  # block frame: x along its length, z up
+    centre = np.zeros(2)
+    margin = BLOCK_SEARCH_M
+    top_z = LUMBER_HALF_HEIGHT_M
+    for _ in range(2):
+        near = np.all(np.abs(local[:, :2] - centre) < BLOCK_HALF_XY_M + margin, axis=1)
+        near &= (local[:, 2] > 0.0) & (local[:, 2] < LUMBER_HALF_HEIGHT_M + BLOCK_SEARCH_M)
+        if np.count_nonzero(near) < MIN_TOP_POINTS:
+            raise PerceptionError(f"the block's top: {np.count_nonzero(near)} depth points")
+        top_z = float(np.percentile(local[near, 2], TOP_PERCENTILE))
+        top = near & (np.abs(local[:, 2] - top_z) < TOP_BAND_M)
+        if np.count_nonzero(top) < MIN_TOP_POINTS:
+            raise PerceptionError(f"the block's top: {np.count_nonzero(top)} face points")
+        lo_hi = [_face_edges(local[top, k], centre[k], BLOCK_HALF_XY_M[k] + margin) for k in (0, 1)]
+        lo, hi = np.array([e[0] for e in lo_hi]), np.array([e[1] for e in lo_hi])
+        centre, margin = (lo + hi) / 2.0, BLOCK_REFINE_M
+    return np.asarray(R_b @ np.array([centre[0], centre[1], top_z]) + c_b)
+
+
+def _face_edges(x: np.ndarray, c: float, half: float) -> tuple[float, float]:
+    """Where a face's points along one axis begin and end: the first and last crossing of half
+    the count of the face's own points next to each edge (`EDGE_BIN_M` bins; the plateau is
+    the mean of the bins `EDGE_PLATEAU_M` inward). Density-independent: the face's near part
+    shows more pixels per metre than its far part, so percentiles of the points would pull
+    the centre toward the camera (~2 mm measured); depth noise smears both edges alike."""
+    edges = np.arange(c - half, c + half + EDGE_BIN_M, EDGE_BIN_M)
+    counts, _ = np.histogram(x, edges)
+    mid = (edges[:-1] + edges[1:]) / 2.0
+    filled = np.flatnonzero(counts >= 0.2 * np.median(counts[counts > 0]))
+    i0, i1 = int(filled[0]), int(filled[-1])
+    n_in = max(1, round(EDGE_PLATEAU_M / EDGE_BIN_M))
+
+    def crossing(order: np.ndarray) -> float:
+        plateau = float(np.mean(counts[order[n_in // 2 : n_in]]))
+        for j in range(1, len(order)):
+            a, b = counts[order[j - 1]], counts[order[j]]
+            if b >= 0.5 * plateau:
+                t = (0.5 * plateau - a) / max(b - a, 1e-9) if a < 0.5 * plateau else 0.0
+                return float(mid[order[j - 1]] + t * (mid[order[j]] - mid[order[j - 1]]))
+        return float(mid[order[0]])
+
+    start = max(i0 - 3, 0)
+    stop = min(i1 + 3, len(counts) - 1)
+    lo = crossing(np.arange(start, stop + 1))
+    hi = crossing(np.arange(stop, start - 1, -1))
+    return lo, hi
 
 
 class _Renamed:
@@ -265,7 +342,24 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
                 dot = find_red_dot(on_block(rgb, depth, K, T_cam, lumber_top), depth, K, T_cam)
             except PerceptionError as exc:
                 return ctx.fail("not_found", f"red dot: {exc}")
-            bb["dot_world"] = np.asarray(dot.point_world_m, dtype=float)
+            dot_seen = np.asarray(dot.point_world_m, dtype=float)
+            T_block = world.body_pose(LUMBER)
+            true_dot = world.site_pose(DOT_SITE)[:3, 3]
+            ctx.result["dot_error_camera_mm"] = float(np.linalg.norm(dot_seen - true_dot) * 1e3)
+            try:
+                top_seen = block_top_centre(depth, K, T_cam, T_block)
+            except PerceptionError as exc:  # the dot as the camera places it, error and all
+                ctx.result["dot_reference"] = f"camera ({exc})"
+                bb["dot_world"] = dot_seen
+            else:
+                # The dot's offset from the block's top centre, both seen in one image: the
+                # head camera's extrinsic error cancels; the block's place is known (fixed).
+                top_known = T_block[:3, :3] @ np.array([0.0, 0.0, LUMBER_HALF_HEIGHT_M])
+                top_known = top_known + T_block[:3, 3]
+                offset = dot_seen - top_seen
+                ctx.result["dot_reference"] = "block"
+                ctx.result["dot_offset_on_block_mm"] = np.round(offset[:2] * 1e3, 1).tolist()
+                bb["dot_world"] = np.array([*(top_known[:2] + offset[:2]), top_known[2]])
         ctx.result["dot_error_mm"] = float(
             np.linalg.norm(bb["dot_world"] - world.site_pose(DOT_SITE)[:3, 3]) * 1e3
         )
