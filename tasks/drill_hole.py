@@ -194,9 +194,9 @@ def block_top_centre(
     frame (the same frame the dot is measured in, so the extrinsic error cancels in their
     difference). The depth points near the block's known pose (`BLOCK_SEARCH_M` beyond its
     top's half extents, above its mid-height) whose height lies within `TOP_BAND_M` of the
-    face's height (`TOP_PERCENTILE`) are the top face; its centre is the middle of their edges (`_face_edges`)
-    along the block's axes, found twice, the second time in a window
-    re-centred on the first (the error may shift the face past the first window). A vertical
+    face's height (`TOP_PERCENTILE`) are the top face; its centre is the middle of their edges
+    (`_face_edges`) along the block's axes, found twice, the second time in a window re-centred
+    on the first (the error may shift the face past the first window). A vertical
     side face seen at the edge adds points at the edge's xy only, not beyond it."""
     v, u = np.mgrid[0 : K.height, 0 : K.width]
     z = np.asarray(depth, dtype=float)
