@@ -213,11 +213,15 @@ def block_top_centre(
         near = np.all(np.abs(local[:, :2] - centre) < BLOCK_HALF_XY_M + margin, axis=1)
         near &= (local[:, 2] > 0.0) & (local[:, 2] < LUMBER_HALF_HEIGHT_M + BLOCK_SEARCH_M)
         if np.count_nonzero(near) < MIN_TOP_POINTS:
-            raise PerceptionError(f"the block's top: {np.count_nonzero(near)} depth points")
+            raise PerceptionError(
+                "no_depth", f"the block's top: {np.count_nonzero(near)} depth points"
+            )
         top_z = float(np.percentile(local[near, 2], TOP_PERCENTILE))
         top = near & (np.abs(local[:, 2] - top_z) < TOP_BAND_M)
         if np.count_nonzero(top) < MIN_TOP_POINTS:
-            raise PerceptionError(f"the block's top: {np.count_nonzero(top)} face points")
+            raise PerceptionError(
+                "no_depth", f"the block's top: {np.count_nonzero(top)} face points"
+            )
         lo_hi = [_face_edges(local[top, k], centre[k], BLOCK_HALF_XY_M[k] + margin) for k in (0, 1)]
         lo, hi = np.array([e[0] for e in lo_hi]), np.array([e[1] for e in lo_hi])
         centre, margin = (lo + hi) / 2.0, BLOCK_REFINE_M
