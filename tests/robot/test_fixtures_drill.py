@@ -198,3 +198,22 @@ def test_world_hands_the_drill_its_audio_source() -> None:
     assert st["band"] == "off" and st["hole_depth_m"] == 0.0
     dot = world.site_pose("lumber_dot_site")[:3, 3]
     assert dot[2] == pytest.approx(0.839, abs=1e-3)
+
+
+@pytest.mark.parametrize("seed", [0, 3, 7])
+def test_layout_sets_the_drill_down_grip_toward_the_arm(seed: int) -> None:
+    # The manip scene lays the drill's bit (its x) 50-90 deg counter-clockwise of the line
+    # from the shoulder (at the world origin), as a person sets a tool down for the robot.
+    facing = next(r for r in MANIP.reach_points if r.object == "drill").facing_rad
+    assert facing is not None
+    lo, hi = facing
+    world = World("manip", seed=seed, realism="ideal", use_gl=False)
+    pos, quat = world.object_pose("drill")
+    x_axis = robot.quat_wxyz_to_matrix(quat)[:, 0]
+    rel = np.angle(np.exp(1j * (np.arctan2(x_axis[1], x_axis[0]) - np.arctan2(pos[1], pos[0]))))
+    assert lo - 1e-9 <= rel <= hi + 1e-9
+
+
+def test_a_facing_range_must_be_ordered_within_a_turn() -> None:
+    with pytest.raises(robot.ConfigurationError, match="facing_rad"):
+        robot.ReachPoint("drill", facing_rad=(1.0, 0.5))

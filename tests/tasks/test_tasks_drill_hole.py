@@ -9,12 +9,15 @@ from __future__ import annotations
 
 import dataclasses
 
+import numpy as np
 import pytest
 
 from robot import World
 from robot.audio import band_rpm_range
 from robot.fixtures import TOUCH_N
+from robot.perception import PerceptionError
 from tasks import CATALOG, execute_in_world
+from tasks.drill_hole import LUMBER_HALF_HEIGHT_M, block_top_centre
 
 FAILURES = {
     "not_found",
@@ -78,3 +81,24 @@ def test_bad_params_are_rejected() -> None:
         CATALOG.get("drill_hole").parse({"press_force_N": 500.0})
     with pytest.raises(Exception, match="find_dot"):
         CATALOG.get("drill_hole").parse({"find_dot": "guess"})
+
+
+def test_the_block_top_is_measured_in_the_cameras_own_frame() -> None:
+    # The dot is placed relative to the block's top as the head camera sees both: the centre
+    # found in the depth image is where the top is, and a camera believed 1 cm off sees it
+    # 1 cm off alike (so the error cancels in the dot's offset from it).
+    world = World("manip", seed=SEED, realism="ideal", use_gl=False)
+    assert world.cameras is not None
+    depth = world.depth_image("head_rgb")
+    K, T_cam = world.cameras.intrinsics("head_rgb"), world.T_world_camera("head_rgb")
+    T_block = world.body_pose("lumber")
+    top = T_block[:3, 3] + T_block[:3, :3] @ np.array([0.0, 0.0, LUMBER_HALF_HEIGHT_M])
+    seen = block_top_centre(depth, K, T_cam, T_block)
+    assert np.linalg.norm(seen[:2] - top[:2]) < 0.002
+    shift = np.array([0.008, -0.006, 0.0])
+    T_off = T_cam.copy()
+    T_off[:3, 3] += shift
+    seen_off = block_top_centre(depth, K, T_off, T_block)
+    assert np.allclose(seen_off[:2] - seen[:2], shift[:2], atol=0.001)
+    with pytest.raises(PerceptionError):  # nothing of the block in view: a clear error
+        block_top_centre(np.full_like(depth, np.inf), K, T_cam, T_block)
