@@ -34,7 +34,13 @@ on the grip's back, finger 2 on the battery) and the drill's model.
 Where things are: the drill from `detect_objects` (depth) or its true pose
 (`localize="ground_truth"`); the red dot from `robot.perception.find_red_dot` on the head
 camera's RGB and depth, the neck first aimed at the (fixed) lumber block (needs GL
-rendering), or the dot's true site (`find_dot="ground_truth"`, for tests without GL).
+rendering), or the dot's true site (`find_dot="ground_truth"`, for tests without GL). The
+camera's dot is not used as it lands in the world: the head camera's extrinsics are off by ~1
+cm and 0.5 deg (realistic preset), up to 19 mm at the dot. The block's top face is found in
+the same depth image (`block_top_centre`) and the dot placed at its measured offset from that
+centre on the block's known top (the block is fixed, as the table is): the error is common to
+both and cancels (2-3 mm left, measured on 7 seeds; without it a third of realistic trials
+were ``off_dot``). If the face is not seen the camera's dot is used (`dot_reference`).
 
 Judged on ground truth (the drill fixture's state): success is a hole ≥ `HOLE_DEPTH_M` deep
 whose entry lies within `ON_DOT_M` of the dot's centre, the drill not stalled, and the drill
