@@ -85,26 +85,26 @@ def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
         log.close()
 
 
-def _run(url: str, task: str, params: dict[str, Any]) -> dict:
+def _run(url: str, task: str, params: dict[str, Any], wait_until: Callable[..., Any]) -> dict:
     r = httpx.post(f"{url}/api/jobs", json={"task": task, "params": params}, headers=AUTH)
     assert r.status_code == 201, r.text
     job_id = r.json()["id"]
-    deadline = time.monotonic() + 120
-    while (job := httpx.get(f"{url}/api/jobs/{job_id}", headers=AUTH).json())[
-        "state"
-    ] not in TERMINAL:
-        assert time.monotonic() < deadline, f"{task} did not finish: {job}"
-        time.sleep(0.25)
+
+    def finished() -> dict | None:
+        job = httpx.get(f"{url}/api/jobs/{job_id}", headers=AUTH).json()
+        return job if job["state"] in TERMINAL else None
+
+    job = wait_until(finished, timeout_s=120, poll_s=0.25, what=f"{task} to finish")
     assert job["state"] == "succeeded", job
     return dict(job)
 
 
 def test_the_stereo_tile_draws_the_fk_and_the_tracked_hand(
-    server: str, new_page: Callable[..., Page]
+    server: str, new_page: Callable[..., Page], wait_until: Callable[..., Any]
 ) -> None:
-    _run(server, "move_to_pose", {"position": HAND_M})
-    _run(server, "look_at", {"point": HAND_M, "camera": "stereo_left"})
-    job = _run(server, "track_hand", {})
+    _run(server, "move_to_pose", {"position": HAND_M}, wait_until)
+    _run(server, "look_at", {"point": HAND_M, "camera": "stereo_left"}, wait_until)
+    job = _run(server, "track_hand", {}, wait_until)
     assert job["result"]["fk_offset_mm"] > 1.0, job["result"]
 
     page = new_page(1400, 950)
