@@ -35,11 +35,10 @@ from ._context import TaskContext
 from ._params import Params
 from .skills import (
     GraspSettings,
-    approach_cluster_skill,
+    approach_and_grasp_skill,
     belt_gripper,
     cluster_envelopes,
     detect_cluster_skill,
-    grasp_sequence_skill,
     lift_skill,
     linear_move_skill,
     move_joints_skill,
@@ -102,10 +101,6 @@ def build(p: ClusterGraspParams, ctx: TaskContext) -> Node:
 
         return get
 
-    def open_gripper() -> bool:
-        belt_gripper(ctx).open()
-        return True
-
     def judge() -> bool:
         return _judge(ctx, truth["start"], p.min_lift_m)
 
@@ -126,22 +121,7 @@ def build(p: ClusterGraspParams, ctx: TaskContext) -> Node:
             sense_cluster_skill(ctx) & detect_cluster_skill(ctx, p.product),
             "Detecting the cluster",
         )
-        & Announce(
-            Behavior(open_gripper, name="open_gripper")
-            & approach_cluster_skill(
-                ctx, "pre_grasp", envelope("pre"), avoid_goods=True, timeout_s=t
-            )
-            & approach_cluster_skill(
-                ctx, "approach", envelope("grasp"), avoid_goods=False, timeout_s=t
-            ),
-            "Caution, moving arm",
-        )
-        & Announce(
-            grasp_sequence_skill(
-                ctx, settings, lambda: 2 * ctx.blackboard["cluster"].item_radius_m
-            ),
-            "Grasping one item",
-        )
+        & approach_and_grasp_skill(ctx, envelope, settings, t, "Grasping one item")
         # The lift only shows whether the grasp holds (APPLE's "brief lifting phase"): the
         # judge measures how far the item rose, so a lift that stops short is not a failure.
         & Announce(

@@ -67,6 +67,7 @@ from .skills import (
     TRANSFER_LIFT_M,
     GraspSettings,
     PhaseClock,
+    approach_and_grasp_skill,
     approach_cluster_skill,
     base_to_world_xy,
     belt_gripper,
@@ -76,7 +77,6 @@ from .skills import (
     detect_cluster_skill,
     extraction_envelope,
     fork_lift_skill,
-    grasp_sequence_skill,
     linear_move_skill,
     move_joints_skill,
     nav_step_skill,
@@ -195,10 +195,6 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
 
         return get
 
-    def open_gripper() -> bool:
-        belt_gripper(ctx).open()
-        return True
-
     def check_held() -> bool:
         g = belt_gripper(ctx)
         d = 2 * ctx.blackboard["cluster"].item_radius_m
@@ -233,22 +229,7 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
             "Detecting the goods",
         )
         & clock.mark("pick")
-        & Announce(
-            Behavior(open_gripper, name="open_gripper")
-            & approach_cluster_skill(
-                ctx, "pre_grasp", envelope("pre"), avoid_goods=True, timeout_s=t
-            )
-            & approach_cluster_skill(
-                ctx, "approach", envelope("grasp"), avoid_goods=False, timeout_s=t
-            ),
-            "Caution, moving arm",
-        )
-        & Announce(
-            grasp_sequence_skill(
-                ctx, settings, lambda: 2 * ctx.blackboard["cluster"].item_radius_m
-            ),
-            "Grasping an item",
-        )
+        & approach_and_grasp_skill(ctx, envelope, settings, t, "Grasping an item")
         & Announce(
             ForceSuccess(
                 linear_move_skill(

@@ -9,6 +9,7 @@ from ._audio import hear_drill_speed_skill
 from ._cluster import (
     GraspSettings,
     LinearMoveController,
+    approach_and_grasp_skill,
     approach_cluster_skill,
     belt_gripper,
     cluster_envelopes,
@@ -70,6 +71,7 @@ __all__ = [
     "PhaseClock",
     "PlaceController",
     "aim_neck_skill",
+    "approach_and_grasp_skill",
     "approach_cluster_skill",
     "base_to_world_xy",
     "belt_gripper",

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import NDArray
 
-from behaviors import Behavior
+from behaviors import Announce, Behavior, Node
 from robot import BeltGripper, RobotState
 from robot.grasping import (
     ArmLimits,
@@ -293,6 +293,36 @@ def grasp_sequence_skill(
         return True
 
     return Behavior(run, name="grasp_sequence", on_pause=lambda: ctx.world.hold())
+
+
+def approach_and_grasp_skill(
+    ctx: TaskContext,
+    envelope: Callable[[str], Callable[[], Envelope]],
+    settings: GraspSettings,
+    timeout_s: float,
+    grasp_text: str,
+) -> Node:
+    """Open the gripper, reach the pre-grasp then the grasp envelope (`envelope("pre")`,
+    `envelope("grasp")`), and grasp one item of the blackboard's cluster: the part of a
+    cluster grasp that `cluster_grasp` and `pick_and_palletize` share."""
+
+    def open_gripper() -> bool:
+        belt_gripper(ctx).open()
+        return True
+
+    return Announce(
+        Behavior(open_gripper, name="open_gripper")
+        & approach_cluster_skill(
+            ctx, "pre_grasp", envelope("pre"), avoid_goods=True, timeout_s=timeout_s
+        )
+        & approach_cluster_skill(
+            ctx, "approach", envelope("grasp"), avoid_goods=False, timeout_s=timeout_s
+        ),
+        "Caution, moving arm",
+    ) & Announce(
+        grasp_sequence_skill(ctx, settings, lambda: 2 * ctx.blackboard["cluster"].item_radius_m),
+        grasp_text,
+    )
 
 
 def _roller_angle(g: BeltGripper) -> float:
