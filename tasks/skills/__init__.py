@@ -22,6 +22,7 @@ from ._cluster import (
 from ._controller import LeafController, controller_leaf
 from ._hands import capture_stereo_skill, servo_hand_skill, track_hand_skill
 from ._motion import check_pose_skill, follow_trajectory, hand_skill, move_joints_skill
+from ._nav import fork_lift_skill, nav_step_skill, plan_route_skill, safety_hold
 from ._neck import aim_neck_skill, look_at_skill
 from ._palletize import (
     CLEARANCE_M,
@@ -35,14 +36,10 @@ from ._palletize import (
     carry_configuration,
     deck_top_z,
     extraction_envelope,
-    fork_lift_skill,
-    nav_step_skill,
     pallet_on_forks,
     pallet_slots,
     place_skill,
-    plan_route_skill,
     reach_over_pallet_skill,
-    safety_hold,
     slot_in_base,
     transfer_envelope,
 )
