@@ -59,6 +59,7 @@ from robot.manipulation import (
     top_hand_rotation,
 )
 from robot.perception import Localization
+from robot.planning import Planner
 
 from ._catalog import Task
 from ._context import TaskContext
@@ -234,13 +235,26 @@ def build(p: FlashlightOnParams, ctx: TaskContext) -> Node:
             yaws = [yaw_obj + d for d in (np.pi / 2, -np.pi / 2, 0.0, np.pi)]
             yaws = sorted(yaws[:2], key=lambda y: abs(np.angle(np.exp(1j * (y - yaw_now)))))
             yaws += [yaw_obj, yaw_obj + np.pi]
-            cands = []
+            # A press pose whose hand touches a neighbour (a curled finger on the drill's
+            # housing standing beside the flashlight) presses that instead of the button: such
+            # poses go last. The check ignores the flashlight, which the fingertip must touch.
+            checker = Planner.from_world(world, ignore=(OBJECT,)).scene.checker
+            clear: list[tuple[np.ndarray, np.ndarray]] = []
+            blocked: list[tuple[np.ndarray, np.ndarray]] = []
             for y in yaws:
                 T_press = press_pose(T_obj, button, y)
                 T_pre = T_press.copy()
                 T_pre[2, 3] += HOVER_M
-                if natural_ik(world, T_pre) is not None and natural_ik(world, T_press) is not None:
-                    cands.append((T_pre, T_press))
+                q_press = natural_ik(world, T_press)
+                if natural_ik(world, T_pre) is None or q_press is None:
+                    continue
+                hits = checker.contacts(q_press)
+                (blocked if hits else clear).append((T_pre, T_press))
+                if hits:
+                    ctx.result.setdefault("press_blocked_by", []).append(
+                        sorted({h.env_geom for h in hits})
+                    )
+            cands = clear + blocked
             if not cands:
                 return ctx.fail("unreachable", f"no arm pose presses the button at {p_button}")
             g.rec.candidates = cands
