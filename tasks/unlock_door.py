@@ -81,8 +81,6 @@ from robot.fixtures import (
     Door,
 )
 from robot.manipulation import (
-    FINGER_REACH_M,
-    CompliantGrasp,
     CompliantInsert,
     CompliantTurn,
     FaceTouch,
@@ -114,23 +112,14 @@ STANDOFF_M = 0.03  # the blade's tip this far before the plug's face before the 
 # planned to the standoff swept the hand into the door's lever (the planner ignores the key).
 CARRY_BACK_M = 0.10
 TOUCH_OFFSET_M = 0.012  # the touches, either side of the slot across its narrow side
-TURN_RAD = np.deg2rad(95.0)  # asked of the turn; the cylinder stops it at 90
-TURN_STOP_RAD = np.deg2rad(86.0)  # a turn stalled past this is the cylinder's stop
+# Asked of the turn, past the cylinder's 70 deg stop (robot.fixtures.CYLINDER_UNLOCKED_RAD):
+# the stop, not the arm, ends it. The arm's IK along the turn reaches ~82 deg.
+TURN_RAD = np.deg2rad(76.0)
+TURN_STOP_RAD = np.deg2rad(66.0)  # a turn stalled past this is the cylinder's stop
 BACK_OFF_M = 0.08
-# After inserting, the hand backs off this far (the open fingers clear of the bow, which
-# stands 6 cm out of the plug) before the regrasp: from 5 cm out the regrasp swept the fingers
-# through the bow and knocked the key half out. (Planned with the key as an obstacle, one
-# bench trial hung in the planner's worker: the key is ignored, as in the carry.)
-LET_GO_BACK_M = 0.10
-# The regrasp facing the door: the fingertips this far out of the plug's face, closing on
-# the bow's 40 mm width (the palm then this far plus the open fingers' reach out), from a
-# start REGRASP_APPROACH_M further out.
-REGRASP_TIPS_OUT_M = 0.015
-REGRASP_APPROACH_M = 0.05
 DROPPED_M = 0.03  # the hand-key distance growing this much in the carry: slipped
 GRASP_FAILURES = {"empty", "slipped", "mislocalized", "no_contact"}
 TOUCH_TIMEOUT_S = 25.0
-SEAT_M = 0.004  # the seating push goes at most this much further in
 INSERT_TIMEOUT_S = 60.0  # the spiral alone takes ~35 s to its 8 mm radius
 TURN_TIMEOUT_S = 15.0
 
@@ -219,11 +208,10 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             mouth = T_slot[:3, 3]
             found = _insertion_branch(world, T_slot, T_tool_key, tip_tool)
             if found is None:
-                return ctx.fail("unreachable", "no arm branch carries the key into the lock")
-            regrasp = _regrasp_branch(world, T_slot)
-            if regrasp is None:
-                return ctx.fail("unreachable", "no arm branch turns the key in the lock")
-            plan.update(found, **regrasp)
+                return ctx.fail(
+                    "unreachable", "no arm branch carries the key into the lock and turns it"
+                )
+            plan.update(found)
             plan.update(
                 T_slot=T_slot, axis=axis, tip_tool=tip_tool, mouth=mouth, T_tool_key=T_tool_key
             )
@@ -321,56 +309,6 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             ctx, "insert_key", make, INSERT_TIMEOUT_S, phase="grasp", on_done=inserted
         )
 
-    def regrasp_approach() -> Behavior:
-        def make() -> LinearMove:
-            return LinearMove(g.rr(), plan["o_regrasp"], speed_m_s=0.05, hand=g.hand_open)
-
-        return controller_leaf(ctx, "reach_bow", make, 6.0)
-
-    def regrasp_close() -> Node:
-        def make() -> CompliantGrasp:
-            st = g.strategy
-            return CompliantGrasp(
-                g.rr(),
-                0.0,
-                torque_scale=st.torque_scale,
-                prox_max_rad=np.array(st.prox_max_rad),
-                keep_contact=False,
-            )
-
-        leaf = controller_leaf(ctx, "close_on_bow", make, 6.0, phase="grasp")
-        return leaf | Behavior(lambda: _rename(ctx, {"empty": "no_grasp"}), name="no_regrasp")
-
-    def seat() -> Behavior:
-        """Push the key home with the bow in the door-facing pinch: the first pinch let the
-        key creep back in the fingers under the insertion's push, a few millimetres short of
-        the depth the cylinder needs (its tip then turned the hand, not the cylinder)."""
-
-        def make() -> CompliantInsert:
-            T = world.state().T_world_ee
-            tip_world = plan["mouth"] + KEY_FULL_DEPTH_M * plan["axis"]
-            tip_tool = T[:3, :3].T @ (tip_world - T[:3, 3])
-            s_now = float((T[:3, :3] @ tip_tool + T[:3, 3]) @ plan["axis"])
-            return CompliantInsert(
-                g.rr(),
-                None,  # the fingers keep the grip the close left
-                axis_world=plan["axis"],
-                entry_world=tip_world,
-                tip_tool_m=tip_tool,
-                depth_m=3.0 * SEAT_M,  # from 2 SEAT_M "in" now: SEAT_M further
-                face_s_m=s_now - 2.0 * SEAT_M,  # "in the hole" from the start
-                search=False,
-                drop_m=SEAT_M,
-                bottom_m=0.0,  # any stall is the shoulder on the plug: seated
-                stall_s=0.6,
-            )
-
-        def seated(c: CompliantInsert) -> bool:
-            ctx.result["seat_push_mm"] = float(c.depth_reached_m * 1e3 - 2.0 * SEAT_M * 1e3)
-            return True
-
-        return controller_leaf(ctx, "seat_key", make, 8.0, phase="grasp", on_done=seated)
-
     def turn() -> Behavior:
         def make() -> CompliantTurn:
             # About +y of the door (counter-clockwise facing it) = about -axis, through the
@@ -448,9 +386,6 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             & Announce(touch() & insert(), "Inserting the key")
         )
 
-    to_bow = plan_to(
-        ctx, lambda: plan["q_regrasp"], "regrasp_plan", ignore=(KEY,), name="plan_regrasp"
-    )
     return (
         Behavior(check_request, name="check_request")
         & (Announce(Loop(find(), max_attempts=3), "Search for the key") * ready)
@@ -460,13 +395,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         )
         & Announce(grasp_phases(g) | Behavior(no_grasp, name="no_grasp"), "Grasping the key")
         & (to_lock() | (Behavior(flip_key, name="flip_key") & to_lock()))
-        & Behavior(let_go, name="let_go")
-        & back_off(LET_GO_BACK_M, "back_off")
-        & Announce(
-            to_bow & execute(ctx, "regrasp_plan", name="to_bow") & regrasp_approach(),
-            "Caution, moving arm",
-        )
-        & Announce(regrasp_close() & seat() & turn(), "Turning the key")
+        & Announce(turn(), "Turning the key")
         & Announce(
             Behavior(let_go, name="let_go") & back_off(BACK_OFF_M, "retreat"), "Releasing the key"
         )
@@ -530,12 +459,15 @@ def _insertion_branch(
     world: World, T_slot: np.ndarray, T_tool_key: np.ndarray, tip_tool: np.ndarray
 ) -> dict[str, Any] | None:
     """The key-carrying pose before the slot (`T_pre`), the carry's end further out
-    (`T_far`) and an arm configuration there from which the stroke in to full depth stays
-    solvable, or None. The blade's width goes along the slot's
-    width either way round (the key's flat face then faces along the door: the palm sideways)."""
+    (`T_far`) and an arm configuration there from which the stroke in to full depth and the
+    turn after it (`TURN_RAD` about the slot's axis through the tip, counter-clockwise facing
+    the door) stay solvable, or None. The blade's width goes along the slot's width either way
+    round (the key's flat face then faces along the door: the palm sideways); only the palm
+    toward +x, the hand on the robot's side of the lock, swings up through the turn."""
     axis = -T_slot[:3, 1]
     width = T_slot[:3, 0]
     mouth = T_slot[:3, 3]
+    tip_in = mouth + KEY_FULL_DEPTH_M * axis
     for sign in (1.0, -1.0):
         y = sign * width
         R = np.column_stack([axis, y, np.cross(axis, y)]) @ T_tool_key[:3, :3].T
@@ -544,6 +476,10 @@ def _insertion_branch(
             make_transform(R, mouth + s_m * axis - R @ tip_tool)
             for s_m in [far, *np.linspace(-STANDOFF_M - 0.05, KEY_FULL_DEPTH_M, 10)]
         ]
+        T_in = poses[-1]
+        for a in np.linspace(0.0, TURN_RAD, 12)[1:]:
+            Rr = rotation_about_axis(-axis, a)
+            poses.append(make_transform(Rr @ T_in[:3, :3], Rr @ (T_in[:3, 3] - tip_in) + tip_in))
         q = _ik_stroke(world, poses)
         if q is not None:
             T_pre = make_transform(R, mouth - STANDOFF_M * axis - R @ tip_tool)
@@ -551,34 +487,11 @@ def _insertion_branch(
     return None
 
 
-def _regrasp_branch(world: World, T_slot: np.ndarray) -> dict[str, Any] | None:
-    """The regrasp facing the door (tool z along the slot's axis through the key, tool x
-    across the slot: finger 3 against fingers 1-2 across the bow's 25 mm thickness, 1 and 2
-    then either side of its middle; across the 40 mm width they passed either side of the
-    25 mm bow and closed on nothing) and an arm configuration
-    from which the approach, and the 95 deg turn about the axis after it, stay solvable."""
-    axis = -T_slot[:3, 1]
-    x = T_slot[:3, 2]
-    R = np.column_stack([x, np.cross(axis, x), axis])
-    out_m = REGRASP_TIPS_OUT_M + FINGER_REACH_M  # the palm's face out of the plug's face
-    o_grasp = T_slot[:3, 3] - out_m * axis
-    o_pre = o_grasp - REGRASP_APPROACH_M * axis
-    poses = [make_transform(R, o_pre + f * (o_grasp - o_pre)) for f in np.linspace(0, 1, 4)]
-    poses += [
-        make_transform(rotation_about_axis(-axis, a) @ R, o_grasp)
-        for a in np.linspace(0.0, TURN_RAD, 12)[1:]
-    ]
-    q = _ik_stroke(world, poses)
-    if q is None:
-        return None
-    return {"q_regrasp": q, "T_regrasp_pre": poses[0], "o_regrasp": o_grasp}
-
-
 TASK = Task(
     "unlock_door",
     "Unlock door",
     "ARM-S Table I: find the key on the table and grasp it, carry it to the door's lock, find "
-    "the plug's face by guarded touches, insert the key by a compliant search, turn it 90 deg "
+    "the plug's face by guarded touches, insert the key by a compliant search, turn it 70 deg "
     "and let go; judged on ground truth (deadbolt withdrawn).",
     UnlockDoorParams,
     build,

@@ -118,7 +118,7 @@ def test_closed_door_rests_latched_and_unlocked(rig: Rig) -> None:
     assert (
         s["deadbolt_withdrawn"]
         and not s["locked"]
-        and s["cylinder_deg"] == pytest.approx(90, abs=1)
+        and s["cylinder_deg"] == pytest.approx(70, abs=1)
     )
 
 
@@ -190,7 +190,7 @@ def test_fully_inserted_key_turns_the_cylinder_and_withdraws_the_deadbolt() -> N
     r.set_key_wrench(2.0, 0.1)
     r.run(1.5)
     s = r.state
-    assert s["cylinder_deg"] > 85.0 and s["deadbolt_withdrawn"] and not s["locked"]
+    assert s["cylinder_deg"] > 65.0 and s["deadbolt_withdrawn"] and not s["locked"]
     bolt = r.d.qpos[r.m.jnt_qposadr[r.m.joint("door_deadbolt_slide").id]]
     assert bolt < 0.002  # the bolt followed the cylinder in
     r.key_wrench = None
