@@ -114,7 +114,7 @@ CARRY_BACK_M = 0.10
 TOUCH_OFFSET_M = 0.012  # the touches, either side of the slot across its narrow side
 # Asked of the turn, past the cylinder's 70 deg stop (robot.fixtures.CYLINDER_UNLOCKED_RAD):
 # the stop, not the arm, ends it. The arm's IK along the turn reaches ~82 deg.
-TURN_RAD = np.deg2rad(76.0)
+TURN_RAD = np.deg2rad(80.0)
 TURN_STOP_RAD = np.deg2rad(66.0)  # a turn stalled past this is the cylinder's stop
 BACK_OFF_M = 0.08
 DROPPED_M = 0.03  # the hand-key distance growing this much in the carry: slipped
@@ -295,6 +295,9 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
                 push_N=p.push_N,
                 depth_tol_m=0.0005,
                 bottom_m=KEY_FULL_DEPTH_M - 0.002,
+                # A remote centre of compliance at the tip (soft in tilt too): the blade 95 mm
+                # out of the pinch, held stiff in tilt, jammed in the slot 5-10 mm short.
+                insert_tilt=True,
             )
 
         def inserted(c: CompliantInsert) -> bool:

@@ -154,8 +154,11 @@ class _TipPrimitive(_Primitive):
         v_tip: FloatArray,
         scale: float = 1.0,
         w: FloatArray | None = None,
+        tilt: bool = False,
     ) -> Command:
-        return Command(self._tip_qd(state, T, v_tip, w), self.hand, self._soft(state, T, scale))
+        return Command(
+            self._tip_qd(state, T, v_tip, w), self.hand, self._soft(state, T, scale, tilt)
+        )
 
     def _unwind(self, state: RobotState, T: FloatArray, gain_1_s: float) -> FloatArray:
         """A lateral tip velocity that brings the servo's reference back onto where the tip is
@@ -346,10 +349,12 @@ class CompliantInsert(_TipPrimitive):
         depth_tol_m: float = 0.001,
         bottom_m: float | None = None,
         stall_s: float = 2.0,
+        insert_tilt: bool = False,
         tick_s: float = 0.02,
     ) -> None:
         super().__init__(rr, hand, axis_world, tip_tool_m, u_hint)
         self.bottom_m = bottom_m
+        self.insert_tilt = insert_tilt
         for name, v in (
             ("depth_m", depth_m),
             ("contact_N", contact_N),
@@ -535,11 +540,14 @@ class CompliantInsert(_TipPrimitive):
                 f"stuck {sink * 1e3:.1f} mm in of {self.depth_m * 1e3:.0f} at {self.axial_N:.0f} N",
             )
         v = self._axial_v(self.insert_N) * self.axis
+        w = None
         if self.lateral_N > self.unwind_above_N:
             # The walls press on the tip: let the reference follow it until they don't (always
             # following let a key that pivots in the fingers walk the hand away sideways).
             v = v + self._unwind(state, T, 10.0)
-        return self._cmd(state, T, v, self.insert_scale)
+            if self.insert_tilt:
+                w = self._unwind_tilt(state, T, 5.0)
+        return self._cmd(state, T, v, self.insert_scale, w, self.insert_tilt)
 
 
 class CompliantTurn(_TipPrimitive):
