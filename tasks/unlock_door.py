@@ -1,24 +1,28 @@
 """Task `unlock_door` (ARM-S Table I, "unlock door"): take the key from the table, unlock the door.
 
 The key (robot/fixtures/_door.py, key.xml) lies flat on the table: a 60 x 40 x 25 mm bow and a
-35 mm blade. It is localised like any object (templates + ICP of its model) and taken by a top
-pinch across the bow's 40 mm width (strategy "door_key": finger 3 against fingers 1-2, tips on
-the table — the grasp task's compliant landing, closing and lift), the blade along tool +y.
-Where the key sits in the hand follows from the localised pose at the grasp, corrected by the
-fingers: it sits where they pinch, its flat sides against them.
+65 mm blade with a collar 25 mm from its tip. It is localised like any object (templates + ICP
+of its model) and taken by a top pinch across the bow's 40 mm width (strategy "door_key":
+finger 3 against fingers 1-2, tips on the table — the grasp task's compliant landing, closing
+and lift), the blade along tool +y. Where the key sits in the hand follows from the grasp: along
+the blade from the localised pose, across the fingers from where they pinch (their angles), its
+depth in the hand from the landing on the table (the localised height is off by millimetres),
+its flat sides against the fingers.
 
 The lock is the door's: the frame stands where the building's map has it (its body pose, a
 fixed body), the slot's mouth and orientation on the closed leaf are the door model's
 (`LOCK_SLOT_DOOR_M`; locked, the slot is upright). So the error left is the arm's own
 (encoder offsets, ~0.2 deg a joint: millimetres at the hand) and the key's in the hand
-(localisation, the pinch) — more than the slot's 1 mm clearance. As in the paper (II-F.3):
+(localisation, the pinch) — more than the slot's 1 mm clearance. As in the paper (II-F.3),
+with ONE grasp: the key is inserted and turned in the pinch it was taken with.
 
 1. carry (planned) to a pose with the blade on the slot's axis, 3 cm before the plug, the
-   blade's width upright. The key's 90 deg turn (counter-clockwise facing the door) is only
-   reachable from below: with the palm facing sideways the hand would end above the lock,
-   out of the WAM's reach at that height; so the palm faces up under the lock and the turn
-   brings it to face the door's hinge side. The arm branch is chosen by checking the whole
-   insertion and turn stroke by IK before moving (`unreachable` if no branch makes it);
+   blade's width upright, the palm toward +x (the hand on the robot's side of the lock). The
+   cylinder's 70 deg turn (counter-clockwise facing the door) swings the hand up over the
+   lock about the slot's axis, 12 cm out; the arm follows that arc to ~82 deg (the door's
+   throw and the plug's height are chosen for it, robot/fixtures/_door.py). The arm branch is
+   chosen by checking the whole insertion and turn stroke by IK before moving
+   (`unreachable` if no branch makes it);
 2. two guarded touches of the plug's face with the blade's tip, 12 mm either side of the
    slot (`FaceTouch`): the face's depth and its tilt about the vertical, measured with the
    same kinematics that then inserts, so the key's unknown offset along the blade cancels.
@@ -26,10 +30,11 @@ fixed body), the slot's mouth and orientation on the closed leaf are the door mo
    is nearly symmetric end to end, and ICP at times turns it by pi): the carry, the touches
    and the insertion are tried once more with the key turned in the hand;
 3. compliant insertion with search (`CompliantInsert`): onto the face, a spiral under 2 N
-   until the tip drops into the slot, then pushed to full depth (the shoulder on the plug)
-   with the wrist soft sideways;
-4. the turn (`CompliantTurn`): 95 deg about the slot's axis through the tip, soft sideways so
-   the cylinder's bore sets the axis; the cylinder's stop past 85 deg ends it;
+   until the tip drops into the slot, then pushed to full depth (the collar on the plug)
+   with the wrist soft sideways and in tilt about the tip (a remote centre of compliance);
+4. the turn (`CompliantTurn`): 80 deg about the slot's axis through the tip, soft sideways so
+   the cylinder's bore sets the axis; the cylinder's 70 deg stop ends it (the key rolls
+   ~10 deg in the pinch against the cylinder's friction, so the hand turns further);
 5. let go of the key (it stays in the lock, the door unlocked for `open_door`) and back off.
 
 Tree::
@@ -41,11 +46,10 @@ Tree::
     & (to_lock | (flip_key & to_lock))
     ...  to_lock = plan_unlock & Announce(plan_carry & carry & come_in, "Caution, moving arm")
     ...            & key_in_hand & Announce(touch & insert, "Inserting the key")
-    & let_go & back_off & Announce(plan_regrasp & to_bow & reach_bow, "Caution, moving arm")
-    & Announce(close_on_bow & seat & turn, "Turning the key")
+    & Announce(turn, "Turning the key")
     & Announce(let_go & back_off, "Releasing the key") & judge
 
-Judged on ground truth: the deadbolt withdrawn (the cylinder turned past 85 deg). Failure
+Judged on ground truth: the deadbolt withdrawn (the cylinder turned past 60 deg). Failure
 reasons: ``not_found`` (no door or key in the scene, or the key not localised),
 ``invalid_target`` (the door is not locked, or stands open), ``unreachable`` (no grasp, or no
 arm branch carries the key through insertion and turn), ``planning_failed``, ``no_grasp``
@@ -74,6 +78,7 @@ from pydantic import Field
 from behaviors import Announce, Behavior, Loop, Node
 from robot import World, make_transform, quat_wxyz_to_matrix, solve_ik
 from robot.fixtures import (
+    KEY_BOW_SIZE_M,
     KEY_FULL_DEPTH_M,
     KEY_TIP_KEY_M,
     LOCK_SLOT_DOOR_M,
@@ -117,6 +122,7 @@ TOUCH_OFFSET_M = 0.012  # the touches, either side of the slot across its narrow
 TURN_RAD = np.deg2rad(80.0)
 TURN_STOP_RAD = np.deg2rad(66.0)  # a turn stalled past this is the cylinder's stop
 BACK_OFF_M = 0.08
+KEY_RISE_M = 0.004  # the bow drawn toward the palm by the closing pinch (see _key_in_hand)
 DROPPED_M = 0.03  # the hand-key distance growing this much in the carry: slipped
 GRASP_FAILURES = {"empty", "slipped", "mislocalized", "no_contact"}
 TOUCH_TIMEOUT_S = 25.0
@@ -431,6 +437,11 @@ def _key_in_hand(world: World, g: GraspRun, T_world_key_loc: np.ndarray) -> np.n
     T = np.linalg.inv(T_close) @ np.asarray(T_world_key_loc, dtype=float)
     st = world.state()
     T[0, 3] = pinch_centre_x_m(st.q_hand_rad, st.joint_names["gripper"])
+    # Its depth in the hand from the landing, not from the localised height (which is off by
+    # up to 6 mm: the blade's tip then missed the 8 mm search): the tips closed on the table,
+    # where the bow's centre lay half its height up, and the pinch drew it KEY_RISE_M toward the
+    # palm (4.2 mm on seed 0, ideal and realistic alike).
+    T[2, 3] = g.rec.z_grasp_m - (world.table_height_m() + 0.5 * KEY_BOW_SIZE_M[2]) - KEY_RISE_M
     # key x along tool +y, key z against tool z (key up, palm down)
     T[:3, :3] = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
     return T

@@ -27,6 +27,23 @@ from ._compliant import Command, HandCommand, _Primitive, tool_force_world
 BASELINE_FROM, BASELINE_TO = 3, 6  # ticks averaged for the free hand's force baseline
 
 
+class _Progress:
+    """A stall counter: ticks since a value last rose by more than `step` above its best."""
+
+    def __init__(self, step: float, best: float = -np.inf) -> None:
+        self.step, self.best, self.ticks = step, best, 0
+
+    def reset(self, best: float = -np.inf) -> None:
+        self.best, self.ticks = best, 0
+
+    def update(self, value: float) -> int:
+        if value > self.best + self.step:
+            self.best, self.ticks = value, 0
+        else:
+            self.ticks += 1
+        return self.ticks
+
+
 def _unit(v: FloatArray, what: str) -> FloatArray:
     a = np.asarray(v, dtype=float)
     n = float(np.linalg.norm(a)) if a.shape == (3,) else 0.0
@@ -160,6 +177,11 @@ class _TipPrimitive(_Primitive):
             self._tip_qd(state, T, v_tip, w), self.hand, self._soft(state, T, scale, tilt)
         )
 
+    def _finish(self, state: RobotState, T: FloatArray, scale: float) -> Command:
+        """Done: the hand holds still, soft as it was (the tip stays where the hole put it)."""
+        self.done = True
+        return Command(np.zeros(7), self.hand, self._soft(state, T, scale))
+
     def _unwind(self, state: RobotState, T: FloatArray, gain_1_s: float) -> FloatArray:
         """A lateral tip velocity that brings the servo's reference back onto where the tip is
         (a tip held by a wall or by friction leaves the reference ahead of it, pressing)."""
@@ -210,7 +232,7 @@ class FaceTouch(_TipPrimitive):
         self._i = 0
         self._p0: FloatArray | None = None
         self._touch_ticks = 0
-        self._move_best, self._move_stall = np.inf, 0
+        self._move = _Progress(2e-4)  # on -distance: getting closer by 0.2 mm
 
     def status(self) -> str:
         return f"touch {self._i + 1}/{len(self.offsets)}: {self.phase}, {self.axial_N:.1f} N"
@@ -242,14 +264,10 @@ class FaceTouch(_TipPrimitive):
         if self.phase == "move":  # at the start depth, over to the touch point
             e = goal - p
             err = float(np.linalg.norm(e))
-            self._move_best, self._move_stall = (
-                (err, 0)
-                if err < self._move_best - 2e-4
-                else (self._move_best, self._move_stall + 1)
-            )
+            stalled = self._move.update(-err) > 25
             # There, or no longer getting closer within 5 mm (a wrist near a limit): touch here.
-            if err < 1e-3 or (err < 5e-3 and self._move_stall > 25):
-                self._move_best, self._move_stall = np.inf, 0
+            if err < 1e-3 or (err < 5e-3 and stalled):
+                self._move.reset()
                 self.phase, self._touch_ticks = "touch", 0
                 self._rebase()
                 return Command(np.zeros(7), self.hand)
@@ -399,8 +417,7 @@ class CompliantInsert(_TipPrimitive):
         self.drop_window = max(2, round(0.6 / tick_s))
         self._paused = 0
         self._set_N = 0.0
-        self._best_s = -np.inf
-        self._since_best = 0
+        self._deeper = _Progress(1e-3)  # the tip's depth s, gaining 1 mm
 
     def status(self) -> str:
         return (
@@ -456,11 +473,12 @@ class CompliantInsert(_TipPrimitive):
                 self.face_s = s
             self._set_N = self.axial_N
             self.phase = "search" if self.search else "insert"
-            self._best_s, self._since_best = s, 0
+            self._deeper.reset(s)
             return Command(np.zeros(7), self.hand)
         if self.face_known and s > s_face + self.drop_m:
             self.contact_uv = self.engaged_uv = uv.copy()
-            self.phase, self._best_s = "insert", s
+            self.phase = "insert"
+            self._deeper.reset(s)
             return Command(np.zeros(7), self.hand)
         if s > s_face + self.max_approach_m:
             return self._fail(
@@ -487,7 +505,8 @@ class CompliantInsert(_TipPrimitive):
         sink = sink - min(self._recent)
         if sink > self.drop_m:
             self.engaged_uv = uv.copy()
-            self.phase, self._best_s, self._since_best = "insert", s, 0
+            self.phase = "insert"
+            self._deeper.reset(s)
             return self._insert(state, T, s, sink)
         caught = sink > self.pause_m or self.lateral_N > self.rim_N
         if caught and self._paused < self.pause_ticks:
@@ -520,16 +539,11 @@ class CompliantInsert(_TipPrimitive):
 
     def _insert(self, state: RobotState, T: FloatArray, s: float, sink: float) -> Command:
         if sink >= self.depth_m - self.depth_tol:
-            self.done = True
-            return Command(np.zeros(7), self.hand, self._soft(state, T, self.insert_scale))
-        if s > self._best_s + 1e-3:
-            self._best_s, self._since_best = s, 0
-        else:
-            self._since_best += 1
-        if self._since_best >= self.stall_ticks:
+            return self._finish(state, T, self.insert_scale)
+        if self._deeper.update(s) >= self.stall_ticks:
             if self.bottom_m is not None and sink >= self.bottom_m:
-                self.done = True  # stopped by what ends the stroke (a key's shoulder)
-                return Command(np.zeros(7), self.hand, self._soft(state, T, self.insert_scale))
+                # stopped by what ends the stroke (a key's collar on the face)
+                return self._finish(state, T, self.insert_scale)
             if sink < self.drop_m:
                 return self._fail(
                     "not_inserted",
@@ -598,8 +612,7 @@ class CompliantTurn(_TipPrimitive):
         self.max_lateral_N = max_lateral_N
         self.turned_rad = 0.0
         self._R0: FloatArray | None = None
-        self._best = 0.0
-        self._since_best = 0
+        self._turning = _Progress(stall_rad, 0.0)  # the angle turned the asked way
 
     def status(self) -> str:
         return (
@@ -616,18 +629,12 @@ class CompliantTurn(_TipPrimitive):
         self.turned_rad = float(rot @ self.axis)
         left = abs(self.angle_rad) - sign * self.turned_rad
         if left <= self.tol_rad:
-            self.done = True
-            return Command(np.zeros(7), self.hand, self._soft(state, T, self.scale))
+            return self._finish(state, T, self.scale)
         if self.ticks > BASELINE_TO and self.lateral_N > self.max_lateral_N:
             return self._fail("force_limit", f"{self.lateral_N:.0f} N sideways while turning")
-        if sign * self.turned_rad > self._best + self.stall_rad:
-            self._best, self._since_best = sign * self.turned_rad, 0
-        else:
-            self._since_best += 1
-        if self._since_best >= self.stall_ticks:
+        if self._turning.update(sign * self.turned_rad) >= self.stall_ticks:
             if self.stop_rad is not None and sign * self.turned_rad >= self.stop_rad:
-                self.done = True  # the mechanism's end stop
-                return Command(np.zeros(7), self.hand, self._soft(state, T, self.scale))
+                return self._finish(state, T, self.scale)  # the mechanism's end stop
             return self._fail(
                 "not_turned", f"stuck at {np.degrees(self.turned_rad):.0f} deg: the cylinder holds"
             )
