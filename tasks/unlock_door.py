@@ -301,6 +301,10 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
                 push_N=p.push_N,
                 depth_tol_m=0.0005,
                 bottom_m=KEY_FULL_DEPTH_M - 0.002,
+                # The slot's mouth is a 3 mm, 45 deg funnel: a tip sunk into it is caught (the
+                # spiral pauses, soft sideways) and slides in; past it, it has dropped in.
+                drop_m=0.004,
+                pause_s=1.0,
                 # A remote centre of compliance at the tip (soft in tilt too): the blade 95 mm
                 # out of the pinch, held stiff in tilt, jammed in the slot 5-10 mm short.
                 insert_tilt=True,

@@ -4,6 +4,7 @@ left in the lock); a realistic one runs to a judged outcome; a door left unlocke
 from __future__ import annotations
 
 from robot import World
+from robot.fixtures import DEADBOLT_RELEASE_DEG, KEY_FULL_DEPTH_M
 from tasks import execute_in_world
 
 # The documented failure reasons (tasks/unlock_door.py) a realistic trial may end with.
@@ -36,13 +37,17 @@ def test_ideal_unlock_door_succeeds_end_to_end() -> None:
     out = execute_in_world(world, "unlock_door", {"localize": "ground_truth"}, max_sim_s=90.0)
     assert out.success, (out.failure_reason, out.result.get("failure_detail"))
     s = world.fixture_state("door")
-    assert s["deadbolt_withdrawn"] and not s["locked"] and s["cylinder_deg"] > 85.0
+    assert s["deadbolt_withdrawn"] and not s["locked"]
+    assert s["cylinder_deg"] > DEADBOLT_RELEASE_DEG
     # Judged after the hand let go and backed off: the cylinder stays where the key left it,
     # so open_door can follow.
     r = out.result
-    assert r["deadbolt_withdrawn"] and r["turned_deg"] > 85.0
+    # One grasp: the hand that inserted the key turned it (no regrasp), at least as far as the
+    # cylinder went (the key rolls a little in the pinch).
+    assert r["deadbolt_withdrawn"] and r["turned_deg"] > DEADBOLT_RELEASE_DEG
+    assert "seat_push_mm" not in r
     assert abs(r["face_depth_error_mm"]) < 5.0 and r["face_tilt_deg"] < 3.0
-    assert r["insert_depth_mm"] > 33.0
+    assert r["insert_depth_mm"] > KEY_FULL_DEPTH_M * 1e3 - 2.0
     for phase in ("perception", "planning", "motion", "grasp"):
         assert out.timings[phase]["sim_s"] + out.timings[phase]["wall_s"] > 0.0, phase
     assert [m for m in ANNOUNCED if m in out.tree_text] == ANNOUNCED
