@@ -323,7 +323,9 @@ class CompliantInsert(_TipPrimitive):
       "insert": push at `insert_N` with the tip soft sideways (`insert_scale` of the servo's
         stiffness), no lateral command, so the hole's walls centre it; done at `depth_m` past
         the face (within `depth_tol_m`), or stalled deeper than `bottom_m` (the stroke's
-        stop, e.g. a key's shoulder on the face).
+        stop, e.g. a key's shoulder on the face). With `insert_tilt` the tool's tilt about the
+        face-plane axes is soft too and its reference follows the walls' push (a remote
+        centre of compliance at the tip: a long blade held stiff in tilt wedged).
 
     Failures: ``no_contact`` (`max_approach_m` past the expected face with neither contact nor
     a known face), ``not_inserted`` (the spiral reached `search_radius_m`, or — without search —

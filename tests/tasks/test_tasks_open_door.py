@@ -26,6 +26,11 @@ DOOR_FAILURES = {
     "not_released",
     "not_opened",
     "timeout",
+    # the planner's own reasons, passed on (tasks/open_door.py): seed 3's layout puts the
+    # drill in the arm's way to the lever
+    "goal_in_collision",
+    "start_in_collision",
+    "collision",
 }
 
 
