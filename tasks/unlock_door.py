@@ -1,24 +1,28 @@
 """Task `unlock_door` (ARM-S Table I, "unlock door"): take the key from the table, unlock the door.
 
 The key (robot/fixtures/_door.py, key.xml) lies flat on the table: a 60 x 40 x 25 mm bow and a
-35 mm blade. It is localised like any object (templates + ICP of its model) and taken by a top
-pinch across the bow's 40 mm width (strategy "door_key": finger 3 against fingers 1-2, tips on
-the table — the grasp task's compliant landing, closing and lift), the blade along tool +y.
-Where the key sits in the hand follows from the localised pose at the grasp, corrected by the
-fingers: it sits where they pinch, its flat sides against them.
+65 mm blade with a collar 25 mm from its tip. It is localised like any object (templates + ICP
+of its model) and taken by a top pinch across the bow's 40 mm width (strategy "door_key":
+finger 3 against fingers 1-2, tips on the table — the grasp task's compliant landing, closing
+and lift), the blade along tool +y. Where the key sits in the hand follows from the grasp: along
+the blade from the localised pose, across the fingers from where they pinch (their angles), its
+depth in the hand from the landing on the table (the localised height is off by millimetres),
+its flat sides against the fingers.
 
 The lock is the door's: the frame stands where the building's map has it (its body pose, a
 fixed body), the slot's mouth and orientation on the closed leaf are the door model's
 (`LOCK_SLOT_DOOR_M`; locked, the slot is upright). So the error left is the arm's own
 (encoder offsets, ~0.2 deg a joint: millimetres at the hand) and the key's in the hand
-(localisation, the pinch) — more than the slot's 1 mm clearance. As in the paper (II-F.3):
+(localisation, the pinch) — more than the slot's 1 mm clearance. As in the paper (II-F.3),
+with ONE grasp: the key is inserted and turned in the pinch it was taken with.
 
 1. carry (planned) to a pose with the blade on the slot's axis, 3 cm before the plug, the
-   blade's width upright. The key's 90 deg turn (counter-clockwise facing the door) is only
-   reachable from below: with the palm facing sideways the hand would end above the lock,
-   out of the WAM's reach at that height; so the palm faces up under the lock and the turn
-   brings it to face the door's hinge side. The arm branch is chosen by checking the whole
-   insertion and turn stroke by IK before moving (`unreachable` if no branch makes it);
+   blade's width upright, the palm toward +x (the hand on the robot's side of the lock). The
+   cylinder's 70 deg turn (counter-clockwise facing the door) swings the hand up over the
+   lock about the slot's axis, 12 cm out; the arm follows that arc to ~82 deg (the door's
+   throw and the plug's height are chosen for it, robot/fixtures/_door.py). The arm branch is
+   chosen by checking the whole insertion and turn stroke by IK before moving
+   (`unreachable` if no branch makes it);
 2. two guarded touches of the plug's face with the blade's tip, 12 mm either side of the
    slot (`FaceTouch`): the face's depth and its tilt about the vertical, measured with the
    same kinematics that then inserts, so the key's unknown offset along the blade cancels.
@@ -26,10 +30,11 @@ fixed body), the slot's mouth and orientation on the closed leaf are the door mo
    is nearly symmetric end to end, and ICP at times turns it by pi): the carry, the touches
    and the insertion are tried once more with the key turned in the hand;
 3. compliant insertion with search (`CompliantInsert`): onto the face, a spiral under 2 N
-   until the tip drops into the slot, then pushed to full depth (the shoulder on the plug)
-   with the wrist soft sideways;
-4. the turn (`CompliantTurn`): 95 deg about the slot's axis through the tip, soft sideways so
-   the cylinder's bore sets the axis; the cylinder's stop past 85 deg ends it;
+   until the tip drops into the slot, then pushed to full depth (the collar on the plug)
+   with the wrist soft sideways and in tilt about the tip (a remote centre of compliance);
+4. the turn (`CompliantTurn`): 80 deg about the slot's axis through the tip, soft sideways so
+   the cylinder's bore sets the axis; the cylinder's 70 deg stop ends it (the key rolls
+   ~10 deg in the pinch against the cylinder's friction, so the hand turns further);
 5. let go of the key (it stays in the lock, the door unlocked for `open_door`) and back off.
 
 Tree::
@@ -41,11 +46,10 @@ Tree::
     & (to_lock | (flip_key & to_lock))
     ...  to_lock = plan_unlock & Announce(plan_carry & carry & come_in, "Caution, moving arm")
     ...            & key_in_hand & Announce(touch & insert, "Inserting the key")
-    & let_go & back_off & Announce(plan_regrasp & to_bow & reach_bow, "Caution, moving arm")
-    & Announce(close_on_bow & seat & turn, "Turning the key")
+    & Announce(turn, "Turning the key")
     & Announce(let_go & back_off, "Releasing the key") & judge
 
-Judged on ground truth: the deadbolt withdrawn (the cylinder turned past 85 deg). Failure
+Judged on ground truth: the deadbolt withdrawn (the cylinder turned past 60 deg). Failure
 reasons: ``not_found`` (no door or key in the scene, or the key not localised),
 ``invalid_target`` (the door is not locked, or stands open), ``unreachable`` (no grasp, or no
 arm branch carries the key through insertion and turn), ``planning_failed``, ``no_grasp``
@@ -74,6 +78,7 @@ from pydantic import Field
 from behaviors import Announce, Behavior, Loop, Node
 from robot import World, make_transform, quat_wxyz_to_matrix, solve_ik
 from robot.fixtures import (
+    KEY_BOW_SIZE_M,
     KEY_FULL_DEPTH_M,
     KEY_TIP_KEY_M,
     LOCK_SLOT_DOOR_M,
@@ -81,8 +86,6 @@ from robot.fixtures import (
     Door,
 )
 from robot.manipulation import (
-    FINGER_REACH_M,
-    CompliantGrasp,
     CompliantInsert,
     CompliantTurn,
     FaceTouch,
@@ -114,23 +117,15 @@ STANDOFF_M = 0.03  # the blade's tip this far before the plug's face before the 
 # planned to the standoff swept the hand into the door's lever (the planner ignores the key).
 CARRY_BACK_M = 0.10
 TOUCH_OFFSET_M = 0.012  # the touches, either side of the slot across its narrow side
-TURN_RAD = np.deg2rad(95.0)  # asked of the turn; the cylinder stops it at 90
-TURN_STOP_RAD = np.deg2rad(86.0)  # a turn stalled past this is the cylinder's stop
+# Asked of the turn, past the cylinder's 70 deg stop (robot.fixtures.CYLINDER_UNLOCKED_RAD):
+# the stop, not the arm, ends it. The arm's IK along the turn reaches ~82 deg.
+TURN_RAD = np.deg2rad(80.0)
+TURN_STOP_RAD = np.deg2rad(66.0)  # a turn stalled past this is the cylinder's stop
 BACK_OFF_M = 0.08
-# After inserting, the hand backs off this far (the open fingers clear of the bow, which
-# stands 6 cm out of the plug) before the regrasp: from 5 cm out the regrasp swept the fingers
-# through the bow and knocked the key half out. (Planned with the key as an obstacle, one
-# bench trial hung in the planner's worker: the key is ignored, as in the carry.)
-LET_GO_BACK_M = 0.10
-# The regrasp facing the door: the fingertips this far out of the plug's face, closing on
-# the bow's 40 mm width (the palm then this far plus the open fingers' reach out), from a
-# start REGRASP_APPROACH_M further out.
-REGRASP_TIPS_OUT_M = 0.015
-REGRASP_APPROACH_M = 0.05
+KEY_RISE_M = 0.004  # the bow drawn toward the palm by the closing pinch (see _key_in_hand)
 DROPPED_M = 0.03  # the hand-key distance growing this much in the carry: slipped
 GRASP_FAILURES = {"empty", "slipped", "mislocalized", "no_contact"}
 TOUCH_TIMEOUT_S = 25.0
-SEAT_M = 0.004  # the seating push goes at most this much further in
 INSERT_TIMEOUT_S = 60.0  # the spiral alone takes ~35 s to its 8 mm radius
 TURN_TIMEOUT_S = 15.0
 
@@ -219,11 +214,10 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             mouth = T_slot[:3, 3]
             found = _insertion_branch(world, T_slot, T_tool_key, tip_tool)
             if found is None:
-                return ctx.fail("unreachable", "no arm branch carries the key into the lock")
-            regrasp = _regrasp_branch(world, T_slot)
-            if regrasp is None:
-                return ctx.fail("unreachable", "no arm branch turns the key in the lock")
-            plan.update(found, **regrasp)
+                return ctx.fail(
+                    "unreachable", "no arm branch carries the key into the lock and turns it"
+                )
+            plan.update(found)
             plan.update(
                 T_slot=T_slot, axis=axis, tip_tool=tip_tool, mouth=mouth, T_tool_key=T_tool_key
             )
@@ -307,6 +301,13 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
                 push_N=p.push_N,
                 depth_tol_m=0.0005,
                 bottom_m=KEY_FULL_DEPTH_M - 0.002,
+                # The slot's mouth is a 3 mm, 45 deg funnel: a tip sunk into it is caught (the
+                # spiral pauses, soft sideways) and slides in; past it, it has dropped in.
+                drop_m=0.004,
+                pause_s=1.0,
+                # A remote centre of compliance at the tip (soft in tilt too): the blade 95 mm
+                # out of the pinch, held stiff in tilt, jammed in the slot 5-10 mm short.
+                insert_tilt=True,
             )
 
         def inserted(c: CompliantInsert) -> bool:
@@ -320,56 +321,6 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         return controller_leaf(
             ctx, "insert_key", make, INSERT_TIMEOUT_S, phase="grasp", on_done=inserted
         )
-
-    def regrasp_approach() -> Behavior:
-        def make() -> LinearMove:
-            return LinearMove(g.rr(), plan["o_regrasp"], speed_m_s=0.05, hand=g.hand_open)
-
-        return controller_leaf(ctx, "reach_bow", make, 6.0)
-
-    def regrasp_close() -> Node:
-        def make() -> CompliantGrasp:
-            st = g.strategy
-            return CompliantGrasp(
-                g.rr(),
-                0.0,
-                torque_scale=st.torque_scale,
-                prox_max_rad=np.array(st.prox_max_rad),
-                keep_contact=False,
-            )
-
-        leaf = controller_leaf(ctx, "close_on_bow", make, 6.0, phase="grasp")
-        return leaf | Behavior(lambda: _rename(ctx, {"empty": "no_grasp"}), name="no_regrasp")
-
-    def seat() -> Behavior:
-        """Push the key home with the bow in the door-facing pinch: the first pinch let the
-        key creep back in the fingers under the insertion's push, a few millimetres short of
-        the depth the cylinder needs (its tip then turned the hand, not the cylinder)."""
-
-        def make() -> CompliantInsert:
-            T = world.state().T_world_ee
-            tip_world = plan["mouth"] + KEY_FULL_DEPTH_M * plan["axis"]
-            tip_tool = T[:3, :3].T @ (tip_world - T[:3, 3])
-            s_now = float((T[:3, :3] @ tip_tool + T[:3, 3]) @ plan["axis"])
-            return CompliantInsert(
-                g.rr(),
-                None,  # the fingers keep the grip the close left
-                axis_world=plan["axis"],
-                entry_world=tip_world,
-                tip_tool_m=tip_tool,
-                depth_m=3.0 * SEAT_M,  # from 2 SEAT_M "in" now: SEAT_M further
-                face_s_m=s_now - 2.0 * SEAT_M,  # "in the hole" from the start
-                search=False,
-                drop_m=SEAT_M,
-                bottom_m=0.0,  # any stall is the shoulder on the plug: seated
-                stall_s=0.6,
-            )
-
-        def seated(c: CompliantInsert) -> bool:
-            ctx.result["seat_push_mm"] = float(c.depth_reached_m * 1e3 - 2.0 * SEAT_M * 1e3)
-            return True
-
-        return controller_leaf(ctx, "seat_key", make, 8.0, phase="grasp", on_done=seated)
 
     def turn() -> Behavior:
         def make() -> CompliantTurn:
@@ -448,9 +399,6 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
             & Announce(touch() & insert(), "Inserting the key")
         )
 
-    to_bow = plan_to(
-        ctx, lambda: plan["q_regrasp"], "regrasp_plan", ignore=(KEY,), name="plan_regrasp"
-    )
     return (
         Behavior(check_request, name="check_request")
         & (Announce(Loop(find(), max_attempts=3), "Search for the key") * ready)
@@ -460,13 +408,7 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
         )
         & Announce(grasp_phases(g) | Behavior(no_grasp, name="no_grasp"), "Grasping the key")
         & (to_lock() | (Behavior(flip_key, name="flip_key") & to_lock()))
-        & Behavior(let_go, name="let_go")
-        & back_off(LET_GO_BACK_M, "back_off")
-        & Announce(
-            to_bow & execute(ctx, "regrasp_plan", name="to_bow") & regrasp_approach(),
-            "Caution, moving arm",
-        )
-        & Announce(regrasp_close() & seat() & turn(), "Turning the key")
+        & Announce(turn(), "Turning the key")
         & Announce(
             Behavior(let_go, name="let_go") & back_off(BACK_OFF_M, "retreat"), "Releasing the key"
         )
@@ -499,6 +441,11 @@ def _key_in_hand(world: World, g: GraspRun, T_world_key_loc: np.ndarray) -> np.n
     T = np.linalg.inv(T_close) @ np.asarray(T_world_key_loc, dtype=float)
     st = world.state()
     T[0, 3] = pinch_centre_x_m(st.q_hand_rad, st.joint_names["gripper"])
+    # Its depth in the hand from the landing, not from the localised height (which is off by
+    # up to 6 mm: the blade's tip then missed the 8 mm search): the tips closed on the table,
+    # where the bow's centre lay half its height up, and the pinch drew it KEY_RISE_M toward the
+    # palm (4.2 mm on seed 0, ideal and realistic alike).
+    T[2, 3] = g.rec.z_grasp_m - (world.table_height_m() + 0.5 * KEY_BOW_SIZE_M[2]) - KEY_RISE_M
     # key x along tool +y, key z against tool z (key up, palm down)
     T[:3, :3] = np.column_stack([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
     return T
@@ -530,12 +477,15 @@ def _insertion_branch(
     world: World, T_slot: np.ndarray, T_tool_key: np.ndarray, tip_tool: np.ndarray
 ) -> dict[str, Any] | None:
     """The key-carrying pose before the slot (`T_pre`), the carry's end further out
-    (`T_far`) and an arm configuration there from which the stroke in to full depth stays
-    solvable, or None. The blade's width goes along the slot's
-    width either way round (the key's flat face then faces along the door: the palm sideways)."""
+    (`T_far`) and an arm configuration there from which the stroke in to full depth and the
+    turn after it (`TURN_RAD` about the slot's axis through the tip, counter-clockwise facing
+    the door) stay solvable, or None. The blade's width goes along the slot's width either way
+    round (the key's flat face then faces along the door: the palm sideways); only the palm
+    toward +x, the hand on the robot's side of the lock, swings up through the turn."""
     axis = -T_slot[:3, 1]
     width = T_slot[:3, 0]
     mouth = T_slot[:3, 3]
+    tip_in = mouth + KEY_FULL_DEPTH_M * axis
     for sign in (1.0, -1.0):
         y = sign * width
         R = np.column_stack([axis, y, np.cross(axis, y)]) @ T_tool_key[:3, :3].T
@@ -544,6 +494,10 @@ def _insertion_branch(
             make_transform(R, mouth + s_m * axis - R @ tip_tool)
             for s_m in [far, *np.linspace(-STANDOFF_M - 0.05, KEY_FULL_DEPTH_M, 10)]
         ]
+        T_in = poses[-1]
+        for a in np.linspace(0.0, TURN_RAD, 12)[1:]:
+            Rr = rotation_about_axis(-axis, a)
+            poses.append(make_transform(Rr @ T_in[:3, :3], Rr @ (T_in[:3, 3] - tip_in) + tip_in))
         q = _ik_stroke(world, poses)
         if q is not None:
             T_pre = make_transform(R, mouth - STANDOFF_M * axis - R @ tip_tool)
@@ -551,34 +505,11 @@ def _insertion_branch(
     return None
 
 
-def _regrasp_branch(world: World, T_slot: np.ndarray) -> dict[str, Any] | None:
-    """The regrasp facing the door (tool z along the slot's axis through the key, tool x
-    across the slot: finger 3 against fingers 1-2 across the bow's 25 mm thickness, 1 and 2
-    then either side of its middle; across the 40 mm width they passed either side of the
-    25 mm bow and closed on nothing) and an arm configuration
-    from which the approach, and the 95 deg turn about the axis after it, stay solvable."""
-    axis = -T_slot[:3, 1]
-    x = T_slot[:3, 2]
-    R = np.column_stack([x, np.cross(axis, x), axis])
-    out_m = REGRASP_TIPS_OUT_M + FINGER_REACH_M  # the palm's face out of the plug's face
-    o_grasp = T_slot[:3, 3] - out_m * axis
-    o_pre = o_grasp - REGRASP_APPROACH_M * axis
-    poses = [make_transform(R, o_pre + f * (o_grasp - o_pre)) for f in np.linspace(0, 1, 4)]
-    poses += [
-        make_transform(rotation_about_axis(-axis, a) @ R, o_grasp)
-        for a in np.linspace(0.0, TURN_RAD, 12)[1:]
-    ]
-    q = _ik_stroke(world, poses)
-    if q is None:
-        return None
-    return {"q_regrasp": q, "T_regrasp_pre": poses[0], "o_regrasp": o_grasp}
-
-
 TASK = Task(
     "unlock_door",
     "Unlock door",
     "ARM-S Table I: find the key on the table and grasp it, carry it to the door's lock, find "
-    "the plug's face by guarded touches, insert the key by a compliant search, turn it 90 deg "
+    "the plug's face by guarded touches, insert the key by a compliant search, turn it 70 deg "
     "and let go; judged on ground truth (deadbolt withdrawn).",
     UnlockDoorParams,
     build,
