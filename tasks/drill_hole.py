@@ -79,8 +79,9 @@ from robot.manipulation import (
     DrillPress,
     HandCommand,
     LinearMove,
+    Rehearsal,
     TriggerSqueeze,
-    natural_ik,
+    rehearsed_configuration,
 )
 from robot.perception import Localization, PerceptionError, find_red_dot
 from robot.planning import ResolvedRate, arm_chain
@@ -263,6 +264,16 @@ def _face_edges(x: np.ndarray, c: float, half: float) -> tuple[float, float]:
     return lo, hi
 
 
+def _why(r: Rehearsal | None) -> str:
+    """Why no configuration passed its rehearsal, for a failure's detail."""
+    if r is None:
+        return " (no collision-free IK solution)"
+    return (
+        f" (best rehearsal: {r.margin_rad:.2f} rad from a joint limit, "
+        f"{r.off_line_m * 1e3:.1f} mm off its line)"
+    )
+
+
 class _Renamed:
     """A primitive whose failures this task reports under one reason of its own list (the
     primitive's own reason stays in the detail)."""
@@ -390,10 +401,23 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             R = capture_rotation(a)
             p_back = T[:3, :3] @ np.array([BACK_X_M, 0.0, APPROACH_Z_M]) + T[:3, 3]
             pre = make_transform(R, p_back - STANDOFF_M * a)
-            touch = make_transform(R, p_back + 0.01 * a)
-            if natural_ik(world, pre) is None or natural_ik(world, touch) is None:
-                return ctx.fail("unreachable", f"no arm pose behind the drill's grip at {p_back}")
+            # The capture's guarded moves and the lift, rehearsed on the arm's kinematics:
+            # the pre-capture configuration is one from which they stay clear of the limits.
+            moves = [
+                (STANDOFF_M + 0.02) * a,
+                -0.01 * a,
+                np.array([0.0, 0.0, -0.03]),
+                0.015 * a,
+                np.array([0.0, 0.0, LIFT_M]),
+            ]
+            q_pre, why = rehearsed_configuration(world, pre, moves)
+            if q_pre is None:
+                return ctx.fail(
+                    "unreachable", f"no arm pose behind the drill's grip at {p_back}{_why(why)}"
+                )
             bb["drill_pose"], bb["approach"], bb["R_capture"], bb["pre_capture"] = T, a, R, pre
+            bb["pre_capture_q"] = q_pre
+            touch = make_transform(R, p_back + 0.01 * a)
             bb["grasp_pose"] = touch.tolist()  # the console draws it as the target pose
         return True
 
@@ -454,10 +478,18 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         return make_transform(R, tip - R @ np.asarray(bb["tip_tool"]))
 
     def plan_hover() -> bool:
-        T = hover_pose()
-        if natural_ik(world, T) is None:
-            return ctx.fail("unreachable", f"no arm pose holds the bit over the dot at {T[:3, 3]}")
-        bb["hover"] = T
+        with ctx.phase("planning"):
+            T = hover_pose()
+            # The press (down past the hover by the feed and a margin) and the withdrawal.
+            down = HOVER_M + p.depth_m + 0.015
+            moves = [np.array([0.0, 0.0, -down]), np.array([0.0, 0.0, down + WITHDRAW_M])]
+            q, why = rehearsed_configuration(world, T, moves, ignore=DRILL_BODIES)
+            if q is None:
+                return ctx.fail(
+                    "unreachable",
+                    f"no arm pose holds the bit over the dot at {T[:3, 3]}{_why(why)}",
+                )
+            bb["hover"], bb["hover_q"] = T, q
         return True
 
     # -- the trigger ----------------------------------------------------------------------------
@@ -530,6 +562,20 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         xy = np.asarray(run["put_down_xy"])
         z = float(run["put_down_z"]) + LIFT_M  # type: ignore[arg-type]
         return make_transform(np.asarray(bb["R_capture"]), np.array([xy[0], xy[1], z]))
+
+    def plan_place() -> bool:
+        with ctx.phase("planning"):
+            T = above_place()
+            a = np.asarray(bb["approach"])
+            moves = [
+                np.array([0.0, 0.0, -(LIFT_M - DOWN_BELOW_M + 0.03)]),
+                -0.08 * a + np.array([0.0, 0.0, 0.05]),
+            ]
+            q, why = rehearsed_configuration(world, T, moves, ignore=DRILL_BODIES)
+            if q is None:
+                return ctx.fail("unreachable", f"no arm pose over the drill's place{_why(why)}")
+            bb["place_q"] = q
+        return True
 
     def lower() -> LinearMove:
         xy = np.asarray(run["put_down_xy"])
@@ -617,7 +663,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
     # The block is a fixed part of the scene, as the table is: where to look is known.
     lumber_top = world.body_pose(LUMBER)[:3, 3] if LUMBER in world.body_names() else np.zeros(3)
     ready = move_joints_skill(ctx, world.home_configuration(), name="move_to_ready")
-    approach = plan_to(ctx, lambda: np.asarray(bb["pre_capture"]), "capture_plan") & execute(
+    approach = plan_to(ctx, lambda: np.asarray(bb["pre_capture_q"]), "capture_plan") & execute(
         ctx, "capture_plan", name="approach"
     )
     capture = controller_leaf(
@@ -629,7 +675,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
 
     transfer = (
         Behavior(plan_hover, name="plan_over_dot")
-        & plan_to(ctx, lambda: np.asarray(bb["hover"]), "hover_plan", ignore=DRILL_BODIES)
+        & plan_to(ctx, lambda: np.asarray(bb["hover_q"]), "hover_plan", ignore=DRILL_BODIES)
         & (execute(ctx, "hover_plan", name="over_dot") | near(hover_target, "near_dot"))
     )
     hear = hear_drill_speed_skill(ctx, p.listen_s, expect="high")
@@ -645,7 +691,8 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         ctx, "drill", make_drill, DRILL_TIMEOUT_S, phase="grasp", on_done=drilled
     )
     put_down = (
-        plan_to(ctx, above_place, "place_plan", ignore=DRILL_BODIES)
+        Behavior(plan_place, name="plan_place")
+        & plan_to(ctx, lambda: np.asarray(bb["place_q"]), "place_plan", ignore=DRILL_BODIES)
         & (execute(ctx, "place_plan", name="over_place") | near(above_place, "near_place"))
         & move("lower", lower)
         & controller_leaf(ctx, "set_down", set_down, MOVE_TIMEOUT_S, phase="grasp")

@@ -11,6 +11,8 @@ the base, capture the shaft), `TriggerSqueeze` and `DrillPress` (feed the bit a 
 `FaceTouch` (guarded touches that fix a face's depth and tilt) and
 `CompliantInsert` (peg-in-hole: guarded approach, spiral search, compliant push to depth),
 `CompliantTurn` (a held key turned about its hole's axis, soft sideways).
+`rehearse_moves` dry-runs straight tool moves on the arm's kinematics (will the servo follow
+them from this configuration?); `rehearsed_configuration` picks an IK solution that passes.
 `STRATEGIES` holds one `GraspStrategy` per bench object; `grasp_frame` turns a localised pose
 into pre-grasp and grasp tool poses; `grasp_candidates` ranks them by how the arm reaches them
 (`natural_ik`: the shoulder-forward branch).
@@ -33,6 +35,7 @@ from ._compliant import (
 )
 from ._insert import CompliantInsert, CompliantTurn, FaceTouch, face_basis
 from ._press import CompliantPress
+from ._rehearse import Rehearsal, rehearse_moves, rehearsed_configuration
 from ._strategies import (
     FINGER_REACH_M,
     STRATEGIES,
@@ -63,6 +66,7 @@ __all__ = [
     "GraspStrategy",
     "HandCommand",
     "LinearMove",
+    "Rehearsal",
     "TriggerSqueeze",
     "face_basis",
     "finger_pressure",
@@ -71,6 +75,8 @@ __all__ = [
     "natural_ik",
     "object_mass_kg",
     "reachable_above",
+    "rehearse_moves",
+    "rehearsed_configuration",
     "strategy_for",
     "tool_force_world",
     "top_hand_rotation",

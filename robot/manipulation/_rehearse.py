@@ -1,0 +1,133 @@
+"""Kinematic dry runs of straight tool moves: will the arm follow them from a configuration?
+
+An IK solution for a move's start and one for its end do not make the move possible: the
+resolved-rate servo that drives a guarded move follows the tool's line from where the arm is,
+and the arm's redundancy takes it where its null-space drift goes. Started near a wrist limit,
+the drill's capture ran joint 5 into its stop halfway to the grip; the hand then turned off
+its line and finger 2 landed on the grip instead of the battery. `rehearse_moves` runs the
+same resolved-rate law on the arm's kinematics alone (no physics, no contacts) along the
+moves, so a task can pick, of several IK solutions, one from which its moves stay clear of the
+limits, before it commits the arm.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from .._ik import pose_error
+from .._spatial import FloatArray
+from ..planning import Planner, ResolvedRate, ik_solutions
+from ._candidates import natural_ik
+
+if TYPE_CHECKING:
+    from .._world import World
+
+
+@dataclass(frozen=True)
+class Rehearsal:
+    """The outcome of a dry run: the smallest distance of any joint from its limits along the
+    way [rad] (negative: a joint would have been driven past its stop), the largest position
+    and orientation error from the moves' lines [m, rad], and the final configuration."""
+
+    margin_rad: float
+    off_line_m: float
+    off_rot_rad: float
+    q_end_rad: FloatArray
+
+    def ok(self, margin_rad: float = 0.05, line_m: float = 0.003, rot_rad: float = 0.03) -> bool:
+        return (
+            self.margin_rad >= margin_rad
+            and self.off_line_m <= line_m
+            and self.off_rot_rad <= rot_rad
+        )
+
+
+def rehearse_moves(
+    rr: ResolvedRate,
+    q_start_rad: FloatArray,
+    moves_m: Sequence[FloatArray],
+    *,
+    speed_m_s: float = 0.03,
+    tick_s: float = 0.02,
+    k_pos_1_s: float = 3.0,
+    k_rot_1_s: float = 2.0,
+) -> Rehearsal:
+    """Move the tool from its pose at `q_start_rad` along each displacement of `moves_m` in turn
+    (world frame [m]; the orientation held as it starts) at `speed_m_s`, by `rr`'s law at the
+    primitives' tick, the joints stopped at their limits as the real ones are."""
+    chain = rr.chain
+    lo, hi = np.asarray(chain.q_lower, float), np.asarray(chain.q_upper, float)
+    q = np.clip(np.asarray(q_start_rad, dtype=float).copy(), lo, hi)
+    T0 = chain.ee_pose(q)[0]
+    p_ref = T0[:3, 3].copy()
+    margin = float(np.min(np.minimum(q - lo, hi - q)))
+    off_line = off_rot = 0.0
+    for d in moves_m:
+        d = np.asarray(d, dtype=float)
+        n = max(1, int(np.ceil(float(np.linalg.norm(d)) / (speed_m_s * tick_s))))
+        # The commanded joint velocity can drive a joint into its stop: measure how far past
+        # before clipping, as the real joint's limit would stop it there.
+        for _ in range(n):
+            p_ref = p_ref + d / n
+            T = chain.ee_pose(q)[0]
+            e = pose_error(T, T0)
+            e[:3] = p_ref - T[:3, 3]
+            twist = np.concatenate([d / n / tick_s + k_pos_1_s * e[:3], k_rot_1_s * e[3:]])
+            q_next = q + rr.joint_velocity(q, twist) * tick_s
+            margin = min(margin, float(np.min(np.minimum(q_next - lo, hi - q_next))))
+            q = np.clip(q_next, lo, hi)
+        # Settle on the move's end before measuring how far off its line the tool ended.
+        for _ in range(10):
+            T = chain.ee_pose(q)[0]
+            e = pose_error(T, T0)
+            e[:3] = p_ref - T[:3, 3]
+            q_next = (
+                q
+                + rr.joint_velocity(q, np.concatenate([k_pos_1_s * e[:3], k_rot_1_s * e[3:]]))
+                * tick_s
+            )
+            margin = min(margin, float(np.min(np.minimum(q_next - lo, hi - q_next))))
+            q = np.clip(q_next, lo, hi)
+        T = chain.ee_pose(q)[0]
+        e = pose_error(T, T0)
+        off_line = max(off_line, float(np.linalg.norm(p_ref - T[:3, 3])))
+        off_rot = max(off_rot, float(np.linalg.norm(e[3:])))
+    return Rehearsal(margin, off_line, off_rot, q)
+
+
+def rehearsed_configuration(
+    world: World,
+    T_world_tool: FloatArray,
+    moves_m: Sequence[FloatArray],
+    *,
+    ignore: Sequence[str] = (),
+    margin_rad: float = 0.05,
+    n_seeds: int = 24,
+) -> tuple[FloatArray | None, Rehearsal | None]:
+    """An arm configuration at `T_world_tool`, free of the scene (`ignore`: bodies that do not
+    count, e.g. a held tool), from which `moves_m` rehearse clear of the joint limits by
+    `margin_rad` (`Rehearsal.ok`); and its rehearsal. Tried in order: the natural branch
+    (`natural_ik`), then the planner's IK solutions best first. None (and the best rehearsal
+    seen, by its margin) when no candidate passes."""
+    planner = Planner.from_world(world, ignore=tuple(ignore), rng=world.seed)
+    sc = planner.scene
+    rr = ResolvedRate(sc.chain)
+    q_now = np.clip(world.state().q_arm_rad, sc.q_lower, sc.q_upper)
+    cands: list[FloatArray] = []
+    q_nat = natural_ik(world, T_world_tool)
+    if q_nat is not None and not sc.checker.in_collision(q_nat):
+        cands.append(np.asarray(q_nat, dtype=float))
+    goals, _ = ik_solutions(sc, np.asarray(T_world_tool, float), q_now, planner.rng, n_seeds)
+    cands += [g.q_arm_rad for g in goals]
+    best: Rehearsal | None = None
+    for q in cands:
+        r = rehearse_moves(rr, q, moves_m)
+        if r.ok(margin_rad):
+            return q, r
+        if best is None or r.margin_rad > best.margin_rad:
+            best = r
+    return None, best
