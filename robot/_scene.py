@@ -236,12 +236,10 @@ def place_objects(
                 rp.facing_rad,
                 float(np.arctan2(R0[1, 0], R0[0, 0])),
             )
-        nominal[name] = (
-            data.xpos[bid].copy(),
-            data.xquat[bid].copy(),
-            object_footprint(model, data, bid, with_bodies),
-            reach,
-        )
+        fp = object_footprint(model, data, bid, with_bodies)
+        if rp is not None and rp.clear_obj_m is not None:
+            fp = _with_clearance(fp, data.xmat[bid].reshape(3, 3), rp.clear_obj_m)
+        nominal[name] = (data.xpos[bid].copy(), data.xquat[bid].copy(), fp, reach)
     if not randomize or not objects:
         return [Placement(n, nominal[n][0], nominal[n][1]) for n in objects]
     placed = tuple(o for o in objects if o not in carried)
@@ -273,6 +271,18 @@ def place_objects(
     raise ConfigurationError(
         f"could not place {len(objects)} objects without overlap; use fewer objects"
     )
+
+
+def _with_clearance(
+    fp: Footprint, R0: FloatArray, box_obj_m: tuple[float, float, float, float]
+) -> Footprint:
+    """The footprint grown to cover a box given in the object's frame (at its rest pose R0):
+    the bounds of the footprint and of the box's corners, world-aligned as footprints are."""
+    x_lo, x_hi, y_lo, y_hi = box_obj_m
+    corners = np.array([[x, y, 0.0] for x in (x_lo, x_hi) for y in (y_lo, y_hi)]) @ R0.T
+    lo = np.minimum(fp.center_xy_m - fp.half_xy_m, corners[:, :2].min(axis=0))
+    hi = np.maximum(fp.center_xy_m + fp.half_xy_m, corners[:, :2].max(axis=0))
+    return Footprint((lo + hi) / 2.0, (hi - lo) / 2.0)
 
 
 def _try_layout(

@@ -197,14 +197,29 @@ class ReachPoint:
     (lo, hi) lays it as a person sets a tool down for the robot: the object's x axis at lo..hi
     [rad] (counter-clockwise) from the bearing of the object from the arm's shoulder, drawn
     uniformly from the same seeded draw, so every other object's pose is unchanged.
+
+    `clear_obj_m`: None, or a box (x_lo, x_hi, y_lo, y_hi) [m] in the object's frame that the
+    layout keeps as free as the object itself (no other object, no fixture's keep-out in it):
+    the room the hand needs to come in, e.g. behind a tool's grip. It joins the object's
+    footprint for the layout only.
     """
 
     object: str
     point_obj_m: tuple[float, float] = (0.0, 0.0)
     reach_m: float | None = None
     facing_rad: tuple[float, float] | None = None
+    clear_obj_m: tuple[float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
+        if self.clear_obj_m is not None:
+            x_lo, x_hi, y_lo, y_hi = self.clear_obj_m
+            if not (
+                all(np.isfinite(v) for v in self.clear_obj_m) and x_lo < x_hi and y_lo < y_hi
+            ):
+                raise ConfigurationError(
+                    f"ReachPoint {self.object!r}: clear_obj_m must be finite (x_lo, x_hi, "
+                    f"y_lo, y_hi) with x_lo < x_hi and y_lo < y_hi, got {self.clear_obj_m}"
+                )
         if self.facing_rad is not None:
             lo, hi = self.facing_rad
             if not (-np.pi <= lo <= hi <= np.pi):

@@ -38,6 +38,13 @@ DRILL_GRIP_REACH_M = 0.70
 # over-the-dot poses by natural_ik, 25 table positions per 10 deg): every pose reachable for
 # |angle| in 50-90 deg, 0 % at 0 +- 10 deg, 12 % at 130 deg; a free yaw left ~30 % unreachable.
 DRILL_FACING_RAD = (math.radians(50.0), math.radians(90.0))
+# The capture comes in along the drill's x from behind its grip: the open hand (palm r 4.8 cm,
+# knuckles proud of it) starts 14 cm behind the grip's back with the wrist and F/T sensor
+# another 10 cm behind it, and comes down 2-3 cm onto the battery. With only the drill's own
+# footprint kept free, the phone or the flashlight lay in that corridor and the door's wall
+# beside its end in 5 of ideal seeds 0-14 (pre-capture poses in collision, a hand that touched
+# the phone instead of the grip). The layout keeps this box in the drill's frame free too.
+DRILL_CLEAR_OBJ_M = (DRILL_GRIP_OBJ_M[0] - 0.28, DRILL_GRIP_OBJ_M[0], -0.065, 0.065)
 
 MANIP = SceneSpec(
     name="manip",
@@ -72,7 +79,11 @@ MANIP = SceneSpec(
         ReachPoint("phone", PHONE_SLOT_OBJ_M, reach_m=PHONE_SLOT_REACH_M),
         ReachPoint("door_key", KEY_GRIP_KEY_M[:2], reach_m=DOOR_KEY_REACH_M),
         ReachPoint(
-            "drill", DRILL_GRIP_OBJ_M, reach_m=DRILL_GRIP_REACH_M, facing_rad=DRILL_FACING_RAD
+            "drill",
+            DRILL_GRIP_OBJ_M,
+            reach_m=DRILL_GRIP_REACH_M,
+            facing_rad=DRILL_FACING_RAD,
+            clear_obj_m=DRILL_CLEAR_OBJ_M,
         ),
     ),
 )
