@@ -213,9 +213,7 @@ class ReachPoint:
     def __post_init__(self) -> None:
         if self.clear_obj_m is not None:
             x_lo, x_hi, y_lo, y_hi = self.clear_obj_m
-            if not (
-                all(np.isfinite(v) for v in self.clear_obj_m) and x_lo < x_hi and y_lo < y_hi
-            ):
+            if not (all(np.isfinite(v) for v in self.clear_obj_m) and x_lo < x_hi and y_lo < y_hi):
                 raise ConfigurationError(
                     f"ReachPoint {self.object!r}: clear_obj_m must be finite (x_lo, x_hi, "
                     f"y_lo, y_hi) with x_lo < x_hi and y_lo < y_hi, got {self.clear_obj_m}"

@@ -11,7 +11,8 @@ Tree::
     & Announce(capture, "Capturing the drill")           touch shaft, touch base, capture shaft
     & Announce(lift & check_held, "Lifting the drill")
     & Announce(plan_to(over the dot) & execute, "Bringing the drill over the red dot")
-    & Announce(Loop(squeeze & settle & hear("high"), max_squeezes) | no_high_speed,
+    & Announce(Loop(squeeze & settle & hear("high") & hear("high"), max_squeezes)
+               | no_high_speed,
                "Squeezing the trigger")
     & Announce(drill, "Drilling")                        guarded touch, then fed 2 cm by force
     & Announce(withdraw & release_trigger, "Withdrawing the bit")
@@ -119,6 +120,7 @@ STANDOFF_M = 0.14  # the pre-capture pose: the palm this far behind the grip (op
 GUARD_M = 0.03  # the approach slows this far short of the perceived grip
 LIFT_M = 0.12
 HOVER_M = 0.03  # the bit tip this far above the dot before the press
+ABOVE_DOT_M = 0.12  # the planned transfer ends this far above the hover (see `transfer`)
 NEAR_M = 0.01  # a planned move ending this close to its goal (a loaded arm's sag) arrived
 WITHDRAW_M = 0.10  # the withdrawal lifts the hand this far over the hover pose
 DOWN_BELOW_M = 0.015  # the put-down lowers the drill to this far above its place, then guards
@@ -480,17 +482,28 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
     def plan_hover() -> bool:
         with ctx.phase("planning"):
             T = hover_pose()
-            # The press (down past the hover by the feed and a margin) and the withdrawal.
+            T_above = T.copy()
+            T_above[2, 3] += ABOVE_DOT_M
+            # Down to the hover, the press (past the hover by the feed and a margin) and the
+            # withdrawal, rehearsed from the pose the planned transfer ends at.
             down = HOVER_M + p.depth_m + 0.015
-            moves = [np.array([0.0, 0.0, -down]), np.array([0.0, 0.0, down + WITHDRAW_M])]
-            q, why = rehearsed_configuration(world, T, moves, ignore=DRILL_BODIES)
+            moves = [
+                np.array([0.0, 0.0, -ABOVE_DOT_M]),
+                np.array([0.0, 0.0, -down]),
+                np.array([0.0, 0.0, down + WITHDRAW_M]),
+            ]
+            q, why = rehearsed_configuration(world, T_above, moves, ignore=DRILL_BODIES)
             if q is None:
                 return ctx.fail(
                     "unreachable",
                     f"no arm pose holds the bit over the dot at {T[:3, 3]}{_why(why)}",
                 )
-            bb["hover"], bb["hover_q"] = T, q
+            bb["hover"], bb["above_dot"], bb["above_dot_q"] = T, T_above, q
         return True
+
+    def down_to_dot() -> LinearMove:
+        T = np.asarray(bb["hover"])
+        return LinearMove(_rr(ctx), T[:3, 3], hand=hold(), speed_m_s=0.05, R_goal=T[:3, :3])
 
     # -- the trigger ----------------------------------------------------------------------------
     def squeeze() -> Generator[None, None, bool]:
@@ -670,18 +683,26 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         ctx, "capture", make_capture, CAPTURE_TIMEOUT_S, phase="grasp", on_done=captured
     )
 
-    def hover_target() -> np.ndarray:
-        return np.asarray(bb["hover"])
+    def above_target() -> np.ndarray:
+        return np.asarray(bb["above_dot"])
 
+    # The planner does not see the held drill: the transfer ends high over the dot (a path
+    # ending at the hover swept the bit across the block's top and knocked the drill 14 deg
+    # round in the hand), and a straight move takes the bit down to the hover.
     transfer = (
         Behavior(plan_hover, name="plan_over_dot")
-        & plan_to(ctx, lambda: np.asarray(bb["hover_q"]), "hover_plan", ignore=DRILL_BODIES)
-        & (execute(ctx, "hover_plan", name="over_dot") | near(hover_target, "near_dot"))
+        & plan_to(ctx, lambda: np.asarray(bb["above_dot_q"]), "hover_plan", ignore=DRILL_BODIES)
+        & (execute(ctx, "hover_plan", name="over_dot") | near(above_target, "near_dot"))
+        & move("down_to_dot", down_to_dot)
     )
     hear = hear_drill_speed_skill(ctx, p.listen_s, expect="high")
+    # High is taken once heard in two windows running: one window over the motor's start (the
+    # trigger just past its dead band) was once classified high at 340 rpm, and the bit then
+    # pressed a drill turning in the low band until it stalled.
+    confirm = hear_drill_speed_skill(ctx, p.listen_s, expect="high", name="confirm_high")
     squeeze_until_high = (
         Loop(
-            Behavior(squeeze, name="squeeze_trigger") & hear,
+            Behavior(squeeze, name="squeeze_trigger") & hear & confirm,
             max_attempts=p.max_squeezes,
             name="squeeze_until_high",
         )

@@ -16,6 +16,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import mujoco
 import numpy as np
 
 from .._ik import pose_error
@@ -52,13 +53,15 @@ def rehearse_moves(
     moves_m: Sequence[FloatArray],
     *,
     speed_m_s: float = 0.03,
-    tick_s: float = 0.02,
+    tick_s: float = 0.1,
     k_pos_1_s: float = 3.0,
     k_rot_1_s: float = 2.0,
 ) -> Rehearsal:
     """Move the tool from its pose at `q_start_rad` along each displacement of `moves_m` in turn
-    (world frame [m]; the orientation held as it starts) at `speed_m_s`, by `rr`'s law at the
-    primitives' tick, the joints stopped at their limits as the real ones are."""
+    (world frame [m]; the orientation held as it starts) at `speed_m_s`, by `rr`'s law, the
+    joints stopped at their limits as the real ones are. The null-space drift per metre is the
+    servo's at that speed whatever `tick_s`: a coarser tick than the primitives' 0.02 s
+    (3 mm steps at 0.1 s) keeps a rehearsal to a fifth of a second."""
     chain = rr.chain
     lo, hi = np.asarray(chain.q_lower, float), np.asarray(chain.q_upper, float)
     q = np.clip(np.asarray(q_start_rad, dtype=float).copy(), lo, hi)
@@ -106,13 +109,14 @@ def rehearsed_configuration(
     *,
     ignore: Sequence[str] = (),
     margin_rad: float = 0.05,
-    n_seeds: int = 24,
+    n_seeds: int = 96,
 ) -> tuple[FloatArray | None, Rehearsal | None]:
     """An arm configuration at `T_world_tool`, free of the scene (`ignore`: bodies that do not
     count, e.g. a held tool), from which `moves_m` rehearse clear of the joint limits by
     `margin_rad` (`Rehearsal.ok`); and its rehearsal. Tried in order: the natural branch
-    (`natural_ik`), then the planner's IK solutions best first. None (and the best rehearsal
-    seen, by its margin) when no candidate passes."""
+    (`natural_ik`), then the planner's IK solutions nearest the arm's configuration first (a
+    far one swings the wrist through turns the tracking may not follow near the table). None
+    (and the best rehearsal seen, by its margin) when no candidate passes."""
     planner = Planner.from_world(world, ignore=tuple(ignore), rng=world.seed)
     sc = planner.scene
     rr = ResolvedRate(sc.chain)
@@ -122,12 +126,44 @@ def rehearsed_configuration(
     if q_nat is not None and not sc.checker.in_collision(q_nat):
         cands.append(np.asarray(q_nat, dtype=float))
     goals, _ = ik_solutions(sc, np.asarray(T_world_tool, float), q_now, planner.rng, n_seeds)
-    cands += [g.q_arm_rad for g in goals]
+    cands += sorted((g.q_arm_rad for g in goals), key=lambda q: float(np.max(np.abs(q - q_now))))
+    touches = _SceneTouch(world, sc.checker.robot_geoms, ignore)
     best: Rehearsal | None = None
     for q in cands:
+        if touches(q):
+            continue
         r = rehearse_moves(rr, q, moves_m)
         if r.ok(margin_rad):
             return q, r
         if best is None or r.margin_rad > best.margin_rad:
             best = r
     return None, best
+
+
+class _SceneTouch:
+    """Whether the arm at a configuration touches anything in the scene as the simulation
+    collides it: the planner's environment leaves out fixtures' moving parts (collision bit 4:
+    the stapler's arm), which an elbow coming down beside them still hits."""
+
+    def __init__(self, world: World, robot_geoms: FloatArray, ignore: Sequence[str]) -> None:
+        self.m = world.mj_model
+        self.d = world.clone_data()
+        self.adr = world.robot_qpos_addresses[world.robot_spec.arm_slice]
+        self.robot = np.zeros(self.m.ngeom, dtype=bool)
+        self.robot[np.asarray(robot_geoms, dtype=int)] = True
+        skip = {mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_BODY, n) for n in ignore}
+        self.skip = np.isin(self.m.geom_bodyid, sorted(skip))
+
+    def __call__(self, q_arm_rad: FloatArray) -> bool:
+        m, d = self.m, self.d
+        d.qpos[self.adr] = q_arm_rad
+        mujoco.mj_kinematics(m, d)
+        mujoco.mj_collision(m, d)
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g1, g2 = int(c.geom1), int(c.geom2)
+            if self.robot[g1] == self.robot[g2] or self.skip[g1] or self.skip[g2]:
+                continue
+            if float(c.dist) < 0.0:
+                return True
+        return False
