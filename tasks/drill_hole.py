@@ -446,6 +446,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             capture_fingers_rad=np.round(prim.prox_at_contact, 3).tolist(),
             shaft_contact_m=np.round(prim.shaft_contact_m, 4).tolist(),
             base_contact_z_m=round(prim.base_contact_z_m, 4),
+            side_shift_mm=None if prim.side_shift_m is None else round(prim.side_shift_m * 1e3, 1),
         )
         run["put_down_z"] = float(world.state().T_world_ee[2, 3])
         run["put_down_xy"] = world.state().T_world_ee[:2, 3].copy()

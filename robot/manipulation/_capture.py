@@ -8,16 +8,25 @@ open. Each step is a guarded move that replaces a perceived coordinate by a felt
 1. ``touch_shaft``: the open hand moves along the approach direction until the wrist F/T
    feels the grip push back (`contact_N`): the drill's position along the approach (in the
    table plane) is now known to the contact, not to perception's centimetre;
-2. ``touch_base``: the hand backs off the grip by `backoff_m` (its knuckles, proud of the
-   palm, then clear the grip's sides), finger 2 (the bottom finger) curls to lie over the
-   battery beside the grip, and the hand moves down until the finger lands on the battery's
-   top (the vertical F/T force rises): the trigger's height relative to the hand is now
-   known — it is where finger 1 lies;
-3. ``capture``: the palm goes back onto the grip (``press_back``, a guarded move again) and
+2. ``touch_sides``: the hand backs off the grip by `backoff_m` (its knuckles, proud of the
+   palm, then clear the grip's sides) and moves sideways (across the approach, in the table
+   plane) until the open fingers on one side touch the grip's side (the lateral F/T force
+   rises), then back the other way until the opposite finger touches the grip's other side;
+   the open fingers stand symmetrically about the palm's centre, so the grip's centre lies
+   midway between the two hand positions, and the hand moves there (``centre``): the
+   drill's position across the approach is now known to the contacts too (a perception
+   error of several mm there used to be carried into the press: the palm off the grip's
+   middle turned the drill in the grasp);
+3. ``touch_base``: finger 2 (the bottom finger) curls to lie over the battery beside the
+   grip, and the hand moves down until the finger lands on the battery's top (the vertical
+   F/T force rises): the trigger's height relative to the hand is now known — it is where
+   finger 1 lies;
+4. ``capture``: the palm goes back onto the grip (``press_back``, a guarded move again) and
    the fingers close (finger 3 and 2 with the squeeze torque, finger 1 short of the trigger);
    done once every finger has stopped.
 
-Failures: ``no_contact`` (the approach went `max_approach_m` without touching), ``no_base``
+Failures: ``no_contact`` (the approach went `max_approach_m` without touching), ``no_side``
+(a sideways move went `side_gap_m` + `side_search_m` without touching the grip), ``no_base``
 (the descent went `max_descent_m` without the finger landing), ``empty`` (a finger closed on
 nothing: the grip was not between the fingers).
 """
@@ -72,6 +81,10 @@ class DrillCapture(_Primitive):
         torque_scale: float = 1.0,
         settle_s: float = 0.4,
         tick_s: float = 0.02,
+        side_gap_m: float | None = 0.03,
+        side_search_m: float = 0.02,
+        side_guard_m: float = 0.012,
+        side_contact_N: float = 2.5,
     ) -> None:
         super().__init__(rr)
         a = np.asarray(approach_world, dtype=float)
@@ -79,6 +92,16 @@ class DrillCapture(_Primitive):
         if not (np.all(np.isfinite(a)) and np.linalg.norm(a) > 1e-6):
             raise ValueError(f"approach_world must be a finite horizontal direction, got {a}")
         self.a = a / np.linalg.norm(a)
+        # Across the approach in the table plane (the tool's x for the capture rotation).
+        self.side = np.array([-self.a[1], self.a[0], 0.0])
+        if side_gap_m is not None and not (np.isfinite(side_gap_m) and side_gap_m > 0):
+            raise ValueError(f"side_gap_m must be None or finite and > 0, got {side_gap_m}")
+        self.side_gap_m, self.side_search_m = side_gap_m, side_search_m
+        self.side_guard_m, self.side_contact_N = side_guard_m, side_contact_N
+        self.side_contacts_m: list[float] = []  # hand positions along `side` at the touches
+        self.side_shift_m: float | None = None  # how far the hand moved to the grip's middle
+        self._side0 = self._s_start = 0.0
+        self._side_goal = 0.0
         self.speed_m_s, self.contact_N, self.base_contact_N = speed_m_s, contact_N, base_contact_N
         self.fast_m_s, self.fast_for_m = fast_m_s, fast_for_m
         self.max_approach_m, self.max_descent_m = max_approach_m, max_descent_m
@@ -183,11 +206,15 @@ class DrillCapture(_Primitive):
             # Off the grip by `backoff_m`: the knuckles, proud of the palm, then clear the
             # grip's sides, so nothing rubs on the drill on the way down but finger 2.
             if travelled >= self.backoff_m:
-                self._next("close_bottom", T)
+                self._next("side_a" if self.side_gap_m is not None else "close_bottom", T)
+                self._side0 = self._side_push(self.side)
+                self._s_start = float(T[:3, 3] @ self.side)
                 return Command(np.zeros(7), self._hand(self._target))
             return Command(
                 self._move(state, T, -0.5 * self.speed_m_s * self.a), self._hand(self._target)
             )
+        if self.phase in ("side_a", "side_b", "centre"):
+            return self._sides(state, T, travelled)
         if self.phase == "close_bottom":
             # Finger 2 curls to lie over the battery, beside the grip (it does not touch it).
             self._target[F2] = min(
@@ -229,6 +256,48 @@ class DrillCapture(_Primitive):
         if self.phase == "capture":
             return self._capture(state, T, q)
         return Command(np.zeros(7), self._hand(self._target))
+
+    def _side_push(self, direction: FloatArray) -> float:
+        """How hard something pushes the hand back against a sideways move [N]."""
+        return float(-self._fv @ direction)
+
+    def _sides(self, state: RobotState, T: FloatArray, travelled: float) -> Command:
+        """The two sideways touches (`side_a` along +side, `side_b` back along -side, twice as
+        far) and the move to the middle between them (`centre`)."""
+        assert self.side_gap_m is not None
+        hand = self._hand(self._target)
+        s_now = float(T[:3, 3] @ self.side)
+        if self.phase == "centre":
+            e = self._side_goal - s_now
+            if abs(e) < 5e-4:
+                self._next("close_bottom", T)
+                return Command(np.zeros(7), hand)
+            v = float(np.clip(3.0 * e, -self.fast_m_s, self.fast_m_s))
+            return Command(self._move(state, T, v * self.side), hand)
+        sign = 1.0 if self.phase == "side_a" else -1.0
+        d = sign * self.side
+        # The first touch is expected one gap away, the second two gaps back from it.
+        expect = self.side_gap_m * (1.0 if self.phase == "side_a" else 2.0)
+        if self._side_push(d) - self._side0 > self.side_contact_N and travelled > 0.002:
+            self.side_contacts_m.append(s_now)
+            if self.phase == "side_a":
+                # The free hand's lateral reading before the touch, seen the other way
+                # (not the loaded one now: its release would read as the second touch).
+                self._next("side_b", T)
+                self._side0 = -self._side0
+                return Command(np.zeros(7), hand)
+            s_mid = 0.5 * (self.side_contacts_m[0] + self.side_contacts_m[1])
+            self._side_goal = s_mid
+            self.side_shift_m = s_mid - self._s_start
+            self._next("centre", T)
+            return Command(np.zeros(7), hand)
+        if travelled > expect + self.side_search_m:
+            return self._fail(
+                "no_side", f"moved {travelled:.3f} m sideways without touching the grip"
+            )
+        fast = travelled < expect - self.side_guard_m
+        v = self.fast_m_s if fast else self.speed_m_s
+        return Command(self._move(state, T, v * d), hand)
 
     def _capture(self, state: RobotState, T: FloatArray, q: FloatArray) -> Command:
         """Palm back onto the grip (a light push), fingers 3, 1 and 2 close until they stop."""
