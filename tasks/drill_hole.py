@@ -401,6 +401,14 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             a[2] = 0.0
             a /= np.linalg.norm(a)
             R = capture_rotation(a)
+            # Ground truth for the record (never used): how far perception put the drill off.
+            pos, quat = world.object_pose(DRILL)
+            x_true = quat_wxyz_to_matrix(quat)[:3, 0]
+            ctx.result["drill_error_mm"] = np.round((T[:3, 3] - pos) * 1e3, 1).tolist()
+            yaw_err = np.arctan2(a[1], a[0]) - np.arctan2(x_true[1], x_true[0])
+            ctx.result["drill_yaw_error_deg"] = round(
+                float(np.degrees(np.angle(np.exp(1j * yaw_err)))), 2
+            )
             p_back = T[:3, :3] @ np.array([BACK_X_M, 0.0, APPROACH_Z_M]) + T[:3, 3]
             pre = make_transform(R, p_back - STANDOFF_M * a)
             # The capture's guarded moves and the lift, rehearsed on the arm's kinematics:
@@ -412,7 +420,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
                 0.015 * a,
                 np.array([0.0, 0.0, LIFT_M]),
             ]
-            q_pre, why = rehearsed_configuration(world, pre, moves)
+            q_pre, why = rehearsed_configuration(world, pre, moves, ignore=DRILL_BODIES)
             if q_pre is None:
                 return ctx.fail(
                     "unreachable", f"no arm pose behind the drill's grip at {p_back}{_why(why)}"

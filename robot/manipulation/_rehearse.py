@@ -12,6 +12,7 @@ limits, before it commits the arm.
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -27,17 +28,23 @@ from ._candidates import natural_ik
 if TYPE_CHECKING:
     from .._world import World
 
+CLEARANCE_M = (
+    0.01  # the arm kept this far from the scene at a chosen configuration and along its moves
+)
+
 
 @dataclass(frozen=True)
 class Rehearsal:
     """The outcome of a dry run: the smallest distance of any joint from its limits along the
     way [rad] (negative: a joint would have been driven past its stop), the largest position
-    and orientation error from the moves' lines [m, rad], and the final configuration."""
+    and orientation error from the moves' lines [m, rad], the final configuration and the
+    path to it."""
 
     margin_rad: float
     off_line_m: float
     off_rot_rad: float
     q_end_rad: FloatArray
+    path_rad: FloatArray  # (N, 7): the configurations along the way, one per step
 
     def ok(self, margin_rad: float = 0.05, line_m: float = 0.003, rot_rad: float = 0.03) -> bool:
         return (
@@ -69,6 +76,7 @@ def rehearse_moves(
     p_ref = T0[:3, 3].copy()
     margin = float(np.min(np.minimum(q - lo, hi - q)))
     off_line = off_rot = 0.0
+    path = [q.copy()]
     for d in moves_m:
         d = np.asarray(d, dtype=float)
         n = max(1, int(np.ceil(float(np.linalg.norm(d)) / (speed_m_s * tick_s))))
@@ -83,6 +91,7 @@ def rehearse_moves(
             q_next = q + rr.joint_velocity(q, twist) * tick_s
             margin = min(margin, float(np.min(np.minimum(q_next - lo, hi - q_next))))
             q = np.clip(q_next, lo, hi)
+            path.append(q.copy())
         # Settle on the move's end before measuring how far off its line the tool ended.
         for _ in range(10):
             T = chain.ee_pose(q)[0]
@@ -99,7 +108,7 @@ def rehearse_moves(
         e = pose_error(T, T0)
         off_line = max(off_line, float(np.linalg.norm(p_ref - T[:3, 3])))
         off_rot = max(off_rot, float(np.linalg.norm(e[3:])))
-    return Rehearsal(margin, off_line, off_rot, q)
+    return Rehearsal(margin, off_line, off_rot, q, np.array(path))
 
 
 def rehearsed_configuration(
@@ -112,11 +121,12 @@ def rehearsed_configuration(
     n_seeds: int = 96,
 ) -> tuple[FloatArray | None, Rehearsal | None]:
     """An arm configuration at `T_world_tool`, free of the scene (`ignore`: bodies that do not
-    count, e.g. a held tool), from which `moves_m` rehearse clear of the joint limits by
-    `margin_rad` (`Rehearsal.ok`); and its rehearsal. Tried in order: the natural branch
-    (`natural_ik`), then the planner's IK solutions nearest the arm's configuration first (a
-    far one swings the wrist through turns the tracking may not follow near the table). None
-    (and the best rehearsal seen, by its margin) when no candidate passes."""
+    count, e.g. a held tool or the one the moves touch), from which `moves_m` rehearse clear
+    of the joint limits by `margin_rad` (`Rehearsal.ok`) and of the scene; and its rehearsal.
+    Tried in order: the natural branch (`natural_ik`), then the planner's IK solutions nearest
+    the arm's configuration first (a far one swings the wrist through turns the tracking may
+    not follow near the table). None (and the best rehearsal seen, by its margin) when no
+    candidate passes."""
     planner = Planner.from_world(world, ignore=tuple(ignore), rng=world.seed)
     sc = planner.scene
     rr = ResolvedRate(sc.chain)
@@ -133,7 +143,11 @@ def rehearsed_configuration(
         if touches(q):
             continue
         r = rehearse_moves(rr, q, moves_m)
-        if r.ok(margin_rad):
+        # The moves themselves clear of the scene too: an elbow held low by the redundancy
+        # swept the flashlight on the drill's approach, which stopped short on that touch.
+        if r.ok(margin_rad) and not any(
+            sc.checker.in_collision(qp) or touches(qp) for qp in r.path_rad[::3]
+        ):
             return q, r
         if best is None or r.margin_rad > best.margin_rad:
             best = r
@@ -141,18 +155,27 @@ def rehearsed_configuration(
 
 
 class _SceneTouch:
-    """Whether the arm at a configuration touches anything in the scene as the simulation
-    collides it: the planner's environment leaves out fixtures' moving parts (collision bit 4:
-    the stapler's arm), which an elbow coming down beside them still hits."""
+    """Whether the arm at a configuration comes within `clearance_m` of anything in the scene
+    as the simulation collides it: the planner's environment leaves out fixtures' moving parts
+    (collision bit 4: the stapler's arm), which an elbow coming down beside them still hits;
+    the clearance covers the encoder offsets and the tracking's lag."""
 
-    def __init__(self, world: World, robot_geoms: FloatArray, ignore: Sequence[str]) -> None:
-        self.m = world.mj_model
+    def __init__(
+        self,
+        world: World,
+        robot_geoms: FloatArray,
+        ignore: Sequence[str],
+        clearance_m: float = CLEARANCE_M,
+    ) -> None:
+        self.m = copy.deepcopy(world.mj_model)
         self.d = world.clone_data()
+        self.clearance_m = clearance_m
         self.adr = world.robot_qpos_addresses[world.robot_spec.arm_slice]
         self.robot = np.zeros(self.m.ngeom, dtype=bool)
         self.robot[np.asarray(robot_geoms, dtype=int)] = True
         skip = {mujoco.mj_name2id(self.m, mujoco.mjtObj.mjOBJ_BODY, n) for n in ignore}
         self.skip = np.isin(self.m.geom_bodyid, sorted(skip))
+        self.m.geom_margin[self.robot] = clearance_m
 
     def __call__(self, q_arm_rad: FloatArray) -> bool:
         m, d = self.m, self.d
@@ -164,6 +187,6 @@ class _SceneTouch:
             g1, g2 = int(c.geom1), int(c.geom2)
             if self.robot[g1] == self.robot[g2] or self.skip[g1] or self.skip[g2]:
                 continue
-            if float(c.dist) < 0.0:
+            if float(c.dist) < self.clearance_m:
                 return True
         return False
