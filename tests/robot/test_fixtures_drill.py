@@ -214,6 +214,44 @@ def test_layout_sets_the_drill_down_grip_toward_the_arm(seed: int) -> None:
     assert lo - 1e-9 <= rel <= hi + 1e-9
 
 
+def _xy_bounds_in(model: mujoco.MjModel, data: mujoco.MjData, g: int, T_inv: np.ndarray):  # type: ignore[no-untyped-def]
+    """A geom's xy bounds in another frame (T_inv: world to that frame), from its box."""
+    c, h = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
+    R, p = data.geom_xmat[g].reshape(3, 3), data.geom_xpos[g]
+    signs = np.array([[i, j, k] for i in (-1, 1) for j in (-1, 1) for k in (-1, 1)])
+    corners = (c + signs * h) @ R.T + p
+    local = corners @ T_inv[:3, :3].T + T_inv[:3, 3]
+    return local[:, :2].min(axis=0), local[:, :2].max(axis=0)
+
+
+@pytest.mark.parametrize("seed", [1, 6, 8, 12])
+def test_layout_keeps_the_capture_corridor_clear(seed: int) -> None:
+    # The hand comes in behind the grip: no other object and no part of the door lies in
+    # the corridor the scene keeps free (clear_obj_m, in the drill's frame). Without it,
+    # these seeds put the stapler, the flashlight or the phone in it.
+    rp = next(r for r in MANIP.reach_points if r.object == "drill")
+    assert rp.clear_obj_m is not None
+    x_lo, x_hi, y_lo, y_hi = rp.clear_obj_m
+    world = World("manip", seed=seed, realism="ideal", use_gl=False)
+    m, d = world.mj_model, world.clone_data()
+    T_drill = world.body_pose("drill")
+    T_inv = np.linalg.inv(T_drill)
+    drill = m.body("drill").id
+    others = {m.body(n).id for n in (*MANIP.objects, "door") if n not in ("drill",)}
+    for g in range(m.ngeom):
+        root = int(m.body_rootid[m.geom_bodyid[g]])
+        if root == drill or root not in others or m.geom_contype[g] == 0:
+            continue
+        lo, hi = _xy_bounds_in(m, d, g, T_inv)
+        clear = hi[0] <= x_lo or lo[0] >= x_hi or hi[1] <= y_lo or lo[1] >= y_hi
+        assert clear, f"{m.geom(g).name} lies in the drill's capture corridor"
+
+
+def test_a_clear_box_must_be_ordered() -> None:
+    with pytest.raises(robot.ConfigurationError, match="clear_obj_m"):
+        robot.ReachPoint("drill", clear_obj_m=(0.1, -0.1, -0.05, 0.05))
+
+
 def test_a_facing_range_must_be_ordered_within_a_turn() -> None:
     with pytest.raises(robot.ConfigurationError, match="facing_rad"):
         robot.ReachPoint("drill", facing_rad=(1.0, 0.5))

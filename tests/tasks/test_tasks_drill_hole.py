@@ -39,11 +39,26 @@ FAILURES = {
 }
 PARAMS = {"find_dot": "ground_truth"}
 SEED = 1  # a layout whose drill the arm reaches from behind its grip
-# The ideal run on the drill laid grip toward the arm (facing_rad). With the door and its key in
-# the manip scene, ideal seeds 0-14 succeed only on 8, 12 and 14 (the others: goal poses in
-# collision, off_dot, capture failures) -- a known weakness of drill_hole (issue #15), not a
-# property of this seed.
-IDEAL_SEED = 8
+IDEAL_SEED = 0  # any seed: ideal seeds 0-14 all but one succeed (branch drillfix2)
+LATERAL_ERROR_M = 0.006  # perception's drill put this far off across the approach
+
+
+def _drill_put_aside(ex: object, ctx: object) -> None:
+    """An observer that moves the drill's localisation `LATERAL_ERROR_M` along the drill's
+    own y (across the capture's approach) once, before the capture is planned."""
+    bb = ctx.blackboard  # type: ignore[attr-defined]
+    if "localizations" not in bb or "drill_pose" in bb or bb.get("moved_aside", False):
+        return
+    if "drill" not in bb["localizations"]:
+        return
+    loc = bb["localizations"]["drill"]
+    T = np.array(loc.T_world_object, dtype=float)
+    T[:3, 3] += LATERAL_ERROR_M * T[:3, 1]
+    bb["localizations"] = {
+        **bb["localizations"],
+        "drill": dataclasses.replace(loc, T_world_object=T),
+    }
+    bb["moved_aside"] = True
 
 
 def test_ideal_trial_drills_the_hole_at_the_dot() -> None:
@@ -67,14 +82,17 @@ def test_realistic_trial_is_judged() -> None:
 
 
 def test_drill_that_only_reaches_medium_is_never_pressed() -> None:
+    # Also: the drill is localised 6 mm off across the approach; the capture's sideways
+    # touches measure it and centre the hand on the grip (side_shift_mm).
     world = World("manip", seed=SEED, realism="ideal", use_gl=False)
     assert world.audio is not None and world.audio.drill is not None
     src = world.audio.drill
     # This drill's full trigger gives a medium speed: the classifier will never hear "high".
     top_of_medium = band_rpm_range("medium")[1] - 100.0
     src.params = dataclasses.replace(src.params, max_rpm=top_of_medium)
-    out = execute_in_world(world, "drill_hole", PARAMS, max_sim_s=90.0)
+    out = execute_in_world(world, "drill_hole", PARAMS, max_sim_s=90.0, on_tick=_drill_put_aside)
     assert out.error is None
+    assert abs(out.result["side_shift_mm"] + LATERAL_ERROR_M * 1e3) < 1.5, out.result
     assert out.failure_reason == "no_high_speed", out.result.get("failure_detail")
     assert out.result["heard_band"] == "medium"
     st = world.fixture_state("drill")
