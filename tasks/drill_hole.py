@@ -8,9 +8,9 @@ Tree::
     & (Announce(find_drill, "Search for the drill") * (move_to_ready * open_hand))
     & Announce(look_at(lumber) & find_red_dot, "Looking for the red dot")
     & plan_capture & Announce(plan_to(pre-capture) & execute, "Caution, moving arm")
-    & Announce(capture, "Capturing the drill")           touch shaft, touch base, capture shaft
+    & Announce(capture, "Capturing the drill")     touch shaft, touch sides, touch base, capture
     & Announce(lift & check_held, "Lifting the drill")
-    & Announce(plan_to(over the dot) & execute, "Bringing the drill over the red dot")
+    & Announce(plan_to(above the dot) & execute & down_to_dot, "Bringing the drill over ...")
     & Announce(Loop(squeeze & settle & hear("high") & hear("high"), max_squeezes)
                | no_high_speed,
                "Squeezing the trigger")
@@ -26,6 +26,13 @@ target a step further (robot.manipulation.TriggerSqueeze), and after each the dr
 signal that the trigger is pulled far enough — the task never reads the trigger's travel or
 the chuck speed. Not heard high after `max_squeezes`: ``no_high_speed``, and the bit is never
 pressed.
+
+Where the arm starts each guarded sequence (the capture, the press, the put-down): an IK
+solution from which the sequence's straight moves rehearse on the arm's kinematics clear of
+the joint limits and of the scene (robot.manipulation.rehearsed_configuration), planned to
+in joint space. IK poses for a move's start and end alone did not make the move possible:
+from natural_ik's start the capture's approach ran joint 5 into its stop (a third of the
+ideal seeds), or an elbow held low swept the flashlight.
 
 The hole's depth as the task knows it: the hand's advance below the point where the bit first
 touched the wood (DrillPress: the wrist F/T feels the touch; its kinematics measure the
