@@ -8,10 +8,11 @@ Tree::
     & (Announce(find_drill, "Search for the drill") * (move_to_ready * open_hand))
     & Announce(look_at(lumber) & find_red_dot, "Looking for the red dot")
     & plan_capture & Announce(plan_to(pre-capture) & execute, "Caution, moving arm")
-    & Announce(capture, "Capturing the drill")           touch shaft, touch base, capture shaft
+    & Announce(capture, "Capturing the drill")     touch shaft, touch sides, touch base, capture
     & Announce(lift & check_held, "Lifting the drill")
-    & Announce(plan_to(over the dot) & execute, "Bringing the drill over the red dot")
-    & Announce(Loop(squeeze & settle & hear("high"), max_squeezes) | no_high_speed,
+    & Announce(plan_to(above the dot) & execute & down_to_dot, "Bringing the drill over ...")
+    & Announce(Loop(squeeze & settle & hear("high") & hear("high"), max_squeezes)
+               | no_high_speed,
                "Squeezing the trigger")
     & Announce(drill, "Drilling")                        guarded touch, then fed 2 cm by force
     & Announce(withdraw & release_trigger, "Withdrawing the bit")
@@ -25,6 +26,13 @@ target a step further (robot.manipulation.TriggerSqueeze), and after each the dr
 signal that the trigger is pulled far enough — the task never reads the trigger's travel or
 the chuck speed. Not heard high after `max_squeezes`: ``no_high_speed``, and the bit is never
 pressed.
+
+Where the arm starts each guarded sequence (the capture, the press, the put-down): an IK
+solution from which the sequence's straight moves rehearse on the arm's kinematics clear of
+the joint limits and of the scene (robot.manipulation.rehearsed_configuration), planned to
+in joint space. IK poses for a move's start and end alone did not make the move possible:
+from natural_ik's start the capture's approach ran joint 5 into its stop (a third of the
+ideal seeds), or an elbow held low swept the flashlight.
 
 The hole's depth as the task knows it: the hand's advance below the point where the bit first
 touched the wood (DrillPress: the wrist F/T feels the touch; its kinematics measure the
@@ -79,8 +87,9 @@ from robot.manipulation import (
     DrillPress,
     HandCommand,
     LinearMove,
+    Rehearsal,
     TriggerSqueeze,
-    natural_ik,
+    rehearsed_configuration,
 )
 from robot.perception import Localization, PerceptionError, find_red_dot
 from robot.planning import ResolvedRate, arm_chain
@@ -118,6 +127,7 @@ STANDOFF_M = 0.14  # the pre-capture pose: the palm this far behind the grip (op
 GUARD_M = 0.03  # the approach slows this far short of the perceived grip
 LIFT_M = 0.12
 HOVER_M = 0.03  # the bit tip this far above the dot before the press
+ABOVE_DOT_M = 0.12  # the planned transfer ends this far above the hover (see `transfer`)
 NEAR_M = 0.01  # a planned move ending this close to its goal (a loaded arm's sag) arrived
 WITHDRAW_M = 0.10  # the withdrawal lifts the hand this far over the hover pose
 DOWN_BELOW_M = 0.015  # the put-down lowers the drill to this far above its place, then guards
@@ -263,6 +273,16 @@ def _face_edges(x: np.ndarray, c: float, half: float) -> tuple[float, float]:
     return lo, hi
 
 
+def _why(r: Rehearsal | None) -> str:
+    """Why no configuration passed its rehearsal, for a failure's detail."""
+    if r is None:
+        return " (no collision-free IK solution)"
+    return (
+        f" (best rehearsal: {r.margin_rad:.2f} rad from a joint limit, "
+        f"{r.off_line_m * 1e3:.1f} mm off its line)"
+    )
+
+
 class _Renamed:
     """A primitive whose failures this task reports under one reason of its own list (the
     primitive's own reason stays in the detail)."""
@@ -388,12 +408,33 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             a[2] = 0.0
             a /= np.linalg.norm(a)
             R = capture_rotation(a)
+            # Ground truth for the record (never used): how far perception put the drill off.
+            pos, quat = world.object_pose(DRILL)
+            x_true = quat_wxyz_to_matrix(quat)[:3, 0]
+            ctx.result["drill_error_mm"] = np.round((T[:3, 3] - pos) * 1e3, 1).tolist()
+            yaw_err = np.arctan2(a[1], a[0]) - np.arctan2(x_true[1], x_true[0])
+            ctx.result["drill_yaw_error_deg"] = round(
+                float(np.degrees(np.angle(np.exp(1j * yaw_err)))), 2
+            )
             p_back = T[:3, :3] @ np.array([BACK_X_M, 0.0, APPROACH_Z_M]) + T[:3, 3]
             pre = make_transform(R, p_back - STANDOFF_M * a)
-            touch = make_transform(R, p_back + 0.01 * a)
-            if natural_ik(world, pre) is None or natural_ik(world, touch) is None:
-                return ctx.fail("unreachable", f"no arm pose behind the drill's grip at {p_back}")
+            # The capture's guarded moves and the lift, rehearsed on the arm's kinematics:
+            # the pre-capture configuration is one from which they stay clear of the limits.
+            moves = [
+                (STANDOFF_M + 0.02) * a,
+                -0.01 * a,
+                np.array([0.0, 0.0, -0.03]),
+                0.015 * a,
+                np.array([0.0, 0.0, LIFT_M]),
+            ]
+            q_pre, why = rehearsed_configuration(world, pre, moves, ignore=DRILL_BODIES)
+            if q_pre is None:
+                return ctx.fail(
+                    "unreachable", f"no arm pose behind the drill's grip at {p_back}{_why(why)}"
+                )
             bb["drill_pose"], bb["approach"], bb["R_capture"], bb["pre_capture"] = T, a, R, pre
+            bb["pre_capture_q"] = q_pre
+            touch = make_transform(R, p_back + 0.01 * a)
             bb["grasp_pose"] = touch.tolist()  # the console draws it as the target pose
         return True
 
@@ -420,6 +461,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             capture_fingers_rad=np.round(prim.prox_at_contact, 3).tolist(),
             shaft_contact_m=np.round(prim.shaft_contact_m, 4).tolist(),
             base_contact_z_m=round(prim.base_contact_z_m, 4),
+            side_shift_mm=None if prim.side_shift_m is None else round(prim.side_shift_m * 1e3, 1),
         )
         run["put_down_z"] = float(world.state().T_world_ee[2, 3])
         run["put_down_xy"] = world.state().T_world_ee[:2, 3].copy()
@@ -454,11 +496,30 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         return make_transform(R, tip - R @ np.asarray(bb["tip_tool"]))
 
     def plan_hover() -> bool:
-        T = hover_pose()
-        if natural_ik(world, T) is None:
-            return ctx.fail("unreachable", f"no arm pose holds the bit over the dot at {T[:3, 3]}")
-        bb["hover"] = T
+        with ctx.phase("planning"):
+            T = hover_pose()
+            T_above = T.copy()
+            T_above[2, 3] += ABOVE_DOT_M
+            # Down to the hover, the press (past the hover by the feed and a margin) and the
+            # withdrawal, rehearsed from the pose the planned transfer ends at.
+            down = HOVER_M + p.depth_m + 0.015
+            moves = [
+                np.array([0.0, 0.0, -ABOVE_DOT_M]),
+                np.array([0.0, 0.0, -down]),
+                np.array([0.0, 0.0, down + WITHDRAW_M]),
+            ]
+            q, why = rehearsed_configuration(world, T_above, moves, ignore=DRILL_BODIES)
+            if q is None:
+                return ctx.fail(
+                    "unreachable",
+                    f"no arm pose holds the bit over the dot at {T[:3, 3]}{_why(why)}",
+                )
+            bb["hover"], bb["above_dot"], bb["above_dot_q"] = T, T_above, q
         return True
+
+    def down_to_dot() -> LinearMove:
+        T = np.asarray(bb["hover"])
+        return LinearMove(_rr(ctx), T[:3, 3], hand=hold(), speed_m_s=0.05, R_goal=T[:3, :3])
 
     # -- the trigger ----------------------------------------------------------------------------
     def squeeze() -> Generator[None, None, bool]:
@@ -530,6 +591,20 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         xy = np.asarray(run["put_down_xy"])
         z = float(run["put_down_z"]) + LIFT_M  # type: ignore[arg-type]
         return make_transform(np.asarray(bb["R_capture"]), np.array([xy[0], xy[1], z]))
+
+    def plan_place() -> bool:
+        with ctx.phase("planning"):
+            T = above_place()
+            a = np.asarray(bb["approach"])
+            moves = [
+                np.array([0.0, 0.0, -(LIFT_M - DOWN_BELOW_M + 0.03)]),
+                -0.08 * a + np.array([0.0, 0.0, 0.05]),
+            ]
+            q, why = rehearsed_configuration(world, T, moves, ignore=DRILL_BODIES)
+            if q is None:
+                return ctx.fail("unreachable", f"no arm pose over the drill's place{_why(why)}")
+            bb["place_q"] = q
+        return True
 
     def lower() -> LinearMove:
         xy = np.asarray(run["put_down_xy"])
@@ -617,25 +692,33 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
     # The block is a fixed part of the scene, as the table is: where to look is known.
     lumber_top = world.body_pose(LUMBER)[:3, 3] if LUMBER in world.body_names() else np.zeros(3)
     ready = move_joints_skill(ctx, world.home_configuration(), name="move_to_ready")
-    approach = plan_to(ctx, lambda: np.asarray(bb["pre_capture"]), "capture_plan") & execute(
+    approach = plan_to(ctx, lambda: np.asarray(bb["pre_capture_q"]), "capture_plan") & execute(
         ctx, "capture_plan", name="approach"
     )
     capture = controller_leaf(
         ctx, "capture", make_capture, CAPTURE_TIMEOUT_S, phase="grasp", on_done=captured
     )
 
-    def hover_target() -> np.ndarray:
-        return np.asarray(bb["hover"])
+    def above_target() -> np.ndarray:
+        return np.asarray(bb["above_dot"])
 
+    # The planner does not see the held drill: the transfer ends high over the dot (a path
+    # ending at the hover swept the bit across the block's top and knocked the drill 14 deg
+    # round in the hand), and a straight move takes the bit down to the hover.
     transfer = (
         Behavior(plan_hover, name="plan_over_dot")
-        & plan_to(ctx, lambda: np.asarray(bb["hover"]), "hover_plan", ignore=DRILL_BODIES)
-        & (execute(ctx, "hover_plan", name="over_dot") | near(hover_target, "near_dot"))
+        & plan_to(ctx, lambda: np.asarray(bb["above_dot_q"]), "hover_plan", ignore=DRILL_BODIES)
+        & (execute(ctx, "hover_plan", name="over_dot") | near(above_target, "near_dot"))
+        & move("down_to_dot", down_to_dot)
     )
     hear = hear_drill_speed_skill(ctx, p.listen_s, expect="high")
+    # High is taken once heard in two windows running: one window over the motor's start (the
+    # trigger just past its dead band) was once classified high at 340 rpm, and the bit then
+    # pressed a drill turning in the low band until it stalled.
+    confirm = hear_drill_speed_skill(ctx, p.listen_s, expect="high", name="confirm_high")
     squeeze_until_high = (
         Loop(
-            Behavior(squeeze, name="squeeze_trigger") & hear,
+            Behavior(squeeze, name="squeeze_trigger") & hear & confirm,
             max_attempts=p.max_squeezes,
             name="squeeze_until_high",
         )
@@ -645,7 +728,8 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         ctx, "drill", make_drill, DRILL_TIMEOUT_S, phase="grasp", on_done=drilled
     )
     put_down = (
-        plan_to(ctx, above_place, "place_plan", ignore=DRILL_BODIES)
+        Behavior(plan_place, name="plan_place")
+        & plan_to(ctx, lambda: np.asarray(bb["place_q"]), "place_plan", ignore=DRILL_BODIES)
         & (execute(ctx, "place_plan", name="over_place") | near(above_place, "near_place"))
         & move("lower", lower)
         & controller_leaf(ctx, "set_down", set_down, MOVE_TIMEOUT_S, phase="grasp")
