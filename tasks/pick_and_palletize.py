@@ -6,6 +6,8 @@
                                                               camera finds the pallet on the way)
     & Announce(insert_forks & lift & check_docked, "Picking up the pallet")
     & Announce(plan & drive, "Driving to the loading zone")
+    & measure_load                                            (the fork camera: where the pallet
+                                                              sits on the forks after the drive)
     & Announce(move_to_sensing_pose, "Taking the sensing pose")
     & Repeat(items) of
         Announce(sensing_pose & capture & detect_cluster, "Detecting the goods")
@@ -156,8 +158,9 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         return True
 
     def measure_load() -> bool:
-        # Slots are on deck boards in the pallet's frame: where the docking really left the
-        # pallet on the forks (centimetres off the nominal pose) decides where they are.
+        # Slots are on deck boards in the pallet's frame: where the docking and the drive
+        # really left the pallet on the forks (centimetres off the nominal pose) decides
+        # where they are.
         det = pallet_on_forks(ctx)
         if det is None or not det.usable:
             seen = "nothing" if det is None else f"fitness {det.fitness:.2f}, {det.n_points} pts"
@@ -289,8 +292,7 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         & Announce(
             nav_step_skill(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior), nav)
             & nav_step_skill(ctx, "lift", "grasp", lambda: lift(nav, p.lift_m), nav)
-            & Behavior(check_docked, name="check_docked")
-            & Behavior(measure_load, name="measure_load"),
+            & Behavior(check_docked, name="check_docked"),
             "Picking up the pallet",
         )
         & clock.mark("drive")
@@ -300,6 +302,8 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
             "Driving to the loading zone",
         )
         & clock.mark("sense")
+        # Measured here, after the drive: a turn can slide the pallet on the forks.
+        & Behavior(measure_load, name="measure_load")
         & Announce(
             move_joints_skill(ctx, w.home_configuration(), name="move_to_sensing_pose"),
             "Taking the sensing pose",

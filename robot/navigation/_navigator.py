@@ -226,7 +226,7 @@ class Navigator:
         ok = np.all(np.isfinite(pts), axis=1)
         pts = pts[ok]
         world_pts = np.column_stack([transform_points(self.loc.pose, pts[:, :2]), pts[:, 2]])
-        det = detect_pallet(world_pts, prior)
+        det = detect_pallet(world_pts, prior, level_floor=True)
         self.stats.detect_ms.append((time.perf_counter() - t0) * 1e3)
         if det is not None:
             self._set_status(detection=(pose_tuple(det.pose), bool(det.usable)))

@@ -38,6 +38,7 @@ from robot.manipulation import Command
 from robot.navigation import (
     PALLET_HEIGHT_M,
     PalletDetection,
+    detect_lifted_pallet,
     detect_pallet,
     fork_camera_points,
 )
@@ -55,6 +56,12 @@ UP = np.array([0.0, 0.0, 1.0])
 PALLET_CENTRE_X_M = -0.64
 DECK_OVER_FORK_TOP_M = 0.022
 FORK_HALF_THICKNESS_M = 0.025
+# The fork tines in the base frame (assets/apple_robot.xml): from the root at x -0.2 back,
+# centred at y +-0.285, 5 cm half-wide.
+FORK_ROOT_X_M = -0.2
+FORK_Y_M = 0.285
+FORK_HALF_WIDTH_M = 0.05
+LIFTED_Z_MIN_M = 0.112  # over a lifted pallet's bottom: its stringer and deck tops only
 FORKS_BODY = "agv_forks"
 ARM_BASE_BODY = "iiwa_base"
 # Twelve slots on the pallet's near half, in the PALLET's frame (x toward the entry face, the
@@ -89,7 +96,6 @@ def pallet_slots(n: int) -> list[tuple[float, float]]:
 
 
 NOMINAL_PALLET_ON_FORKS = np.array([PALLET_CENTRE_X_M, 0.0, 0.0])
-FORK_POCKET_TOP_M = 0.1  # EUR pallet: the stringers' undersides, resting on the forks
 
 
 def slot_in_base(
@@ -103,18 +109,34 @@ def slot_in_base(
 
 def pallet_on_forks(ctx: TaskContext) -> PalletDetection | None:
     """The lifted pallet's pose in the base frame (x, y, yaw), seen by the fork camera: where
-    the docking really left it on the forks (centimetres off the nominal pose), so the slots
+    the docking really left it on the forks (centimetres off the nominal pose), and where
+    driving moved it since (a turn slid one 10 cm and turned it 9 deg, seen), so the slots
     land on the deck boards the task means. None when the camera does not see it."""
-    # The camera on the mast sees the pallet's far half only (its view starts ~0.65 m behind
-    # the base): the boards repeat, so the search stays within docking errors (cm, degrees).
+    pts = fork_camera_points(ctx.world)
+    # The robot's own forks out first: their top faces stand level with the deck boards'
+    # undersides, and the tips reach 36 cm past the pallet (a fit that took them for the
+    # pallet slid it 4-14 cm out along the forks, seen).
+    fork_top = ctx.world.body_pose(FORKS_BODY)[2, 3] + FORK_HALF_THICKNESS_M
+    on_fork = (
+        (pts[:, 0] < FORK_ROOT_X_M + 0.02)
+        & (np.abs(np.abs(pts[:, 1]) - FORK_Y_M) < FORK_HALF_WIDTH_M + 0.02)
+        & (pts[:, 2] < fork_top + 0.015)
+    )
+    pts, floor_z = pts[~on_fork], deck_top_z(ctx) - PALLET_HEIGHT_M
+    # The outline first (unambiguous, to 1-4 cm: the far edge's last pixel row falls short),
+    # then the boards' edges fitted from there, within half a board of it.
+    outline = detect_lifted_pallet(pts, NOMINAL_PALLET_ON_FORKS, floor_z_m=floor_z)
+    if outline is None:
+        return None
     return detect_pallet(
-        fork_camera_points(ctx.world),
-        NOMINAL_PALLET_ON_FORKS,
+        pts,
+        outline.pose,
         search_radius_m=0.9,
-        yaw_sweep_rad=math.radians(3.0),
-        floor_z_m=deck_top_z(ctx) - PALLET_HEIGHT_M,
-        shift_sweep_m=0.06,
-        z_min_m=FORK_POCKET_TOP_M + 0.005,  # the fork tips beyond the pallet are no pallet
+        yaw_sweep_rad=math.radians(1.0),
+        truncation_m=(0.03, 0.015),
+        floor_z_m=floor_z,
+        shift_sweep_m=0.02,
+        z_min_m=LIFTED_Z_MIN_M,
     )
 
 
