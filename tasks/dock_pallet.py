@@ -30,8 +30,10 @@ from pydantic import Field
 
 from behaviors import Announce, Behavior, Loop, Node
 from robot.navigation import (
+    PRE_DOCK_TRIES,
+    DockOutcome,
     Navigator,
-    approach,
+    PalletApproach,
     expected_pose,
     insert_forks,
     insertion_pose,
@@ -46,6 +48,53 @@ from .skills import nav_step_skill
 
 APPROACH_ATTEMPTS = 2
 PalletName = Literal["pallet_a", "pallet_b"]  # the warehouse's pallets (SceneSpec.floor_objects)
+
+
+def approach_pallet_skill(
+    ctx: TaskContext, nav: Navigator, prior: np.ndarray, others: list[np.ndarray]
+) -> Node:
+    """The approach to the pallet expected at `prior` (robot.navigation.PalletApproach):
+
+        Loop(plan_to_staging & drive_to_staging
+             & Loop(plan_to_pre_dock & drive_to_pre_dock, PRE_DOCK_TRIES), APPROACH_ATTEMPTS)
+
+    Route planning runs in worker leaves (DESIGN: compute-heavy leaves; a route's search
+    takes longer than a tick may block the loop, and fast mode's simulated time waits for
+    it); the drives are stepped once per tick and hold through protective stops. A second
+    approach plans again from where the first stopped: the tight last manoeuvres can lose
+    the reference (a small change to the robot's geometry flipped seed 0 between docking
+    and `lost`)."""
+    steps: dict[str, PalletApproach] = {}
+
+    def plan_leaf(name: str, step: str) -> Behavior:
+        def run() -> bool:
+            if step == "staging":
+                steps["a"] = PalletApproach(nav, prior, others)
+            a = steps["a"]
+            with ctx.phase("planning"):
+                out: DockOutcome | None = (
+                    a.plan_to_staging() if step == "staging" else a.plan_to_pre_dock()
+                )
+            if out is not None:
+                return ctx.fail(out.reason, f"{name}: {out.detail}")
+            return True
+
+        return Behavior(run, name=name, worker=True)
+
+    return Loop(
+        plan_leaf("plan_to_staging", "staging")
+        & nav_step_skill(
+            ctx, "drive_to_staging", "motion", lambda: steps["a"].drive_to_staging(), nav
+        )
+        & Loop(
+            plan_leaf("plan_to_pre_dock", "pre_dock")
+            & nav_step_skill(
+                ctx, "drive_to_pre_dock", "motion", lambda: steps["a"].drive_to_pre_dock(), nav
+            ),
+            max_attempts=PRE_DOCK_TRIES,
+        ),
+        max_attempts=APPROACH_ATTEMPTS,
+    )
 
 
 class DockPalletParams(Params):
@@ -106,18 +155,7 @@ def build(p: DockPalletParams, ctx: TaskContext) -> Node:
     return (
         Behavior(record_truth, name="record_ground_truth")
         & Announce(localise_skill(ctx, nav), "Localising")
-        # A second try plans again from where the first stopped: the approach's tight last
-        # manoeuvres can lose the reference (a small change to the robot's geometry flipped
-        # seed 0 between docking and `lost`).
-        & Announce(
-            Loop(
-                nav_step_skill(
-                    ctx, "approach", "motion", lambda: approach(nav, prior, others), nav
-                ),
-                max_attempts=APPROACH_ATTEMPTS,
-            ),
-            "Approaching the pallet",
-        )
+        & Announce(approach_pallet_skill(ctx, nav, prior, others), "Approaching the pallet")
         & Announce(
             nav_step_skill(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior), nav),
             "Inserting the forks",

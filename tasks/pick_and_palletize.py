@@ -52,16 +52,16 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
-from behaviors import Announce, Behavior, ForceSuccess, Loop, Node, Repeat
+from behaviors import Announce, Behavior, ForceSuccess, Node, Repeat
 from robot import quat_wxyz_to_matrix
-from robot.navigation import Navigator, approach, expected_pose, insert_forks, lift
+from robot.navigation import Navigator, expected_pose, insert_forks, lift
 from robot.scenes import PRODUCTS
 
 from ._catalog import Task
 from ._context import TaskContext
 from ._errors import TaskError
 from ._params import Params
-from .dock_pallet import PalletName
+from .dock_pallet import PalletName, approach_pallet_skill
 from .navigate_to import drive_skill, localise_skill
 from .skills import (
     CLEARANCE_M,
@@ -92,7 +92,6 @@ from .skills import (
     transfer_envelope,
 )
 
-APPROACH_ATTEMPTS = 2
 EXTRACT_M = 0.03  # back out of the cluster before lifting (as cluster_grasp does)
 RETREAT_M = 0.12
 ON_DECK_TOL_M = 0.015  # an item's bottom this close to the deck top rests on it
@@ -277,17 +276,7 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         Behavior(record, name="record_ground_truth")
         & clock.mark("drive")
         & Announce(localise_skill(ctx, nav), "Localising")
-        # A second try plans again from where the first stopped: the approach's tight last
-        # manoeuvres can lose the reference (robot.navigation; seen at seed 0, ideal).
-        & Announce(
-            Loop(
-                nav_step_skill(
-                    ctx, "approach", "motion", lambda: approach(nav, prior, others), nav
-                ),
-                max_attempts=APPROACH_ATTEMPTS,
-            ),
-            "Driving to the pickup zone",
-        )
+        & Announce(approach_pallet_skill(ctx, nav, prior, others), "Driving to the pickup zone")
         & clock.mark("dock")
         & Announce(
             nav_step_skill(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior), nav)

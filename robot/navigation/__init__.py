@@ -24,9 +24,11 @@ from ._localisation import (
 from ._map import pallet_footprint, static_boxes, static_map
 from ._mpc import MpcCommand, MpcConfig, TrackingMpc
 from ._navigator import (
+    PRE_DOCK_TRIES,
     DockOutcome,
     Navigator,
     NavStats,
+    PalletApproach,
     approach,
     expected_pose,
     insert_forks,
@@ -70,6 +72,7 @@ __all__ = [
     "PALLET_DEPTH_M",
     "PALLET_HEIGHT_M",
     "PALLET_LENGTH_M",
+    "PRE_DOCK_TRIES",
     "DockOutcome",
     "DriveState",
     "Footprint",
@@ -92,6 +95,7 @@ __all__ = [
     "OccupancyGrid",
     "OdometrySample",
     "OdometrySensor",
+    "PalletApproach",
     "PalletDetection",
     "PlannedPath",
     "Primitive",

@@ -273,6 +273,135 @@ class DockOutcome:
     replanned: bool = False
 
 
+class PalletApproach:
+    """The approach to a pallet expected at `prior` in steps a task schedules apart: route
+    planning (`plan_to_staging`, `plan_to_pre_dock`: blocking compute, for a worker leaf)
+    and driving (`drive_to_staging`, `drive_to_pre_dock`: generators yielding once per tick).
+
+    First to a staging pose `staging_m` out on the expected pallet's axis: the fork camera
+    sees the pallet on the way (and standing there, if it has not yet), and the last leg onto
+    the detected pallet's pre-dock pose (`standoff_m` out) has room to turn. The last
+    confident detection ends up in `nav.last_detection` (the docking's prior)."""
+
+    MARGIN_M = 0.35  # the prior's uncertainty (+-0.3 m) and a little
+
+    def __init__(
+        self,
+        nav: Navigator,
+        prior: FloatArray,
+        others: list[FloatArray],
+        standoff_m: float = 2.0,
+        staging_m: float = 3.0,
+    ) -> None:
+        self.nav, self.prior, self.others = nav, np.asarray(prior, dtype=float), others
+        self.standoff_m, self.staging_m = standoff_m, staging_m
+        self.reference: Reference | None = None
+        self.confident: PalletDetection | None = None
+        self.goal = pre_dock_pose(insertion_pose(self.prior), staging_m)
+        self._grid: OccupancyGrid | None = None
+
+    def _others(self) -> list[tuple[FloatArray, float]]:
+        return [(o, self.MARGIN_M) for o in self.others]
+
+    def _plan(self, grid: OccupancyGrid) -> DockOutcome | None:
+        try:
+            self.reference = self.nav.plan(self.goal, grid)
+        except NavigationError as exc:
+            return DockOutcome(False, getattr(exc, "reason", "unreachable"), str(exc))
+        return None
+
+    def plan_to_staging(self) -> DockOutcome | None:
+        """Plan to the staging pose around the pallets' expected poses; None when planned."""
+        self.confident = None
+        self.goal = pre_dock_pose(insertion_pose(self.prior), self.staging_m)
+        return self._plan(self.nav.planning_grid([(self.prior, self.MARGIN_M), *self._others()]))
+
+    def drive_to_staging(self) -> Generator[None, None, DockOutcome]:
+        """Drive the staging route, detecting the pallet on the way (two agreeing usable
+        looks make it confident) and, if not yet, standing at the end; `not_found` when no
+        look there is usable."""
+        nav = self.nav
+        if self.reference is None:
+            raise NavigationError("drive_to_staging() before plan_to_staging()")
+        nav.follow(self.reference, ROUTE_MPC)
+        last: PalletDetection | None = None
+        next_detect = 0.0
+        while True:
+            nav.localise()
+            status = nav.track()
+            if status == "lost":
+                return DockOutcome(False, "lost", "the base left its reference by more than 0.5 m")
+            if status == "done":
+                break
+            now = nav.world.now()  # type: ignore[attr-defined]
+            near = math.hypot(*(nav.pose[:2] - self.goal[:2])) < 3.0
+            if self.confident is None and near and now >= next_detect:
+                next_detect = now + 0.5
+                det = nav.detect_pallet(self.prior)
+                if det is not None and det.usable:
+                    if last is not None and _agree(last.pose, det.pose):
+                        # Confident on the way: the last leg is planned onto it from rest at
+                        # the staging pose (re-planning wherever the vehicle happened to be
+                        # failed near racks).
+                        self.confident = det
+                    last = det
+                else:
+                    last = None
+            yield
+        det = self.confident
+        for _ in range(0 if det is not None else 4):  # not yet: look while standing
+            for _ in range(10):
+                nav.localise()
+                yield
+            det = nav.detect_pallet(self.prior)
+            if det is not None and det.usable:
+                break
+        if det is None or not det.usable:
+            return DockOutcome(
+                False, "not_found", "no confident pallet detection from the staging pose"
+            )
+        self.confident = det
+        self.goal = pre_dock_pose(det.insertion_pose(), self.standoff_m)
+        self._grid = nav.planning_grid([(det.pose, 0.05), *self._others()])
+        return DockOutcome(True, detection=det)
+
+    def plan_to_pre_dock(self) -> DockOutcome | None:
+        """Plan (from where the base stands) to the detected pallet's pre-dock pose."""
+        if self._grid is None:
+            raise NavigationError("plan_to_pre_dock() before drive_to_staging() detected it")
+        return self._plan(self._grid)
+
+    def drive_to_pre_dock(self) -> Generator[None, None, DockOutcome]:
+        """Drive the last leg; `off_target` when it ends wide of the pre-dock pose (a tight
+        final turn missed it: plan again from there)."""
+        nav = self.nav
+        if self.reference is None:
+            raise NavigationError("drive_to_pre_dock() before plan_to_pre_dock()")
+        nav.follow(self.reference, ROUTE_MPC)
+        while True:
+            nav.localise()
+            status = nav.track()
+            if status == "lost":
+                return DockOutcome(False, "lost", "the base left its reference by more than 0.5 m")
+            if status == "done":
+                break
+            yield
+        e = nav.pose - self.goal
+        # Near is enough here: the straight docking stroke takes out what is left.
+        if math.hypot(e[0], e[1]) > 0.15 or abs(_wrap(e[2])) > math.radians(7.0):
+            return DockOutcome(
+                False,
+                "off_target",
+                f"the base stopped {math.hypot(e[0], e[1]) * 100:.1f} cm / "
+                f"{math.degrees(abs(_wrap(e[2]))):.1f} deg from the pre-dock pose",
+            )
+        nav.last_detection = self.confident
+        return DockOutcome(True, detection=self.confident, replanned=True)
+
+
+PRE_DOCK_TRIES = 4  # the last leg planned and driven again from where a miss left the base
+
+
 def approach(
     nav: Navigator,
     prior: FloatArray,
@@ -280,89 +409,23 @@ def approach(
     standoff_m: float = 2.0,
     staging_m: float = 3.0,
 ) -> Generator[None, None, DockOutcome]:
-    """Drive to the pre-dock pose of the pallet expected at `prior`, detecting it with the
-    fork camera on the way and re-planning once onto its detected pose when confident.
-    Yields once per tick; returns the outcome (with the last confident detection)."""
-    margin = 0.35  # the prior's uncertainty (+-0.3 m) and a little
-    obstacles = [(prior, margin)] + [(o, margin) for o in others]
-    grid = nav.planning_grid(obstacles)
-    # First to a staging pose farther out on the expected pallet's axis: the fork camera sees
-    # the pallet on the way, and the re-planned last leg onto the detected pallet has room.
-    goal = pre_dock_pose(insertion_pose(prior), staging_m)
-    try:
-        nav.follow(nav.plan(goal, grid), ROUTE_MPC)
-    except NavigationError as exc:
-        return DockOutcome(False, getattr(exc, "reason", "unreachable"), str(exc))
-    last: PalletDetection | None = None
-    confident: PalletDetection | None = None
-    replanned = False
-    retries = 0
-    next_detect = 0.0
-    while True:
-        nav.localise()
-        status = nav.track()
-        if status == "lost":
-            return DockOutcome(False, "lost", "the base left its reference by more than 0.5 m")
-        if status == "done" and not replanned:
-            # At the staging pose without a confident detection yet: look while standing.
-            det = confident
-            for _ in range(0 if det is not None else 4):
-                for _ in range(10):
-                    nav.localise()
-                    yield
-                det = nav.detect_pallet(prior)
-                if det is not None and det.usable:
-                    break
-            if det is None or not det.usable:
-                return DockOutcome(
-                    False, "not_found", "no confident pallet detection from the staging pose"
-                )
-            confident = det
-            goal = pre_dock_pose(det.insertion_pose(), standoff_m)
-            grid = nav.planning_grid([(det.pose, 0.05)] + [(o, margin) for o in others])
-            try:
-                nav.follow(nav.plan(goal, grid), ROUTE_MPC)
-            except NavigationError as exc:
-                return DockOutcome(False, getattr(exc, "reason", "unreachable"), str(exc))
-            replanned = True
-            yield
-            continue
-        if status == "done":
-            e = nav.pose - goal
-            # Near is enough here: the straight docking stroke takes out what is left.
-            if math.hypot(e[0], e[1]) <= 0.15 and abs(_wrap(e[2])) <= math.radians(7.0):
-                break
-            if retries >= 3:
-                return DockOutcome(
-                    False,
-                    "off_target",
-                    f"the base stopped {math.hypot(e[0], e[1]) * 100:.1f} cm / "
-                    f"{math.degrees(abs(_wrap(e[2]))):.1f} deg from the pre-dock pose",
-                )
-            retries += 1  # the end was missed (a tight final turn): plan again from here
-            try:
-                nav.follow(nav.plan(goal, grid), ROUTE_MPC)
-            except NavigationError as exc:
-                return DockOutcome(False, getattr(exc, "reason", "unreachable"), str(exc))
-            yield
-            continue
-        now = nav.world.now()  # type: ignore[attr-defined]
-        near = math.hypot(*(nav.pose[:2] - goal[:2])) < 3.0
-        if not replanned and confident is None and near and now >= next_detect:
-            next_detect = now + 0.5
-            det = nav.detect_pallet(prior)
-            if det is not None and det.usable:
-                if last is not None and _agree(last.pose, det.pose):
-                    # Confident on the way: the last leg is re-planned onto it when the
-                    # staging pose is reached (planning from rest there, with room to turn;
-                    # re-planning wherever the vehicle happened to be failed near racks).
-                    confident = det
-                last = det
-            else:
-                last = None
-        yield
-    nav.last_detection = confident
-    return DockOutcome(True, detection=confident, replanned=replanned)
+    """`PalletApproach`'s steps in one generator, planning inline (a task plans in a worker
+    leaf instead). Yields once per tick; returns the outcome (with the confident detection)."""
+    a = PalletApproach(nav, prior, others, standoff_m, staging_m)
+    out = a.plan_to_staging()
+    if out is not None:
+        return out
+    out = yield from a.drive_to_staging()
+    if not out.ok:
+        return out
+    for _ in range(PRE_DOCK_TRIES):
+        planned = a.plan_to_pre_dock()
+        if planned is not None:
+            return planned
+        out = yield from a.drive_to_pre_dock()
+        if out.ok or out.reason != "off_target":
+            return out
+    return out
 
 
 def _wrap(a: float) -> float:
