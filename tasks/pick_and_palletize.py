@@ -6,6 +6,8 @@
                                                               camera finds the pallet on the way)
     & Announce(insert_forks & lift & check_docked, "Picking up the pallet")
     & Announce(plan & drive, "Driving to the loading zone")
+    & measure_load                                            (the fork camera: where the pallet
+                                                              sits on the forks after the drive)
     & Announce(move_to_sensing_pose, "Taking the sensing pose")
     & Repeat(items) of
         Announce(sensing_pose & capture & detect_cluster, "Detecting the goods")
@@ -50,16 +52,16 @@ from typing import Any
 import numpy as np
 from pydantic import Field
 
-from behaviors import Announce, Behavior, ForceSuccess, Loop, Node, Repeat
+from behaviors import Announce, Behavior, ForceSuccess, Node, Repeat
 from robot import quat_wxyz_to_matrix
-from robot.navigation import Navigator, approach, expected_pose, insert_forks, lift
+from robot.navigation import Navigator, expected_pose, insert_forks, lift
 from robot.scenes import PRODUCTS
 
 from ._catalog import Task
 from ._context import TaskContext
 from ._errors import TaskError
 from ._params import Params
-from .dock_pallet import PalletName
+from .dock_pallet import PalletName, approach_pallet_skill
 from .navigate_to import drive_skill, localise_skill
 from .skills import (
     CLEARANCE_M,
@@ -90,13 +92,15 @@ from .skills import (
     transfer_envelope,
 )
 
-APPROACH_ATTEMPTS = 2
 EXTRACT_M = 0.03  # back out of the cluster before lifting (as cluster_grasp does)
 RETREAT_M = 0.12
 ON_DECK_TOL_M = 0.015  # an item's bottom this close to the deck top rests on it
 UPRIGHT_DEG = 15.0
 PALLET_HALF_M = (0.4, 0.6)  # EUR pallet, its own frame (x: 800 mm depth)
 PALLET_DOWN_M = 0.01  # a pallet whose origin is this low rests on the floor
+# The lifted pallet to each side of the forks' centre line: half its length (1.2 m) and what
+# it may sit off-centre (cm).
+LOAD_HALF_WIDTH_M = 0.63
 
 
 class PickAndPalletizeParams(Params):
@@ -153,11 +157,13 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         ctx.result["pallet_rise_m"] = rise
         if rise < 0.5 * p.lift_m:
             return ctx.fail("not_docked", f"the pallet rose {rise * 100:.1f} cm only")
+        nav.carry(LOAD_HALF_WIDTH_M)  # the routes from here on carry the pallet
         return True
 
     def measure_load() -> bool:
-        # Slots are on deck boards in the pallet's frame: where the docking really left the
-        # pallet on the forks (centimetres off the nominal pose) decides where they are.
+        # Slots are on deck boards in the pallet's frame: where the docking and the drive
+        # really left the pallet on the forks (centimetres off the nominal pose) decides
+        # where they are.
         det = pallet_on_forks(ctx)
         if det is None or not det.usable:
             seen = "nothing" if det is None else f"fitness {det.fitness:.2f}, {det.n_points} pts"
@@ -274,23 +280,12 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         Behavior(record, name="record_ground_truth")
         & clock.mark("drive")
         & Announce(localise_skill(ctx, nav), "Localising")
-        # A second try plans again from where the first stopped: the approach's tight last
-        # manoeuvres can lose the reference (robot.navigation; seen at seed 0, ideal).
-        & Announce(
-            Loop(
-                nav_step_skill(
-                    ctx, "approach", "motion", lambda: approach(nav, prior, others), nav
-                ),
-                max_attempts=APPROACH_ATTEMPTS,
-            ),
-            "Driving to the pickup zone",
-        )
+        & Announce(approach_pallet_skill(ctx, nav, prior, others), "Driving to the pickup zone")
         & clock.mark("dock")
         & Announce(
             nav_step_skill(ctx, "insert_forks", "grasp", lambda: insert_forks(nav, prior), nav)
             & nav_step_skill(ctx, "lift", "grasp", lambda: lift(nav, p.lift_m), nav)
-            & Behavior(check_docked, name="check_docked")
-            & Behavior(measure_load, name="measure_load"),
+            & Behavior(check_docked, name="check_docked"),
             "Picking up the pallet",
         )
         & clock.mark("drive")
@@ -300,6 +295,8 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
             "Driving to the loading zone",
         )
         & clock.mark("sense")
+        # Measured here, after the drive: a turn can slide the pallet on the forks.
+        & Behavior(measure_load, name="measure_load")
         & Announce(
             move_joints_skill(ctx, w.home_configuration(), name="move_to_sensing_pose"),
             "Taking the sensing pose",
