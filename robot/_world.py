@@ -52,7 +52,14 @@ from .navigation._drive import ForkliftDrive, OdometrySensor, SlipModel
 from .navigation._lidar import LidarSensor
 from .navigation._map import static_boxes
 from .navigation._vehicle import FORKLIFT
-from .safety import Contour, SafetyConfig, SafetyConfigError, SafetyLayer, SafetyStatus
+from .safety import (
+    Contour,
+    PeopleMonitor,
+    SafetyConfig,
+    SafetyConfigError,
+    SafetyLayer,
+    SafetyStatus,
+)
 from .scenes import scene_spec as _scene_spec
 
 # Frame rates of simulated time a streaming consumer sees (the SR4000-like ToF runs at 20 Hz).
@@ -320,6 +327,15 @@ class World:
                     attach = getattr(fixture, "attach_audio", None)
                     if attach is not None:
                         attach(self.audio)
+            # The vest camera's people monitor (robot.safety.PeopleMonitor): stepped in the
+            # control step beside the scanners, so its tracks limit the arm whatever runs.
+            self.people_monitor: PeopleMonitor | None = None
+            if (
+                safety is not None
+                and safety.config.camera_rate_hz > 0
+                and any(c.role == "safety" for c in robot.cameras)
+            ):
+                self.people_monitor = PeopleMonitor(self, safety, safety.config.camera_rate_hz)
             self._latest: RobotState | None = self._make_state()
 
     @staticmethod
@@ -506,7 +522,10 @@ class World:
                 drive, safety = self.base_drive, self.safety
                 if safety is not None:
                     # The safety layer first: its scan sees this period's start, its caps and
-                    # the arm's limits act on this period's commands.
+                    # the arm's limits act on this period's commands (the camera's tracks
+                    # too, when a frame is due now).
+                    if self.people_monitor is not None:
+                        self.people_monitor.step(d.time)
                     safety.update(m, d, d.time, self._control_period_s, drive)
                     ctrl.arm_limits = safety.arm_limits
                 if drive is not None:

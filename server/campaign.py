@@ -178,7 +178,7 @@ def run_trial_logged(spec: TrialSpec) -> tuple[dict[str, Any], list[dict[str, An
 
 
 def task_trial(
-    scene: str,
+    scene: Any,
     seed: int,
     realism: str,
     task: str,
@@ -186,13 +186,16 @@ def task_trial(
     objects: list[str] | None = None,
     max_sim_s: float | None = None,
     record_path: Path | None = None,
+    on_tick: Callable[[Any, Any], None] | None = None,
 ) -> tuple[dict[str, Any], dict[str, Any], list[dict[str, Any]]]:
     """One task in a fresh seeded world, fast mode: (the columns every campaign's row has:
     success, failure_reason, the phase times, wall_s, failure_detail and the error columns;
     the task's result; its tree's status transitions). Code that raised, in the tree or
     outside it, makes an `error` row, never a dead campaign. `max_sim_s` defaults to
     TRIAL_MAX_SIM_S as it is when the trial runs; with `record_path` the trial is recorded
-    to that MCAP file (`--record`)."""
+    to that MCAP file (`--record`). `scene` may be a `SceneSpec` (a scene with walkers);
+    `on_tick(executor, ctx)` observes the run (tasks.execute_in_world's hook; not with
+    `record_path`)."""
     from robot import World
     from tasks import execute_in_world
 
@@ -204,7 +207,7 @@ def task_trial(
         world = World(scene=scene, seed=seed, realism=realism, objects=objects)
         limit = TRIAL_MAX_SIM_S if max_sim_s is None else max_sim_s
         if record_path is None:
-            out = execute_in_world(world, task, params, max_sim_s=limit)
+            out = execute_in_world(world, task, params, max_sim_s=limit, on_tick=on_tick)
         else:
             from .recording import record_trial
 

@@ -9,6 +9,11 @@ summary.json (trials, completed, errors apart, the failure reasons, mean times) 
 (APPLE's 2-3 min per run beside ours). No chart: APPLE gives no completion rate to set ours
 beside. Times are simulated seconds (fast mode stops the clock while planning and perception
 compute; `t_run_s` adds that compute back, as `bench apple` does for t^p).
+
+With walkers (`PalletizeTrial.walkers` > 0) the hall has that many people on routes drawn from
+the trial's seed (`robot.scenes.warehouse_with_walkers`); `run_safety_trial` runs such a trial
+with a `SafetyMeter` watching it (bench/safety.py: contacts with people, the smallest
+separation, protective stops, the vest camera's track recall and precision).
 """
 
 from __future__ import annotations
@@ -23,6 +28,9 @@ from typing import Any
 import numpy as np
 
 from robot import derive_seed
+from robot.fixtures import Walkers
+from robot.perception.people import SEPARATION_CAP_M, WalkerProximity, visible_walkers
+from robot.scenes import walker_names, warehouse_with_walkers
 
 from .campaign import (
     ERROR,
@@ -87,6 +95,7 @@ class PalletizeTrial:
     seed: int
     items: int
     realism: str
+    walkers: int = 0  # people in the hall (0: none, the plain campaign)
 
 
 def trial_seed(base_seed: int, items: int, trial: int) -> int:
@@ -100,13 +109,19 @@ def _num(x: Any) -> float | None:
 
 def run_trial(spec: PalletizeTrial) -> dict[str, Any]:
     """One trial in a fresh world (runs in a worker process): its results.csv row."""
+    return _trial(spec, None)
+
+
+def _trial(spec: PalletizeTrial, on_tick: Callable[[Any, Any], None] | None) -> dict[str, Any]:
+    scene: Any = SCENE if spec.walkers == 0 else warehouse_with_walkers(spec.walkers)
     cols, result, _ = task_trial(
-        SCENE,
+        scene,
         spec.seed,
         spec.realism,
         TASK,
         {"items": spec.items},
         max_sim_s=TRIAL_MAX_SIM_S,
+        on_tick=on_tick,
     )
     picks = [float(t) for t in result.get("t_pick_s", []) if isinstance(t, int | float)]
     compute = cols["t_total_s"]  # simulated plus the planning and perception compute
@@ -126,6 +141,81 @@ def run_trial(spec: PalletizeTrial) -> dict[str, Any]:
         "pallet_in_target": int(bool(result.get("pallet_in_target", False))),
     }
     return {c: row[c] for c in COLUMNS}
+
+
+MATCH_M = 0.5  # a camera track this close to a walker is that walker
+
+
+class SafetyMeter:
+    """Watches one trial with walkers, tick by tick, on ground truth: MuJoCo contacts
+    between robot and walker geoms (each start of a touch counts once), the smallest
+    robot-walker distance (`WalkerProximity`, capped at SEPARATION_CAP_M), and at each vest
+    camera frame the tracks against the walkers the camera could see (`visible_walkers`:
+    inside 1-20 m and 100 deg, vest in sight): recall = visible walkers with a track within
+    MATCH_M, precision = tracks within MATCH_M of a walker."""
+
+    def __init__(self, n_walkers: int) -> None:
+        self.names = walker_names(n_walkers)
+        self.world: Any = None
+        self._prox: WalkerProximity | None = None
+        self._walkers: Walkers | None = None
+        self._touching: frozenset[str] = frozenset()
+        self._frames = 0
+        self.contacts = 0
+        self.min_separation_m = SEPARATION_CAP_M
+        self.visible = self.visible_tracked = self.tracks = self.tracks_true = 0
+
+    def __call__(self, _executor: Any, ctx: Any) -> None:
+        world = ctx.world
+        if self._prox is None:
+            self.world = world
+            self._prox = WalkerProximity(world, self.names)
+            fixture = world.fixtures["walkers"]
+            assert isinstance(fixture, Walkers)
+            self._walkers = fixture
+        sep, touching = self._prox.measure()
+        self.min_separation_m = min(self.min_separation_m, sep)
+        self.contacts += len(touching - self._touching)
+        self._touching = touching
+        mon = world.people_monitor
+        if mon is None or mon.frames == self._frames or mon.last is None:
+            return
+        self._frames = mon.frames
+        assert self._walkers is not None
+        truth = self._walkers.truth()
+        pos = {t.name: np.array(t.pos_xy_m) for t in truth}
+        tracks = [t.pos_xy_m for t in mon.last.tracks]
+        for name in visible_walkers(world, mon.detector.camera.name, truth):
+            self.visible += 1
+            self.visible_tracked += any(np.hypot(*(p - pos[name])) < MATCH_M for p in tracks)
+        for p in tracks:
+            self.tracks += 1
+            self.tracks_true += any(np.hypot(*(p - q)) < MATCH_M for q in pos.values())
+
+    def result(self) -> dict[str, Any]:
+        status = None if self.world is None else self.world.safety_status()
+        mon = None if self.world is None else self.world.people_monitor
+        return {
+            "contacts_with_people": self.contacts,
+            "min_separation_m": self.min_separation_m,
+            "protective_stops": 0 if status is None else status.protective_stops,
+            "camera_frames": self._frames,
+            "visible": self.visible,
+            "visible_tracked": self.visible_tracked,
+            "tracks": self.tracks,
+            "tracks_true": self.tracks_true,
+            "monitor_wall_s": 0.0 if mon is None else mon.wall_s,
+        }
+
+
+def run_safety_trial(spec: PalletizeTrial) -> dict[str, Any]:
+    """A trial with walkers watched by a `SafetyMeter` (runs in a worker process): the
+    results.csv row plus `walkers` and `safety` (the meter's result)."""
+    if spec.walkers < 1:
+        raise CampaignError(f"a safety trial needs walkers >= 1, got {spec.walkers}")
+    meter = SafetyMeter(spec.walkers)
+    row = _trial(spec, meter)
+    return {**row, "walkers": spec.walkers, "safety": meter.result()}
 
 
 def check_items(items: int) -> int:

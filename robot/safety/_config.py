@@ -56,6 +56,13 @@ class SafetyConfig:
     # lowest limit of the body regions a gripper at working height can meet, the face aside).
     tcp_force_max_N: float = 140.0
     arm_scale_rate_1_s: float = 2.0  # how fast the arm's speed scale ramps between limits
+    # -- the vest camera (APPLE II-B's human detection), run by the World as a people monitor --
+    # Frames per simulated second (0: off). One frame (51k rays, blobs, the Kalman tracker)
+    # costs ~0.1 s of wall time here, so the rate is what fast mode pays per simulated second;
+    # 2 Hz (bench/safety.py --monitor-cost) keeps a tracked walker within 0.8 m of its
+    # reported place between frames, and the reported tracks are extrapolated by their
+    # velocity up to the next frame.
+    camera_rate_hz: float = 2.0
 
     def __post_init__(self) -> None:
         ranges: dict[str, tuple[float, float]] = {
@@ -79,6 +86,7 @@ class SafetyConfig:
             "tcp_speed_max_m_s": (0.01, 5.0),
             "tcp_force_max_N": (1.0, 1000.0),
             "arm_scale_rate_1_s": (0.1, 100.0),
+            "camera_rate_hz": (0.0, 30.0),
         }
         for f in fields(self):
             v = getattr(self, f.name)

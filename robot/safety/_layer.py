@@ -98,7 +98,10 @@ class SafetyLayer:
         # When each condition was last seen (sim time); a latch lifts clear_time_s after it.
         self._prot_seen = self._warn_seen = self._person_seen = -math.inf
         self._tracks: FloatArray = _EMPTY
+        self._track_vel: FloatArray = _EMPTY
+        self._track_ids: FloatArray = np.zeros(0)
         self._tracks_t = -math.inf
+        self._tracks_ttl = TRACK_TTL_S
         self._scale = 1.0  # the arm's joint speed scale, ramped toward its target
         self._seq = 0
         self._stops = 0
@@ -121,9 +124,18 @@ class SafetyLayer:
         )
 
     # -- inputs -------------------------------------------------------------------------------
-    def set_person_tracks(self, xy_world_m: FloatArray | list[list[float]], t_s: float) -> None:
-        """People seen by another sensor (the vest camera's tracks): world (x, y) [m], valid
-        for TRACK_TTL_S of simulated time. Raises SafetyConfigError on a bad array."""
+    def set_person_tracks(
+        self,
+        xy_world_m: FloatArray | list[list[float]],
+        t_s: float,
+        vel_xy_m_s: FloatArray | list[list[float]] | None = None,
+        ttl_s: float = TRACK_TTL_S,
+        ids: list[int] | tuple[int, ...] | None = None,
+    ) -> None:
+        """People seen by another sensor (the vest camera's tracks): world (x, y) [m] at
+        `t_s`, valid for `ttl_s` of simulated time; with velocities (N×2 [m/s]) each scan
+        places them where they walked to since (a camera frame is older than a scan). Raises
+        SafetyConfigError on a bad array and keeps the previous tracks."""
         pts = np.asarray(xy_world_m, dtype=float)
         if pts.size == 0:
             pts = _EMPTY
@@ -132,9 +144,32 @@ class SafetyLayer:
                 f"person tracks must be an N×2 array of finite world (x, y) [m], got shape "
                 f"{pts.shape}"
             )
+        vel = np.zeros_like(pts) if vel_xy_m_s is None else np.asarray(vel_xy_m_s, dtype=float)
+        if vel.size == 0:
+            vel = np.zeros_like(pts)
+        if vel.shape != pts.shape or not np.all(np.isfinite(vel)):
+            raise SafetyConfigError(
+                f"track velocities must match the positions' shape {pts.shape} and be finite "
+                f"[m/s], got shape {vel.shape}"
+            )
         if not math.isfinite(t_s):
             raise SafetyConfigError(f"track time must be finite, got {t_s!r}")
+        if not (math.isfinite(ttl_s) and ttl_s > 0):
+            raise SafetyConfigError(f"track ttl_s must be a positive number, got {ttl_s!r}")
+        id_arr = np.arange(1, len(pts) + 1, dtype=float) if ids is None else np.asarray(ids, float)
+        if id_arr.shape != (len(pts),):
+            raise SafetyConfigError(f"track ids must be one per track, got {id_arr.shape}")
         self._tracks, self._tracks_t = pts.copy(), float(t_s)
+        self._track_vel, self._track_ids, self._tracks_ttl = vel.copy(), id_arr, float(ttl_s)
+
+    def _live_tracks(self, t_s: float) -> FloatArray:
+        """The camera's tracks now (N×5: id, x, y, vx, vy), moved on by their velocity for
+        the time since their frame; empty once they are older than their ttl."""
+        age = t_s - self._tracks_t
+        if not len(self._tracks) or age > self._tracks_ttl:
+            return np.zeros((0, 5))
+        xy = self._tracks + self._track_vel * max(age, 0.0)
+        return np.column_stack([self._track_ids, xy, self._track_vel])
 
     # -- the per-step hook ----------------------------------------------------------------------
     @property
@@ -321,8 +356,9 @@ class SafetyLayer:
         in_warn = (unknown & points_in_polygon(hits_b, warn_poly)) | in_prot
         # People: returns the static map does not explain, and the camera's live tracks.
         persons = hits_w[unknown]
-        if len(self._tracks) and t_s - self._tracks_t <= TRACK_TTL_S:
-            persons = np.vstack([persons, self._tracks])
+        tracks = self._live_tracks(t_s)
+        if len(tracks):
+            persons = np.vstack([persons, tracks[:, 1:3]])
         nearest = float(np.min(np.hypot(*(persons - arm_xy).T))) if len(persons) else None
         person = nearest is not None and nearest <= cfg.person_radius_m
         self._pending.append(
@@ -352,6 +388,7 @@ class SafetyLayer:
             nearest,
             tuple(reasons),
             v_prot,
+            tracks,
         )
         self._status = self._with_latches(t_s)
 
@@ -364,7 +401,7 @@ class SafetyLayer:
     def _with_latches(self, t_s: float) -> SafetyStatus:
         scan = getattr(self, "_last_scan", None)
         if scan is None:
-            base, prot, warn, intr, persons, nearest, reasons, v = (
+            base, prot, warn, intr, persons, nearest, reasons, v, tracks = (
                 np.zeros(3),
                 _EMPTY,
                 _EMPTY,
@@ -373,9 +410,10 @@ class SafetyLayer:
                 None,
                 (),
                 0.0,
+                np.zeros((0, 5)),
             )
         else:
-            base, prot, warn, intr, persons, nearest, reasons, v = scan
+            base, prot, warn, intr, persons, nearest, reasons, v, tracks = scan
         why: tuple[str, ...] = tuple(reasons)
         if not why and self.state != "clear":
             why = (f"{self.state}: waiting {self.config.clear_time_s:.1f} s of clear fields",)
@@ -395,4 +433,5 @@ class SafetyLayer:
             protective_stops=self._stops,
             stopped_since_s=self._stopped_since,
             field_speed_m_s=float(v),
+            tracks=tracks,
         )

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
@@ -46,6 +46,8 @@ class SafetyStatus:
     protective_stops: int
     stopped_since_s: float | None
     field_speed_m_s: float = 0.0
+    # The vest camera's tracks the last scan used (N×5: id, x, y [m], vx, vy [m/s], world).
+    tracks: FloatArray = field(default_factory=lambda: np.zeros((0, 5)))
 
     @staticmethod
     def build(**kw: Any) -> SafetyStatus:
@@ -73,6 +75,14 @@ class SafetyStatus:
             "field_speed_m_s": self.field_speed_m_s,
             "intrusions": np.round(self.intrusions_world, 3).tolist(),
             "persons": np.round(self.persons_world, 3).tolist(),
+            "tracks": [
+                {
+                    "id": int(r[0]),
+                    "pos_xy_m": [round(float(r[1]), 3), round(float(r[2]), 3)],
+                    "vel_xy_m_s": [round(float(r[3]), 3), round(float(r[4]), 3)],
+                }
+                for r in self.tracks
+            ],
             "nearest_person_m": self.nearest_person_m,
             "reasons": list(self.reasons),
             "seq": self.seq,

@@ -19,7 +19,7 @@ from ._cluster import (
     linear_move_skill,
     sense_cluster_skill,
 )
-from ._controller import LeafController, controller_leaf
+from ._controller import MAX_STRETCH, ArmDeadline, LeafController, controller_leaf
 from ._hands import capture_stereo_skill, servo_hand_skill, track_hand_skill
 from ._motion import check_pose_skill, follow_trajectory, hand_skill, move_joints_skill
 from ._nav import fork_lift_skill, nav_step_skill, plan_route_skill, safety_hold
@@ -57,10 +57,12 @@ __all__ = [
     "CLEARANCE_M",
     "MAX_CANDIDATES",
     "MAX_ITEMS",
+    "MAX_STRETCH",
     "PALLET_CENTRE_X_M",
     "REACH_TIMEOUT_S",
     "TRANSFER_BAND_M",
     "TRANSFER_LIFT_M",
+    "ArmDeadline",
     "EnvelopeReach",
     "GraspSettings",
     "LeafController",

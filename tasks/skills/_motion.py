@@ -15,6 +15,7 @@ from robot import JointTrajectory, RobotError, pose_error
 
 from .._context import TaskContext
 from .._errors import TargetError
+from ._controller import ArmDeadline
 
 SETTLE_TOL_RAD = np.deg2rad(0.5)
 SETTLE_SPEED_RAD_S = 0.05
@@ -38,7 +39,8 @@ def follow_trajectory(ctx: TaskContext, name: str, prepare: Prepare) -> Behavior
             traj = start()
         except (RobotError, TargetError) as exc:
             return ctx.fail("invalid_target", f"{name}: {exc}")
-        deadline = world.now() + traj.duration_s + MOTION_MARGIN_S
+        # Arm time: the safety layer slows trajectories in time near a person.
+        deadline = ArmDeadline(world, traj.duration_s + MOTION_MARGIN_S)
         with ctx.phase("motion"):
             while True:
                 if world.estopped:
@@ -46,11 +48,11 @@ def follow_trajectory(ctx: TaskContext, name: str, prepare: Prepare) -> Behavior
                 if flags["restart"]:  # resumed after a pause: continue from where the arm is
                     flags["restart"] = False
                     traj = start()
-                    deadline = world.now() + traj.duration_s + MOTION_MARGIN_S
+                    deadline.reset(traj.duration_s + MOTION_MARGIN_S)
                 s = world.state()
                 if world.trajectory_done() and _settled(s.q_arm_rad, s.dq_arm_rad_s, goal):
                     return True
-                if world.now() > deadline:
+                if deadline.expired():
                     err = np.rad2deg(np.abs(s.q_arm_rad - goal).max())
                     return ctx.fail("timeout", f"{name}: arm did not settle ({err:.2f} deg off)")
                 yield

@@ -7,7 +7,8 @@ ranged, gated to 1-20 m and the 100 deg field, and tracked with velocities.
 - `PeopleTracker` → `Track`s (constant-velocity Kalman filter per track, gating, birth and
   death): id, world xy position, xy velocity, 4×4 covariance;
 - `PeopleDetector(world)` puts them together on a World's safety camera (`observe()`);
-- `visible_walkers` is the ground truth that scores it (walkers in coverage and in sight).
+- `visible_walkers` is the ground truth that scores it (walkers in coverage and in sight);
+  `WalkerProximity` measures how close the robot came to people (geometry, contacts).
 """
 
 from ._camera import (
@@ -26,7 +27,7 @@ from ._detect import (
 )
 from ._system import SAFETY_CAMERA, PeopleDetector, PeopleObservation
 from ._tracker import PeopleTracker, Track, TrackerConfig
-from ._truth import visible_walkers
+from ._truth import SEPARATION_CAP_M, WalkerProximity, visible_walkers
 
 __all__ = [
     "FIELD_OF_VIEW_RAD",
@@ -34,6 +35,7 @@ __all__ = [
     "MIN_RANGE_M",
     "RETRO_GAIN",
     "SAFETY_CAMERA",
+    "SEPARATION_CAP_M",
     "DetectorConfig",
     "PeopleDetector",
     "PeopleObservation",
@@ -44,6 +46,7 @@ __all__ = [
     "ReflectiveFrame",
     "Track",
     "TrackerConfig",
+    "WalkerProximity",
     "detect_people",
     "visible_walkers",
 ]
