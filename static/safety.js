@@ -1,11 +1,11 @@
 // The forklift's safety layer (the `safety` events and the state's `safety`): a corner readout
 // over the 3-D view (state, speed cap, arm limit, nearest person, why) and a small top-down
 // sketch of the fields around the vehicle. Hidden for robots without a safety layer and while
-// replaying. `drawSafety(ctx, status, toPx)` draws the same fields and people in world
+// replaying. `drawSafety(ctx, status, toPx)` draws the same fields, people and camera tracks in world
 // coordinates onto any 2-D canvas (a map panel passes its world -> pixel transform).
 import { $, el } from "./dom.js";
 
-const COLOUR = { warning: "#ffc828", protective: "#ff3c32", stop: "#ff0000", person: "#e63ce6" };
+const COLOUR = { warning: "#ffc828", protective: "#ff3c32", stop: "#ff0000", person: "#e63ce6", track: "#3cd2e6" };
 const LABEL = { clear: "clear", warning: "WARNING · slowed", protective_stop: "PROTECTIVE STOP" };
 const SKETCH_PX = 132;
 const SKETCH_M = 7.0; // the sketch spans this many metres around the vehicle
@@ -36,6 +36,13 @@ export function drawSafety(ctx, status, toPx) {
   for (const p of status.persons || []) {
     const [u, v] = toPx(p);
     ctx.fillRect(u - 2, v - 2, 4, 4);
+  }
+  // The vest camera's tracks: a ring and where they walk in the next second.
+  ctx.strokeStyle = COLOUR.track; ctx.lineWidth = 1.5;
+  for (const t of status.tracks || []) {
+    const [x, y] = t.pos_xy_m, [vx, vy] = t.vel_xy_m_s;
+    const [u, v] = toPx([x, y]), [u1, v1] = toPx([x + vx, y + vy]);
+    ctx.beginPath(); ctx.arc(u, v, 4, 0, 2 * Math.PI); ctx.moveTo(u, v); ctx.lineTo(u1, v1); ctx.stroke();
   }
 }
 
