@@ -25,6 +25,7 @@ from ..navigation._smoothing import Reference
 from ._fields import points_in_polygon
 
 LAG_M = 0.2  # re-time once the vehicle is this far from where its reference is now
+RETIME_MIN_M = 0.3  # a lifted cap re-times the rest only when this much route is left
 SEARCH_WINDOW_S = 4.0  # the nearest sample is sought within this of the reference's clock
 STOP_TIMEOUT_S = 60.0
 RESUME_ACCEL_M_S2 = 0.64  # the reference's own acceleration (80 % of the drive's)
@@ -256,6 +257,25 @@ class SafetyPause:
         self._ref, self._t0, self._cap = nav.reference, now, cap
         self.retimed += 1
 
+    def _cap_matters(self, t_ref: float, cap: float | None) -> bool:
+        """Whether a new speed cap calls for re-timing the rest of the route: a tighter cap
+        only where the rest is faster than it, a lifted one only with RETIME_MIN_M or more
+        left. At a route's end a re-time would restart the tracker's settling clock: a
+        person standing by the goal toggled the warning cap every clear time, and each
+        re-time kept the vehicle from ever arriving."""
+        ref = self._ref
+        if ref is None:
+            return False
+        k = int(np.searchsorted(ref.t_s, t_ref))
+        if k >= len(ref.t_s) - 1:
+            return False
+        rest = ref.poses[k:, :2]
+        if float(np.hypot(*np.diff(rest, axis=0).T).sum()) < RETIME_MIN_M:
+            return False
+        if cap is None:
+            return True
+        return bool(np.abs(ref.speed_m_s[k:]).max() > cap + 1e-6)
+
     def check(self) -> Literal["go", "hold", "timeout"]:
         status = self.world.safety_status()
         if status is None:
@@ -276,7 +296,10 @@ class SafetyPause:
             self._stop_t = None
             self._retime(now, t_ref, cap)
         elif cap != self._cap:
-            self._retime(now, now - self._t0, cap)
+            if self._cap_matters(now - self._t0, cap):
+                self._retime(now, now - self._t0, cap)
+            else:
+                self._cap = cap
         else:
             along, cross, _ = self.nav.mpc.errors(now - self._t0, self.nav.pose)
             if cap is not None and math.hypot(along, cross) > LAG_M:
