@@ -14,11 +14,13 @@ from ._config import DEFAULT_SAFETY, SafetyConfig, SafetyConfigError
 from ._fields import Contour, points_in_polygon, swept_field, to_world
 from ._layer import TRACK_TTL_S, SafetyLayer
 from ._monitor import PeopleMonitor
-from ._resume import STOP_TIMEOUT_S, SafetyPause, resume_reference
+from ._resume import CREEP_AFTER_S, CREEP_M_S, STOP_TIMEOUT_S, SafetyPause, resume_reference
 from ._scanner import Mount, SafetyScanners, corner_mounts
 from ._status import SAFETY_STATES, SafetyState, SafetyStatus
 
 __all__ = [
+    "CREEP_AFTER_S",
+    "CREEP_M_S",
     "DEFAULT_SAFETY",
     "SAFETY_STATES",
     "STOP_TIMEOUT_S",

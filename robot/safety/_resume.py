@@ -10,6 +10,13 @@ when the cap changes or the vehicle lags its reference by `LAG_M`, it hands the 
 rest of the route from the nearest reference sample, re-timed from the current speed under
 the cap (`resume_reference`). A stop longer than `timeout_s` says `timeout`: the task fails
 with `safety_stop`.
+
+A stop that outlasts `CREEP_AFTER_S` with no person within `CREEP_PEOPLE_M` of the vehicle
+lowers the held command to `CREEP_M_S`: the fields shrink to that speed's, so a stop kept by
+mapped structure alone (braked in a reverse turn beside the rack island, the bare stopping
+path for the held command's speed and steering ran into the rack, and the racks never move)
+is released, and the route resumes re-timed, slowed near the racks. A person in the field
+keeps it stopped as before.
 """
 
 from __future__ import annotations
@@ -26,6 +33,9 @@ from ._fields import points_in_polygon
 
 LAG_M = 0.2  # re-time once the vehicle is this far from where its reference is now
 RETIME_MIN_M = 0.3  # a lifted cap re-times the rest only when this much route is left
+CREEP_AFTER_S = 2.0  # a stop this long with nobody near lowers the held command to ...
+CREEP_M_S = 0.08  # ... this (STRUCTURE_FLOOR_M_S: its stopping path is ~1 cm)
+CREEP_PEOPLE_M = 0.6  # nobody (a return the map does not explain, a track) this close
 SEARCH_WINDOW_S = 4.0  # the nearest sample is sought within this of the reference's clock
 STOP_TIMEOUT_S = 60.0
 RESUME_ACCEL_M_S2 = 0.64  # the reference's own acceleration (80 % of the drive's)
@@ -206,6 +216,22 @@ def slow_near_structure(
     )
 
 
+def _people_gap_m(status: Any, contour: Any) -> float:
+    """The distance from the vehicle's contour to the nearest person of `status` (inf when
+    none): returns the static map does not explain and camera tracks, as the layer sees
+    them."""
+    pts = np.asarray(status.persons_world, dtype=float).reshape(-1, 2)
+    if not len(pts):
+        return math.inf
+    x, y, yaw = (float(v) for v in status.base_pose)
+    c, s = math.cos(yaw), math.sin(yaw)
+    d = pts - (x, y)
+    bx, by = c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]
+    ex = np.maximum(np.maximum(contour.x_rear_m - bx, bx - contour.x_front_m), 0.0)
+    ey = np.maximum(np.abs(by) - contour.half_width_m, 0.0)
+    return float(np.min(np.hypot(ex, ey)))
+
+
 class SafetyPause:
     """A navigation loop's view of the safety layer (see the module docstring). `check()`
     once per tick, before tracking: 'go', 'hold' or 'timeout'."""
@@ -220,6 +246,7 @@ class SafetyPause:
         self.holds = 0  # protective stops this loop waited out
         self.retimed = 0
         self.replanned = 0  # routes planned afresh on resuming off the route
+        self.crept = 0  # held commands lowered to CREEP_M_S
 
     def _follow(self, ref: Reference) -> None:
         """Track `ref`, slowed where the safety layer's stopping path would meet racks."""
@@ -286,6 +313,8 @@ class SafetyPause:
             if self._stop_t is None:
                 self._stop_t, self._stop_ref_t = now, now - self._t0
                 self.holds += 1
+            if now - self._stop_t >= CREEP_AFTER_S:
+                self._creep(status)
             return "timeout" if now - self._stop_t > self.timeout_s else "hold"
         if self._ref is None or self.nav.mpc is None:
             self._stop_t = None
@@ -305,6 +334,18 @@ class SafetyPause:
             if cap is not None and math.hypot(along, cross) > LAG_M:
                 self._retime(now, now - self._t0, cap)
         return "go"
+
+    def _creep(self, status: Any) -> None:
+        """Hold at CREEP_M_S (same direction and steering) instead of the last command,
+        unless a person is near the vehicle."""
+        drive = getattr(self.world, "base_drive", None)
+        layer = getattr(self.world, "safety", None)
+        if drive is None or layer is None or abs(drive.speed_cmd) <= CREEP_M_S:
+            return
+        if _people_gap_m(status, layer.contour_now) < CREEP_PEOPLE_M:
+            return
+        self.world.drive_base(math.copysign(CREEP_M_S, drive.speed_cmd), drive.steer_cmd)
+        self.crept += 1
 
     @property
     def stopped_for_s(self) -> float:
