@@ -16,7 +16,9 @@ ALLOWED: dict[str, set[str]] = {
     "console": {"robot", "behaviors"},
     "server": {"robot", "behaviors", "tasks", "console", "static"},
     "static": set(),
-    "bench": {"robot", "behaviors", "tasks", "console"},
+    # bench/safety.py runs the palletize campaign's trials (issue 20's brief: a bench script
+    # may import server to reuse a campaign's trial runner).
+    "bench": {"robot", "behaviors", "tasks", "console", "server"},
 }
 
 

@@ -11,7 +11,8 @@ bypass it: a navigator commanding full speed at a person still stops.
 Decisions (see `SafetyConfig` for the numbers):
 - protective field occupied -> protective stop (speed cap 0), latched until that field (sized
   for the speed the vehicle would drive once released) has been clear for `clear_time_s`;
-- warning field occupied -> speed cap `warning_speed_m_s`, lifted after `clear_time_s` clear;
+- warning field occupied, or a camera track walking into it within the stopping time plus
+  `warning_time_s` -> speed cap `warning_speed_m_s`, lifted after `clear_time_s` clear;
 - a person (a return not explained by the static map, or a camera track) within
   `person_radius_m` of the arm's base -> the arm's `ArmLimits`, lifted after `clear_time_s`.
 What counts: any return not explained by the static map (people, dropped goods, a vehicle:
@@ -359,10 +360,22 @@ class SafetyLayer:
         tracks = self._live_tracks(t_s)
         if len(tracks):
             persons = np.vstack([persons, tracks[:, 1:3]])
+        # Where the camera's tracks walk to: a person crossing from the side enters the swept
+        # fields too late for the scanners alone (at 1.6 m/s towards a vehicle at 1 m/s the
+        # warning field saw a walker 0.35 m off the arm); one whose track leads into the
+        # warning field within the stopping time plus warning_time_s slows the vehicle.
+        heading_in = (
+            moving and len(warn_poly) and self._track_heading_in(tracks, base, warn_poly, v_prot)
+        )
         nearest = float(np.min(np.hypot(*(persons - arm_xy).T))) if len(persons) else None
         person = nearest is not None and nearest <= cfg.person_radius_m
         self._pending.append(
-            (t_s + cfg.brake_latency_s, bool(in_prot.any()), bool(in_warn.any()), person)
+            (
+                t_s + cfg.brake_latency_s,
+                bool(in_prot.any()),
+                bool(in_warn.any()) or bool(heading_in),
+                person,
+            )
         )
         reasons = []
         if in_prot.any():
@@ -375,6 +388,8 @@ class SafetyLayer:
                 f"warning field: {int(in_warn.sum())} returns, nearest "
                 f"{self._contour_gap(hits_b[in_warn]):.2f} m from the vehicle"
             )
+        elif heading_in:
+            reasons.append("a camera track heads into the warning field")
         if person:
             reasons.append(
                 f"person {nearest:.2f} m from the arm (radius {cfg.person_radius_m:.1f} m)"
@@ -391,6 +406,22 @@ class SafetyLayer:
             tracks,
         )
         self._status = self._with_latches(t_s)
+
+    def _track_heading_in(
+        self, tracks: FloatArray, base: FloatArray, warn_poly: FloatArray, v_m_s: float
+    ) -> bool:
+        """Whether a track (N×5: id, x, y, vx, vy), walked on at its velocity, enters the
+        warning polygon (base frame) within the stopping time plus warning_time_s."""
+        if not len(tracks):
+            return False
+        cfg = self.config
+        horizon = cfg.reaction_s + abs(v_m_s) / cfg.brake_decel_m_s2 + cfg.warning_time_s
+        taus = np.linspace(0.0, horizon, 9)
+        pts = (tracks[:, None, 1:3] + tracks[:, None, 3:5] * taus[None, :, None]).reshape(-1, 2)
+        c, s = math.cos(base[2]), math.sin(base[2])
+        d = pts - base[:2]
+        pts_b = np.column_stack([c * d[:, 0] + s * d[:, 1], -s * d[:, 0] + c * d[:, 1]])
+        return bool(points_in_polygon(pts_b, warn_poly).any())
 
     def _contour_gap(self, pts_b: FloatArray) -> float:
         cx = self.contour_now
