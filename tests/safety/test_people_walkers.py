@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from robot import World
-from robot.fixtures import ROUTE_KINDS, Walkers, draw_routes
-from robot.scenes import HALL_WALKER_AREA, WAREHOUSE, warehouse_with_walkers
+from robot.fixtures import ROUTE_KINDS, Route, Walkers, draw_routes
+from robot.perception.people import WalkerProximity
+from robot.scenes import HALL_WALKER_AREA, WAREHOUSE, walker_names, warehouse_with_walkers
 
 SCENE_4 = warehouse_with_walkers(4)
 
@@ -134,3 +135,22 @@ def test_the_agv_cannot_push_a_walker() -> None:
     assert np.allclose(w.body_pose("walker_0")[:2, 3], (-2.0, 0.3))
     assert w.contact_force_between("agv_forks", "walker_0") > 100.0  # the contact is there
     assert w.true_base_pose()[0] > -0.6  # and the AGV stopped at it (tip 1.4 m behind base)
+
+
+def test_seeded_walkers_give_way_to_the_robot_and_step_aside() -> None:
+    """A crossing walker whose route runs through the standing AGV stops short of it and
+    turns back; a standing one beside it steps aside (scripted walkers do neither)."""
+    w = World(warehouse_with_walkers(2, hall=False), seed=0, realism="ideal", use_gl=False)
+    wk = w.fixtures["walkers"]
+    wk.follow("walker_0", Route("cross", np.array([[4.0, -1.0], [-4.0, -1.0]]), 1.4))
+    wk.follow("walker_1", Route("stand", np.array([[0.2, 1.0]]), 0.0, pingpong=False))
+    prox = WalkerProximity(w, walker_names(2))
+    xs, gaps = [], []
+    for _ in range(60):
+        w.run_for(0.2)
+        gaps.append(prox.measure()[0])
+        xs.append(wk.truth()[0].pos_xy_m[0])
+    assert min(gaps) > 0.15, "never walked into the robot"
+    assert min(xs) > -1.0 and xs[-1] > min(xs) + 0.5, "stopped short, then turned back"
+    standing = wk.truth()[1]
+    assert np.hypot(standing.pos_xy_m[0] - 0.2, standing.pos_xy_m[1] - 1.0) > 1.0
