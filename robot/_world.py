@@ -47,7 +47,7 @@ from ._spec import RobotSpec, SceneSpec, SupportSurface
 from ._state import RobotState
 from ._trajectory import JointTrajectory
 from .audio import AudioScene, WorldMicrophones
-from .fixtures import EpisodeFixture, Fixture
+from .fixtures import RETROREFLECTIVE_MATERIAL, EpisodeFixture, Fixture
 from .navigation._drive import ForkliftDrive, OdometrySensor, SlipModel
 from .navigation._lidar import LidarSensor
 from .navigation._map import static_boxes
@@ -329,11 +329,15 @@ class World:
                         attach(self.audio)
             # The vest camera's people monitor (robot.safety.PeopleMonitor): stepped in the
             # control step beside the scanners, so its tracks limit the arm whatever runs.
+            # A scene without the vests' material has nothing it could ever detect (only
+            # retro-reflection is bright beyond its 1 m minimum range): no frames there.
             self.people_monitor: PeopleMonitor | None = None
             if (
                 safety is not None
                 and safety.config.camera_rate_hz > 0
                 and any(c.role == "safety" for c in robot.cameras)
+                and mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_MATERIAL, RETROREFLECTIVE_MATERIAL)
+                >= 0
             ):
                 self.people_monitor = PeopleMonitor(self, safety, safety.config.camera_rate_hz)
             self._latest: RobotState | None = self._make_state()
