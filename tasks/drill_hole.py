@@ -126,6 +126,7 @@ F2_BELOW_PALM_M = 0.025 + 0.0095
 STANDOFF_M = 0.14  # the pre-capture pose: the palm this far behind the grip (open fingertips clear)
 GUARD_M = 0.03  # the approach slows this far short of the perceived grip
 LIFT_M = 0.12
+LIFT_SPEED_M_S = 0.02  # see `lift`
 HOVER_M = 0.03  # the bit tip this far above the dot before the press
 ABOVE_DOT_M = 0.12  # the planned transfer ends this far above the hover (see `transfer`)
 NEAR_M = 0.01  # a planned move ending this close to its goal (a loaded arm's sag) arrived
@@ -473,8 +474,12 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
         return HandCommand(sq.targets.copy(), 0.0)
 
     def lift() -> LinearMove:
+        # Slowly: the capture leaves finger 2's knuckle pressing the battery into the table
+        # (20-55 N); let go of at 6 cm/s the drill snapped round in the grasp off finger 3
+        # (2 of 15 ideal seeds, 1 of 10 realistic trials: off_dot, stalled); at 2 cm/s none.
         p0 = world.state().T_world_ee[:3, 3]
-        return LinearMove(_rr(ctx), p0 + np.array([0.0, 0.0, LIFT_M]), hand=hold(), speed_m_s=0.06)
+        up = p0 + np.array([0.0, 0.0, LIFT_M])
+        return LinearMove(_rr(ctx), up, hand=hold(), speed_m_s=LIFT_SPEED_M_S)
 
     def check_held() -> bool:
         # What the wrist feels: a held drill's weight (the hand alone reads its own).
