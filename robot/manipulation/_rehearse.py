@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
+from numpy.typing import NDArray
 
 from .._ik import pose_error
 from .._spatial import FloatArray
@@ -163,7 +164,7 @@ class _SceneTouch:
     def __init__(
         self,
         world: World,
-        robot_geoms: FloatArray,
+        robot_geoms: NDArray[np.int_],
         ignore: Sequence[str],
         clearance_m: float = CLEARANCE_M,
     ) -> None:

@@ -214,7 +214,9 @@ def test_layout_sets_the_drill_down_grip_toward_the_arm(seed: int) -> None:
     assert lo - 1e-9 <= rel <= hi + 1e-9
 
 
-def _xy_bounds_in(model: mujoco.MjModel, data: mujoco.MjData, g: int, T_inv: np.ndarray):  # type: ignore[no-untyped-def]
+def _xy_bounds_in(
+    model: mujoco.MjModel, data: mujoco.MjData, g: int, T_inv: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """A geom's xy bounds in another frame (T_inv: world to that frame), from its box."""
     c, h = model.geom_aabb[g, :3], model.geom_aabb[g, 3:]
     R, p = data.geom_xmat[g].reshape(3, 3), data.geom_xpos[g]
