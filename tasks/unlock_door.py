@@ -126,7 +126,7 @@ KEY_RISE_M = 0.004  # the bow drawn toward the palm by the closing pinch (see _k
 DROPPED_M = 0.03  # the hand-key distance growing this much in the carry: slipped
 GRASP_FAILURES = {"empty", "slipped", "mislocalized", "no_contact"}
 TOUCH_TIMEOUT_S = 25.0
-INSERT_TIMEOUT_S = 60.0  # the spiral alone takes ~35 s to its 8 mm radius
+INSERT_TIMEOUT_S = 60.0  # the spiral alone takes ~25 s to its 10 mm radius
 TURN_TIMEOUT_S = 15.0
 
 
@@ -139,7 +139,7 @@ class UnlockDoorParams(Params):
     )
     search: bool = Field(True, description="spiral search for the slot (false: push and hope)")
     search_radius_m: float = Field(
-        0.008, ge=0.002, le=0.015, description="how far around the first contact to search [m]"
+        0.010, ge=0.002, le=0.015, description="how far around the first contact to search [m]"
     )
     push_N: float = Field(2.0, ge=0.5, le=8.0, description="axial force while searching [N]")
 
@@ -298,6 +298,9 @@ def build(p: UnlockDoorParams, ctx: TaskContext) -> Node:
                 u_hint=plan["T_slot"][:3, 2],
                 search=p.search,
                 search_radius_m=p.search_radius_m,
+                # The keyway's funnel catches a tip within ~4 mm: a 2.5 mm pitch covers the
+                # face twice as fast as the 1.2 mm a bare 1 mm-clearance slot needed.
+                search_pitch_m=0.0025,
                 push_N=p.push_N,
                 depth_tol_m=0.0005,
                 bottom_m=KEY_FULL_DEPTH_M - 0.002,
