@@ -39,7 +39,7 @@ FAILURES = {
 }
 PARAMS = {"find_dot": "ground_truth"}
 SEED = 1  # a layout whose drill the arm reaches from behind its grip
-IDEAL_SEED = 0  # any seed: ideal seeds 0-14 all but one succeed (branch drillfix2)
+IDEAL_SEED = 0  # any seed: ideal seeds 0-14 all succeed (branch drillfix2; 5 of 15 before)
 LATERAL_ERROR_M = 0.006  # perception's drill put this far off across the approach
 
 
