@@ -98,9 +98,6 @@ ON_DECK_TOL_M = 0.015  # an item's bottom this close to the deck top rests on it
 UPRIGHT_DEG = 15.0
 PALLET_HALF_M = (0.4, 0.6)  # EUR pallet, its own frame (x: 800 mm depth)
 PALLET_DOWN_M = 0.01  # a pallet whose origin is this low rests on the floor
-# The lifted pallet to each side of the forks' centre line: half its length (1.2 m) and what
-# it may sit off-centre (cm).
-LOAD_HALF_WIDTH_M = 0.63
 
 
 class PickAndPalletizeParams(Params):
@@ -157,7 +154,6 @@ def build(p: PickAndPalletizeParams, ctx: TaskContext) -> Node:
         ctx.result["pallet_rise_m"] = rise
         if rise < 0.5 * p.lift_m:
             return ctx.fail("not_docked", f"the pallet rose {rise * 100:.1f} cm only")
-        nav.carry(LOAD_HALF_WIDTH_M)  # the routes from here on carry the pallet
         return True
 
     def measure_load() -> bool:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Generator
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -63,7 +63,6 @@ class Navigator:
         import mujoco
 
         self.world, self.params = world, params
-        self._bare_params = params
         w = world
         model = w.mj_model  # type: ignore[attr-defined]
         data = w.clone_data()  # type: ignore[attr-defined]
@@ -123,19 +122,6 @@ class Navigator:
         return self.loc.pose.copy()
 
     # -- planning -------------------------------------------------------------------------------
-    def carry(self, load_half_width_m: float | None) -> None:
-        """Plan with a load on the forks `load_half_width_m` to each side of them (a lifted
-        pallet: half its 1.2 m length and a few centimetres it may sit off-centre), or
-        (None) with the bare forks. Routes planned for bare forks brushed racks with the
-        pallet's ends: a scrape turned a lifted pallet 15 deg on the forks and slid it 30 cm
-        out (seen, realistic campaign)."""
-        p = self._bare_params
-        if load_half_width_m is not None:
-            p = replace(p, fork_half_width_m=max(p.fork_half_width_m, float(load_half_width_m)))
-        if p != self.params:
-            self.params = p
-            self._planners.clear()  # their configuration spaces are the old footprint's
-
     def planning_grid(self, pallets: list[tuple[FloatArray, float]] = ()) -> OccupancyGrid:  # type: ignore[assignment]
         """The static map plus pallet footprints ((pose, margin)) as obstacles."""
         extra = [pallet_footprint(_pose_T(p), m) for p, m in pallets]
