@@ -99,9 +99,23 @@ def test_every_slot_stands_on_one_deck_board() -> None:
         assert np.all(pallet_sdf(rim) <= 0.0), (x, y)
 
 
-@pytest.mark.parametrize("short_m", [0.0, 0.06])
-def test_the_fork_camera_sees_where_the_pallet_sits_on_the_forks(short_m: float) -> None:
-    world = World("warehouse", seed=SEED, realism="ideal", use_gl=False, safety=False)
+# A realistic hall (camera calibration error, depth noise and dropout) where the fit took the
+# fork tips for the pallet and put it 4 cm / 5 deg off before the forks were filtered out.
+REALISTIC_FORKS_SEED = 6904095702252988377
+
+
+@pytest.mark.parametrize(
+    ("realism", "seed", "short_m", "tol_m"),
+    [
+        ("ideal", SEED, 0.0, 0.01),
+        ("ideal", SEED, 0.06, 0.01),
+        ("realistic", REALISTIC_FORKS_SEED, 0.03, 0.025),
+    ],
+)
+def test_the_fork_camera_sees_where_the_pallet_sits_on_the_forks(
+    realism: str, seed: int, short_m: float, tol_m: float
+) -> None:
+    world = World("warehouse", seed=seed, realism=realism, use_gl=False, safety=False)
     T = world.body_pose("pallet_a")
     pallet = np.array([T[0, 3], T[1, 3], np.arctan2(T[1, 0], T[0, 0])])
     base = insertion_pose(pallet, gap_m=0.02 + short_m)  # docked short_m shallow
@@ -111,7 +125,10 @@ def test_the_fork_camera_sees_where_the_pallet_sits_on_the_forks(short_m: float)
     det = pallet_on_forks(TaskContext(world))
     assert det is not None and det.usable, det
     x, y, yaw = world.true_base_pose()
-    d = world.body_pose("pallet_a")[:2, 3] - [x, y]
+    T = world.body_pose("pallet_a")
+    d = T[:2, 3] - [x, y]
     truth_x = np.cos(yaw) * d[0] + np.sin(yaw) * d[1]
+    truth_yaw = np.arctan2(T[1, 0], T[0, 0]) - yaw
     assert abs(truth_x - (-0.64 - short_m)) < 0.01  # the pallet did sit that far out
-    assert abs(det.pose[0] - truth_x) < 0.01 and abs(det.pose[1]) < 0.01, det.pose
+    assert abs(det.pose[0] - truth_x) < tol_m and abs(det.pose[1]) < tol_m, det.pose
+    assert abs(det.pose[2] - truth_yaw) < np.radians(1.5), det.pose
