@@ -133,6 +133,11 @@ STRATEGIES: dict[str, GraspStrategy] = {
             # A pinch, not a squeeze: curling on toward a full close tucked the tips under
             # the 25 mm bow and rolled the key (as the handset's grip did).
             prox_max_rad=(1.2, 1.2, 1.2),
+            # Landing with the fingers curled in a little (tips ~2 cm closer each side, still
+            # ~6 mm clear of the bow): wide open, a finger came down on the phone or its
+            # handset lying a few cm from the key and the pinch closed in the air above it
+            # (realistic bench seeds 8090982684050577574, 6044448993046831821).
+            pre_close_rad=(0.15, 0.15, 0.15),
             note="pinch across the bow's 40 mm width (finger 3 against 1-2), tips on the table",
         ),
     )
