@@ -335,7 +335,10 @@ class CollisionChecker:
                 bb = int(m.body_parentid[bb])
             robot[g] = bb > 0 and (m.geom_contype[g] != 0 or m.geom_conaffinity[g] != 0)
         self.robot_geoms = np.nonzero(robot)[0]
-        env = ~robot & ((m.geom_contype & 2) > 0)
+        # The environment: every other geom the robot can touch (scene_manip.xml's bit scheme):
+        # env geoms (contype 2) and fixture parts that only the robot touches (conaffinity 1,
+        # e.g. the door's lever: left out, a straight path ran link 6 into it, 55 deg short).
+        env = ~robot & (((m.geom_contype & 2) > 0) | ((m.geom_conaffinity & 1) > 0))
         for ge in np.nonzero(env)[0]:
             if int(m.geom_bodyid[ge]) in ignored_bodies:
                 env[ge] = False
