@@ -44,6 +44,11 @@ F1, F2, F3 = 0, 1, 2  # HandCommand.prox_rad order
 BASELINE_TICKS = 6
 FORCE_ALPHA = 0.4  # low-pass weight of the newest F/T sample
 HOLD_GAIN_1_S = 3.0  # position hold across the motion (see DrillCapture._move)
+# A located tip further than this from where the grasp put it is a bad measurement (a window
+# averaged before the push built up: 1 N of press against torque noise put a tip 83 cm off and
+# the shift's goal out of reach), not a turned drill (5 deg of twist at the bit: ~2 cm).
+MAX_LOCATE_SHIFT_M = 0.025
+LOCATE_WINDOWS = 3  # windows averaged before an implausible tip is given up (no shift)
 SENSOR_TO_TOOL_M = 0.0975  # the F/T sensor's origin lies this far behind the tool frame (ee_site)
 
 
@@ -433,6 +438,7 @@ class DrillPress(_Primitive):
         self.locating = self.tip_z is not None and self.target_xy is not None
         self.tip_prior_y = tip_prior_y_m
         self._rounds_left = locate_rounds
+        self._windows = 0  # locate windows rejected this round
         self.phase = "descend"
         self.contact_z_m: float | None = None
         self.contact_xy_m: FloatArray | None = None
@@ -497,7 +503,7 @@ class DrillPress(_Primitive):
             if float(np.linalg.norm(e)) < 5e-4:
                 self._rounds_left -= 1
                 self.locating = self._rounds_left > 0
-                self._w = []
+                self._w, self._windows = [], 0
                 self.phase, self._z_start = "descend", z
                 return Command(np.zeros(7), self.hand)
             v = 2.0 * e
@@ -539,14 +545,29 @@ class DrillPress(_Primitive):
                     # grasp move its heavy body's moment more than the push does: the touch
                     # that found the battery knows y better; the twist shows in x.
                     y = self.tip_prior_y
-                self.tip_xy_sensor_m = np.array([x, y])
                 tip_world = T[:3, :3] @ np.array([x, y, rz - SENSOR_TO_TOOL_M]) + T[:3, 3]
-                self.shift_m = self.target_xy - tip_world[:2]
+                shift = self.target_xy - tip_world[:2]
             else:
-                self.shift_m = np.zeros(2)
+                x = y = 0.0
+                shift = np.full(2, np.inf)
+            if float(np.linalg.norm(shift)) > MAX_LOCATE_SHIFT_M:
+                self._windows += 1
+                if self._windows < LOCATE_WINDOWS:  # keep pushing and average a new window
+                    self._w = []
+                    return self._push_at(state, T, self.locate_N)
+                shift = np.zeros(2)  # no trustworthy tip: drill where it touched
+            else:
+                self.tip_xy_sensor_m = np.array([x, y])
+            self.shift_m = shift
             self._goal = T[:3, 3] + np.array([*self.shift_m, self.relift_m])
             self.phase = "shift"
             return Command(np.zeros(7), self.hand)
-        vz = float(np.clip(self.admittance * (self.locate_N - f), -self.max_feed, self.max_feed))
+        return self._push_at(state, T, self.locate_N)
+
+    def _push_at(self, state: RobotState, T: FloatArray, force_N: float) -> Command:
+        assert self.contact_xy_m is not None
+        vz = float(
+            np.clip(self.admittance * (force_N - self.force_N), -self.max_feed, self.max_feed)
+        )
         v = self._hold_xy(T, self.contact_xy_m) + vz * DOWN
         return Command(self._qd(state, T, v), self.hand)
