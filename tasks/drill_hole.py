@@ -138,6 +138,10 @@ MOVE_TIMEOUT_S = 8.0
 CAPTURE_TIMEOUT_S = 35.0
 DRILL_TIMEOUT_S = 25.0
 SETTLE_S = 0.35  # after a squeeze step: the finger's servo and the motor's spin-up
+# Trigger steps squeezed past the first heard high: the press loads the motor (its speed droops
+# ~10 % at 25 N), and a trigger just past the band's edge fell out of high under the push and
+# only rubbed (seed 6515356438699838780: 27 mm fed, no hole).
+HIGH_MARGIN_STEPS = 2
 UPRIGHT_COS = float(np.cos(np.deg2rad(25.0)))
 BLOCK_ROI_M = np.array(
     [0.11, 0.055]
@@ -546,6 +550,18 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             f"the drill still sounded {heard} after {p.max_squeezes} trigger steps",
         )
 
+    def squeeze_margin() -> Generator[None, None, bool]:
+        sq = run["squeeze"]
+        assert isinstance(sq, TriggerSqueeze)
+        for _ in range(HIGH_MARGIN_STEPS):
+            if not sq.squeeze():  # finger 1 at its limit: as far as the trigger goes
+                break
+        world.set_hand(list(sq.targets), 0.0)
+        t_end = world.now() + SETTLE_S
+        while world.now() < t_end:
+            yield
+        return True
+
     def heard_high() -> bool:
         waited = sum(ctx.timings[k]["wall_s"] for k in ("perception", "planning"))
         ctx.result["t_high_speed_s"] = world.now() - float(run["t0_s"]) + waited  # type: ignore[arg-type]
@@ -728,6 +744,7 @@ def build(p: DrillHoleParams, ctx: TaskContext) -> Node:
             name="squeeze_until_high",
         )
         & Behavior(heard_high, name="heard_high")
+        & Behavior(squeeze_margin, name="squeeze_margin")
     ) | Behavior(no_high_speed, name="no_high_speed")
     drill = controller_leaf(
         ctx, "drill", make_drill, DRILL_TIMEOUT_S, phase="grasp", on_done=drilled
