@@ -157,9 +157,10 @@ def rehearsed_configuration(
 
 class _SceneTouch:
     """Whether the arm at a configuration comes within `clearance_m` of anything in the scene
-    as the simulation collides it: the planner's environment leaves out fixtures' moving parts
-    (collision bit 4: the stapler's arm), which an elbow coming down beside them still hits;
-    the clearance covers the encoder offsets and the tracking's lag."""
+    as the simulation collides it, with the model's own collision pairs. The planner's checker
+    now includes the fixture parts only the robot touches (the stapler's arm, the door's
+    lever); this check stays the one that sees everything the simulation would, at a
+    clearance that covers the encoder offsets and the tracking's lag."""
 
     def __init__(
         self,
