@@ -39,11 +39,14 @@ def _free_port() -> int:
 class Server:
     """`bartop serve` in a subprocess, restartable on the same ports and data dir."""
 
-    def __init__(self, data_dir: Path, token: str, rtf: float = 0.25) -> None:
+    def __init__(
+        self, data_dir: Path, token: str, rtf: float = 0.25, realism: str = "ideal"
+    ) -> None:
         self.port, self.viser_port = _free_port(), _free_port()
         self.data_dir = data_dir
         self.token = token
         self.rtf = rtf
+        self.realism = realism
         self.url = f"http://127.0.0.1:{self.port}"
         self.proc: subprocess.Popen[bytes] | None = None
         self.stop_s = 0.0  # how long the last stop took, SIGTERM to exit
@@ -57,7 +60,7 @@ class Server:
             "--data-dir",
             str(self.data_dir),
             "--realism",
-            "ideal",
+            self.realism,
             "--rtf",
             str(self.rtf),
             # Software-rendered chromium takes a core of the two: a tick can run 200 ms late
@@ -108,11 +111,12 @@ class Server:
 
 @pytest.fixture(scope="module")
 def start_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Callable[..., Server]]:
-    """`start_server(token, rtf=...)`: a started server, stopped when the module is done."""
+    """`start_server(token, rtf=..., realism=...)`: a started server, stopped when the module
+    is done."""
     started: list[Server] = []
 
-    def start(token: str, rtf: float = 0.25) -> Server:
-        s = Server(tmp_path_factory.mktemp("browser"), token, rtf)
+    def start(token: str, rtf: float = 0.25, realism: str = "ideal") -> Server:
+        s = Server(tmp_path_factory.mktemp("browser"), token, rtf, realism)
         started.append(s)
         s.start()
         return s

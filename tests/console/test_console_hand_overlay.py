@@ -5,12 +5,7 @@ differ. The screenshot lands in artifacts/console/hand_overlay.png."""
 
 from __future__ import annotations
 
-import os
-import socket
-import subprocess
-import sys
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -42,47 +37,10 @@ COLOURS_JS = """() => {
 }"""
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
-
-
 @pytest.fixture(scope="module")
-def server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
-    """`bartop serve` with the realistic preset (the shared fixture serves the ideal one)."""
-    data = tmp_path_factory.mktemp("hand_overlay")
-    port, viser_port = _free_port(), _free_port()
-    log = open(data / "serve.log", "ab")  # noqa: SIM115 (closed below)
-    args = ["--port", str(port), "--viser-port", str(viser_port), "--data-dir", str(data),
-            "--realism", "realistic", "--rtf", "1.0", "--watchdog-s", "2.0"]  # fmt: skip
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "server.cli", "serve", *args],
-        env={**os.environ, "BARTOP_TOKEN": TOKEN},
-        stdout=log,
-        stderr=subprocess.STDOUT,
-    )
-    url = f"http://127.0.0.1:{port}"
-    try:
-        deadline = time.monotonic() + 60
-        while True:
-            assert proc.poll() is None, "bartop serve exited"
-            try:
-                if httpx.get(f"{url}/api/health", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            assert time.monotonic() < deadline, "bartop serve did not start"
-            time.sleep(0.2)
-        yield url
-    finally:
-        proc.terminate()
-        try:
-            proc.wait(20)
-        except subprocess.TimeoutExpired:
-            proc.kill()
-            proc.wait(10)
-        log.close()
+def server(start_server: Callable[..., Any]) -> str:
+    """`bartop serve` with the realistic preset (the hand's calibration error to track)."""
+    return str(start_server(TOKEN, rtf=1.0, realism="realistic").url)
 
 
 def _run(url: str, task: str, params: dict[str, Any], wait_until: Callable[..., Any]) -> dict:
