@@ -139,7 +139,8 @@ def cluster_envelopes(det: ClusterDetection, grasp_height_m: float) -> tuple[Env
     return pre, grasp
 
 
-def _arm_limits(ctx: TaskContext) -> ArmLimits:
+def arm_limits(ctx: TaskContext) -> ArmLimits:
+    """The arm's joint position, speed and acceleration limits, for the reactive controller."""
     lim, arm = ctx.world.limits, ctx.world.robot_spec.arm_slice
     return ArmLimits(lim.q_lower[arm], lim.q_upper[arm], lim.v_max[arm], lim.a_max[arm])
 
@@ -164,7 +165,7 @@ def approach_cluster_skill(
         ctl = ReactiveController(
             w.robot,
             env,
-            _arm_limits(ctx),
+            arm_limits(ctx),
             scene=scene,
             q_ref_arm=w.state().q_arm_rad,
             config=ReactiveConfig(dt_s=TICK_S),

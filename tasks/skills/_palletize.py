@@ -23,7 +23,6 @@ from numpy.typing import NDArray
 from behaviors import Behavior
 from robot import RobotState
 from robot.grasping import (
-    ArmLimits,
     AxisCone,
     CartesianImpedance,
     Envelope,
@@ -44,6 +43,7 @@ from robot.navigation import (
 )
 
 from .._context import TaskContext
+from ._cluster import arm_limits
 from ._controller import controller_leaf
 from ._reactive import EnvelopeReach
 
@@ -216,11 +216,10 @@ def reach_over_pallet_skill(
         w = ctx.world
         env = envelope()
         scene = replace(scene_from_world(w, exclude=w.objects), table_z_m=deck_z_m())
-        lim, arm = w.limits, w.robot_spec.arm_slice
         ctl = ReactiveController(
             w.robot,
             env,
-            ArmLimits(lim.q_lower[arm], lim.q_upper[arm], lim.v_max[arm], lim.a_max[arm]),
+            arm_limits(ctx),
             scene=scene,
             q_ref_arm=w.state().q_arm_rad,
             config=ReactiveConfig(dt_s=TICK_S),
